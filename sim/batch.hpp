@@ -1,0 +1,56 @@
+#pragma once
+// The batch: every selected case × sensor variant, run in parallel, written deterministically
+// (DESIGN.md "Outputs"). A failing run is reported with its status; it never stops the batch.
+//
+//   DIR/runs/<case>__<imu>.csv   one time history per run
+//   DIR/summary.csv              one row per run, sorted by case then IMU (no timings)
+//   DIR/manifest.json            version, config digest, seed, per-run status, timings, SHA-256s
+//                                (written last)
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "sim/scenario.hpp"
+#include "sim/simulation.hpp"
+
+namespace wtsim::sim {
+
+struct BatchOptions {
+  std::string out_dir = "results";
+  std::vector<std::string> case_patterns;  ///< globs on case ids; empty = all
+  std::vector<std::string> imus;           ///< empty = the config's run.imus
+  int jobs = 1;
+  std::uint64_t seed = 1;
+  bool progress = false;                   ///< runs done of total, on stderr
+};
+
+struct BatchRun {
+  const CaseSpec* cs = nullptr;
+  std::string imu;
+  std::uint64_t seed = 0;
+  RunResult result;
+  double wall_s = 0;
+  std::map<std::string, std::string> files;  ///< file name (relative to DIR) → SHA-256
+};
+
+struct BatchResult {
+  std::vector<BatchRun> runs;  ///< sorted by case id, then IMU
+  int exit_code = 0;           ///< 0: every run ok; 1: some not
+  std::string summary_line;
+};
+
+/// Glob with '*' and '?' (the only wildcards --cases takes).
+bool glob_match(const std::string& pattern, const std::string& text);
+
+/// Selects the runs, checking that every pattern and IMU name matches something; throws
+/// std::invalid_argument naming the unmatched one (a command-line error).
+std::vector<std::pair<const CaseSpec*, std::string>> select_runs(const Scenario& sc, const BatchOptions& o);
+
+/// The seed a case's runs share, so that every IMU variant meets the same turbulence.
+std::uint64_t case_seed(std::uint64_t global_seed, const std::string& case_id);
+
+BatchResult run_batch(const Scenario& sc, const BatchOptions& o);
+
+}  // namespace wtsim::sim

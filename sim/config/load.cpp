@@ -1,0 +1,371 @@
+#include "sim/config/load.hpp"
+
+#include <cmath>
+#include <set>
+
+#include "sim/io/sha256.hpp"
+
+namespace wtsim::sim {
+
+namespace {
+
+using yamlcfg::Bounds;
+using yamlcfg::Map;
+constexpr double kRad = M_PI / 180.0;
+
+models::AirframeParams load_airframe(Map m) {
+  models::AirframeParams a;
+  a.mass_kg = m.num("mass_kg", Bounds::positive());
+  a.length_m = m.num("length_m", Bounds::positive());
+  a.span_m = m.num("span_m", Bounds::positive());
+  a.area_m2 = m.num("area_m2", Bounds::positive());
+  a.chord_m = m.num("chord_m", Bounds::positive());
+  a.cm_datum_B = m.vec3("cm_m");
+  a.moment_ref_datum_B = m.vec3("moment_reference_m");
+  Map I = m.map("inertia_kg_m2");
+  const double Ixx = I.num("Ixx", Bounds::positive()), Iyy = I.num("Iyy", Bounds::positive()),
+               Izz = I.num("Izz", Bounds::positive());
+  const double Ixy = I.num("Ixy", 0.0), Ixz = I.num("Ixz", 0.0), Iyz = I.num("Iyz", 0.0);
+  I.done();
+  // Inertia tensor with the products of inertia defined as Ixy = ∫xy dm (so they enter negated).
+  a.inertia_B << Ixx, -Ixy, -Ixz, -Ixy, Iyy, -Iyz, -Ixz, -Iyz, Izz;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(a.inertia_B);
+  const Eigen::Vector3d ev = es.eigenvalues();
+  if (!(ev.minCoeff() > 0))
+    m.fail("inertia_kg_m2", "a positive-definite inertia tensor",
+           "principal moments " + std::to_string(ev(0)) + ", " + std::to_string(ev(1)) + ", " + std::to_string(ev(2)));
+  // Triangle inequality of principal moments: a physical body has I1 + I2 >= I3.
+  if (ev(0) + ev(1) < ev(2) * (1 - 1e-9))
+    m.fail("inertia_kg_m2", "principal moments satisfying I1 + I2 >= I3 (a physical body)",
+           std::to_string(ev(0)) + " + " + std::to_string(ev(1)) + " < " + std::to_string(ev(2)));
+  m.done();
+  return a;
+}
+
+models::AeroParams load_aero(Map m) {
+  models::AeroParams a;
+  a.air_density_kg_m3 = m.num("air_density_kg_m3", Bounds::open(0.0, 10.0));
+  Map d = m.map("derivatives");
+  auto& x = a.d;
+  struct F { const char* name; double* v; };
+  const F fields[] = {
+      {"CL0", &x.CL0}, {"CL_alpha", &x.CL_alpha}, {"CL_q", &x.CL_q}, {"CL_alphadot", &x.CL_alphadot}, {"CL_de", &x.CL_de},
+      {"CD0", &x.CD0}, {"CD_alpha", &x.CD_alpha}, {"CD_alpha2", &x.CD_alpha2},
+      {"Cm0", &x.Cm0}, {"Cm_alpha", &x.Cm_alpha}, {"Cm_q", &x.Cm_q}, {"Cm_alphadot", &x.Cm_alphadot}, {"Cm_de", &x.Cm_de},
+      {"CY_beta", &x.CY_beta}, {"CY_p", &x.CY_p}, {"CY_r", &x.CY_r}, {"CY_da", &x.CY_da}, {"CY_dr", &x.CY_dr},
+      {"Cl_beta", &x.Cl_beta}, {"Cl_p", &x.Cl_p}, {"Cl_r", &x.Cl_r}, {"Cl_da", &x.Cl_da}, {"Cl_dr", &x.Cl_dr},
+      {"Cn_beta", &x.Cn_beta}, {"Cn_p", &x.Cn_p}, {"Cn_r", &x.Cn_r}, {"Cn_da", &x.Cn_da}, {"Cn_dr", &x.Cn_dr}};
+  // Every derivative is required: a missing one must not silently become zero.
+  for (const F& f : fields) *f.v = d.num(f.name, Bounds::open(-100.0, 100.0));
+  if (x.CD0 < 0) d.fail("CD0", "a drag coefficient >= 0", std::to_string(x.CD0));
+  d.done();
+  m.done();
+  return a;
+}
+
+models::CableParams load_cable(Map m, const std::string& name, const models::AirframeParams& af) {
+  models::CableParams c;
+  c.name = name;
+  c.kind = m.choice("kind", {"pulley", "fixed"}) == "pulley" ? models::CableKind::pulley : models::CableKind::fixed;
+  c.anchor1_T = m.vec3("anchor1_m");
+  c.anchor2_T = m.vec3("anchor2_m");
+  c.attach_B = af.from_cm(m.vec3("attach_m"));
+  c.pretension_N = m.num("pretension_N", Bounds::nonnegative());
+  c.stiffness_N_m = m.num("stiffness_N_m", Bounds::positive());
+  c.damping_N_s_m = m.num("damping_N_s_m", 0.0, Bounds::nonnegative());
+  // Rest lengths default to the segment lengths with the model at the tunnel centre, level.
+  const double l1 = (c.anchor1_T - c.attach_B).norm(), l2 = (c.anchor2_T - c.attach_B).norm();
+  // An anchor inside the model's bounding sphere (half its length around the CM) is a typo.
+  const double r_model = 0.5 * af.length_m;
+  for (const char* k : {"anchor1_m", "anchor2_m"}) {
+    const Eigen::Vector3d& a = std::string(k) == "anchor1_m" ? c.anchor1_T : c.anchor2_T;
+    if (a.norm() <= r_model)
+      m.fail(k, "an anchor outside the model (more than " + std::to_string(r_model) + " m from the tunnel centre)",
+             std::to_string(a.norm()) + " m");
+  }
+  if (c.kind == models::CableKind::pulley) {
+    c.rest_length1_m = m.num("rest_length_m", l1 + l2, Bounds::positive());
+  } else {
+    c.rest_length1_m = m.num("rest_length1_m", l1, Bounds::positive());
+    c.rest_length2_m = m.num("rest_length2_m", l2, Bounds::positive());
+  }
+  m.done();
+  return c;
+}
+
+models::ActuatorParams load_actuator(Map m) {
+  models::ActuatorParams a;
+  a.time_constant_s = m.num("time_constant_s", Bounds::positive());
+  a.rate_limit = m.num("rate_limit_deg_s", Bounds::positive()) * kRad;
+  a.limit = m.num("limit_deg", Bounds::open_closed(0.0, 90.0)) * kRad;
+  m.done();
+  return a;
+}
+
+controllers::AxisGains load_axis(Map m) {
+  controllers::AxisGains g;
+  g.k_rate_s = m.num("k_rate_s");
+  g.k_attitude = m.num("k_attitude");
+  m.done();
+  return g;
+}
+
+controllers::PositionLoop load_position_loop(Map m) {
+  controllers::PositionLoop L;
+  L.k_p_rad_m = m.num("k_p_rad_m");
+  L.k_i_rad_m_s = m.num("k_i_rad_m_s");
+  L.cmd_limit_rad = m.num("cmd_limit_deg", Bounds::open_closed(0.0, 90.0)) * kRad;
+  m.done();
+  return L;
+}
+
+models::ChainParams load_chain(Map m) {
+  models::ChainParams c;
+  m.choice("type", {"ideal"});
+  c.type = models::ChainType::ideal;
+  m.done();
+  return c;
+}
+
+models::SuiteParams load_suite(Map m, const std::string& name) {
+  models::SuiteParams s;
+  s.name = name;
+  s.description = m.str("description", "");
+  s.gyro = load_chain(m.map("gyro"));
+  s.accel = load_chain(m.map("accel"));
+  s.vertical_gyro = load_chain(m.map("vertical_gyro"));
+  s.position = load_chain(m.map("position"));
+  m.done();
+  return s;
+}
+
+Tick whole_ticks(Map& m, const std::string& key, double seconds, const TickClock& clk, double min_s = 0) {
+  Tick t;
+  if (!clk.to_ticks(seconds, t))
+    m.fail(key, "a whole number of clock ticks (tick_s = " + std::to_string(clk.tick_s) + " s)",
+           std::to_string(seconds) + " s");
+  if (seconds < min_s) m.fail(key, "at least " + std::to_string(min_s) + " s", std::to_string(seconds) + " s");
+  return t;
+}
+
+/// Case keys: the case's own value, else case_defaults', else the built-in default.
+struct CaseReader {
+  Map c;
+  Map* defaults;
+  bool has(const std::string& k) { return c.has(k) || (defaults && defaults->has(k)); }
+  Map& src(const std::string& k) { return c.has(k) || !defaults ? c : *defaults; }
+  double num(const std::string& k, Bounds b) { return src(k).num(k, b); }
+  double num(const std::string& k, double def, Bounds b) { return src(k).num(k, def, b); }
+};
+
+CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::string>& ids) {
+  CaseSpec s;
+  CaseReader r{c, defaults};
+  s.id = c.str("id");
+  if (s.id.empty() || s.id.find_first_of("/\\ *?,") != std::string::npos)
+    c.fail("id", "a case id without spaces, slashes, commas or wildcards (e.g. 19-03)", "\"" + s.id + "\"");
+  if (!ids.insert(s.id).second) c.fail("id", "a case id not used by another case", "\"" + s.id + "\" again");
+  s.table4_id = c.str("table4", "#" + s.id);
+  const std::string input = c.choice("input", {"doublet", "3211", "mseq", "hold", "alpha_sweep"});
+  s.input = input == "doublet" ? InputKind::doublet : input == "3211" ? InputKind::s3211
+          : input == "mseq" ? InputKind::mseq : input == "hold" ? InputKind::hold : InputKind::alpha_sweep;
+  const bool response = s.input == InputKind::doublet || s.input == InputKind::s3211 || s.input == InputKind::mseq;
+  const std::string surf = c.choice("surface", response ? "" : "none", {"elevator", "aileron", "rudder", "none"});
+  if (surf.empty()) c.fail("surface", "elevator, aileron or rudder for a response test", "nothing");
+  s.surface = surf == "elevator" ? SurfaceSel::elevator : surf == "aileron" ? SurfaceSel::aileron
+            : surf == "rudder" ? SurfaceSel::rudder : SurfaceSel::none;
+  if (response && s.surface == SurfaceSel::none) c.fail("surface", "elevator, aileron or rudder for a response test", "none");
+  const TickClock& clk = sc.clock;
+  s.wind_mps = r.num("wind_mps", Bounds::open(0.0, 100.0));
+  s.duration_s = r.num("duration_s", Bounds::positive());
+  whole_ticks(r.src("duration_s"), "duration_s", s.duration_s, clk);
+  if (response) {
+    s.amplitude_rad = c.num("amplitude_deg", Bounds::closed(-30.0, 30.0)) * kRad;
+    if (s.amplitude_rad == 0) c.fail("amplitude_deg", "a nonzero amplitude", "0");
+    s.pulse_width_s = c.num("pulse_width_s", Bounds::positive());
+    whole_ticks(c, "pulse_width_s", s.pulse_width_s, clk, clk.tick_s);
+    s.input_start_s = r.num("input_start_s", Bounds::nonnegative());
+    whole_ticks(r.src("input_start_s"), "input_start_s", s.input_start_s, clk);
+    s.reengage_after_s = r.num("reengage_after_s", Bounds::nonnegative());
+    whole_ticks(r.src("reengage_after_s"), "reengage_after_s", s.reengage_after_s, clk);
+    if (s.input == InputKind::mseq) {
+      Map mm = r.src("mseq").map("mseq");
+      s.mseq.register_bits = static_cast<int>(mm.integer("register_bits", 2, 20));
+      s.mseq.initial_state = static_cast<std::uint32_t>(
+          mm.integer("initial_state", 1, (std::int64_t{1} << s.mseq.register_bits) - 1));
+      mm.done();
+    }
+  }
+  if (r.has("sas_off_s") && s.input != InputKind::alpha_sweep) {
+    s.sas_off_s = r.num("sas_off_s", Bounds::nonnegative());
+    whole_ticks(r.src("sas_off_s"), "sas_off_s", *s.sas_off_s, clk);
+    if (response && *s.sas_off_s > s.input_start_s)
+      r.src("sas_off_s").fail("sas_off_s", "control OFF at or before the input starts (" + std::to_string(s.input_start_s) + " s)",
+                              std::to_string(*s.sas_off_s) + " s");
+  }
+  if (c.has("sas_on_s")) {
+    s.sas_on_s = c.num("sas_on_s", Bounds::nonnegative());
+    whole_ticks(c, "sas_on_s", *s.sas_on_s, clk);
+  }
+  if (s.input == InputKind::alpha_sweep) {
+    s.wind_end_mps = c.num("wind_end_mps", Bounds::open(0.0, 100.0));
+    s.ramp_start_s = c.num("ramp_start_s", Bounds::nonnegative());
+    s.ramp_duration_s = c.num("ramp_duration_s", Bounds::positive());
+    whole_ticks(c, "ramp_start_s", s.ramp_start_s, clk);
+    whole_ticks(c, "ramp_duration_s", s.ramp_duration_s, clk);
+    if (s.ramp_start_s + s.ramp_duration_s > s.duration_s + 1e-12)
+      c.fail("ramp_duration_s", "a ramp that ends within duration_s (" + std::to_string(s.duration_s) + " s)",
+             "ends at " + std::to_string(s.ramp_start_s + s.ramp_duration_s) + " s");
+  } else {
+    s.wind_end_mps = s.wind_mps;
+  }
+  if (s.input == InputKind::hold && defaults) {
+    // case_defaults' response-test keys do not apply to a static case
+  }
+  c.done();
+  return s;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  const yamlcfg::Loaded loaded = yamlcfg::load(path, overrides);
+  Map r = yamlcfg::root(loaded);
+  Scenario sc;
+  sc.source = path;
+  sc.config_sha256 = io::sha256_hex(loaded.digest_material);
+
+  {
+    Map clock = r.map("clock");
+    sc.clock.tick_s = clock.num("tick_s", Bounds::closed(1e-9, 1e-3));
+    clock.done();
+  }
+  sc.plant.airframe = load_airframe(r.map("airframe"));
+  sc.plant.aero = load_aero(r.map("aero"));
+  {
+    Map cables = r.map("cables");
+    const auto names = cables.keys();
+    if (names.empty() || names.size() > 8) cables.fail_here("expected 1 to 8 cables, found " + std::to_string(names.size()));
+    for (const auto& n : names) sc.plant.cables.push_back(load_cable(cables.map(n), n, sc.plant.airframe));
+    cables.done();
+  }
+  {
+    Map act = r.map("actuators");
+    sc.plant.actuators[models::kElevator] = load_actuator(act.map("elevator"));
+    sc.plant.actuators[models::kAileron] = load_actuator(act.map("aileron"));
+    sc.plant.actuators[models::kRudder] = load_actuator(act.map("rudder"));
+    act.done();
+  }
+  {
+    Map t = r.map("tunnel");
+    sc.tunnel.width_m = t.num("width_m", Bounds::positive());
+    sc.tunnel.height_m = t.num("height_m", Bounds::positive());
+    Map tu = t.map("turbulence");
+    sc.tunnel.turbulence.intensity = tu.num("intensity_pct", Bounds::closed(0.0, 20.0)) / 100.0;
+    sc.tunnel.turbulence.length_scale_m = tu.num("length_scale_m", Bounds::positive());
+    sc.tunnel.turbulence.update_s = tu.num("update_s", Bounds::positive());
+    whole_ticks(tu, "update_s", sc.tunnel.turbulence.update_s, sc.clock, sc.clock.tick_s);
+    tu.done();
+    t.done();
+  }
+  {
+    Map e = r.map("envelope");
+    sc.envelope.position_limit_m = e.vec3("position_limit_m", Bounds::positive());
+    sc.envelope.attitude_limit = e.vec3("attitude_limit_deg", Bounds::open_closed(0.0, 180.0)) * kRad;
+    sc.envelope.guard_fraction = e.num("guard_fraction", Bounds::open_closed(0.0, 1.0));
+    const Eigen::Vector3d half(0.5 * sc.tunnel.width_m * 1e9, 0.5 * sc.tunnel.width_m, 0.5 * sc.tunnel.height_m);
+    for (int i = 1; i < 3; ++i)
+      if (sc.envelope.position_limit_m(i) >= half(i))
+        e.fail("position_limit_m", "limits inside the test section (|y| < " + std::to_string(half(1)) +
+               " m, |z| < " + std::to_string(half(2)) + " m)", std::to_string(sc.envelope.position_limit_m(i)) + " m");
+    e.done();
+  }
+  {
+    Map c = r.map("computer");
+    sc.computer.period_s = c.num("period_s", Bounds::positive());
+    whole_ticks(c, "period_s", sc.computer.period_s, sc.clock, sc.clock.tick_s);
+    sc.computer.output_delay_s = c.num("output_delay_s", 0.0, Bounds::nonnegative());
+    whole_ticks(c, "output_delay_s", sc.computer.output_delay_s, sc.clock);
+    c.done();
+  }
+  {
+    Map s = r.map("sas");
+    sc.sas.pitch = load_axis(s.map("pitch"));
+    sc.sas.roll = load_axis(s.map("roll"));
+    sc.sas.yaw = load_axis(s.map("yaw"));
+    sc.sas.lift = load_position_loop(s.map("lift"));
+    sc.sas.lateral = load_position_loop(s.map("lateral"));
+    s.done();
+  }
+  {
+    Map i = r.map("integrator");
+    const std::string t = i.choice("type", {"arkode_erk", "cvode_bdf", "cvode_adams"});
+    sc.integrator.kind = t == "arkode_erk" ? IntegratorKind::arkode_erk
+                       : t == "cvode_bdf" ? IntegratorKind::cvode_bdf : IntegratorKind::cvode_adams;
+    sc.integrator.rtol = i.num("rtol", Bounds::closed(1e-14, 1e-2));
+    sc.integrator.atol = i.num("atol", Bounds::closed(1e-16, 1.0));
+    sc.integrator.max_steps = i.integer("max_steps", 100000, 1, 1000000000);
+    i.done();
+  }
+  {
+    Map t = r.map("trim");
+    sc.trim.tolerance = t.num("tolerance", Bounds::closed(1e-14, 1e-6));
+    sc.trim.max_iterations = t.integer("max_iterations", 200, 1, 100000);
+    t.done();
+  }
+  {
+    Map im = r.map("imus");
+    for (const auto& n : im.keys()) sc.imus[n] = load_suite(im.map(n), n);
+    if (sc.imus.empty()) im.fail_here("expected at least one sensor variant");
+    im.done();
+  }
+  {
+    Map run = r.map("run");
+    sc.run.log_rate_hz = run.num("log_rate_hz", Bounds::positive());
+    whole_ticks(run, "log_rate_hz", 1.0 / sc.run.log_rate_hz, sc.clock, sc.clock.tick_s);
+    sc.run.seed = static_cast<std::uint64_t>(run.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+    sc.run.imus = run.str_list("imus");
+    for (const auto& n : sc.run.imus)
+      if (!sc.imus.count(n)) run.fail("imus", "names of variants defined under imus:", "\"" + n + "\"");
+    if (sc.run.imus.empty()) run.fail("imus", "at least one sensor variant", "an empty list");
+    run.done();
+  }
+  {
+    std::optional<Map> defaults;
+    if (r.has("case_defaults")) defaults = r.map("case_defaults");
+    std::set<std::string> ids;
+    for (Map c : r.map_list("cases")) sc.cases.push_back(load_case(c, defaults ? &*defaults : nullptr, sc, ids));
+    if (sc.cases.empty()) r.fail("cases", "at least one case", "an empty list");
+    if (defaults) {
+      // Keys only the response tests use may go unread when every case overrides them.
+      for (const char* k : {"wind_mps", "duration_s", "sas_off_s", "input_start_s", "reengage_after_s", "mseq"})
+        if (defaults->has(k)) defaults->consume(k);
+      defaults->done();
+    }
+  }
+  r.done();
+  return sc;
+}
+
+const char* to_string(SurfaceSel s) {
+  switch (s) {
+    case SurfaceSel::none: return "none";
+    case SurfaceSel::elevator: return "elevator";
+    case SurfaceSel::aileron: return "aileron";
+    case SurfaceSel::rudder: return "rudder";
+  }
+  return "?";
+}
+
+const char* to_string(InputKind k) {
+  switch (k) {
+    case InputKind::doublet: return "doublet";
+    case InputKind::s3211: return "3211";
+    case InputKind::mseq: return "mseq";
+    case InputKind::hold: return "hold";
+    case InputKind::alpha_sweep: return "alpha_sweep";
+  }
+  return "?";
+}
+
+}  // namespace wtsim::sim

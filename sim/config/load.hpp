@@ -1,0 +1,16 @@
+#pragma once
+// Loads a Scenario from the YAML config (config/table4.yaml and the files it includes),
+// strictly: unknown, missing, mistyped and out-of-range keys are yamlcfg::ConfigError with
+// file:line:column and the key path. Degrees become radians here, once.
+#include <string>
+#include <vector>
+
+#include "sim/config/yaml_reader.hpp"
+#include "sim/scenario.hpp"
+
+namespace wtsim::sim {
+
+/// overrides: the command line's --set "key.path=value" texts, applied before validation.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+
+}  // namespace wtsim::sim

@@ -1,0 +1,1010 @@
+#include "sim/config/yaml_reader.hpp"
+
+#include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <system_error>
+#include <unordered_map>
+#include <unordered_set>
+#include <utility>
+
+namespace wtsim::yamlcfg {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kMaxDepth = 64;                 // the root mapping is level 1
+constexpr std::size_t kMaxNodes = 1'000'000;  // over all files and overrides, aliases expanded
+constexpr std::size_t kMaxShown = 60;         // longest scalar text repeated in a message
+
+// ---------------------------------------------------------------------------------------------
+// Message text
+
+std::string join_key(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+// Cut long input so that one bad value cannot flood the message; never inside a UTF-8 sequence.
+std::string shorten(const std::string& text) {
+  if (text.size() <= kMaxShown) return text;
+  std::size_t cut = kMaxShown;
+  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
+  return text.substr(0, cut) + "...";
+}
+
+// Double-quoted, with control characters escaped. File names are shown whole.
+std::string quote_whole(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string quote(const std::string& text) { return quote_whole(shorten(text)); }
+
+// Shortest text that reads back as the same double (locale independent).
+std::string format_number(double x) {
+  char buf[64];
+  const auto result = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, result.ptr);
+}
+
+std::string count_items(std::size_t n, const char* singular, const char* plural) {
+  return std::to_string(n) + " " + (n == 1 ? singular : plural);
+}
+
+std::string join_list(const std::vector<std::string>& words) {
+  std::string out;
+  for (const std::string& w : words) out += (out.empty() ? "" : ", ") + w;
+  return out;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c); });
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Number syntax. Only plain decimal literals count as numbers: YAML 1.1 and 1.2 disagree on
+// 010, 0o7, yes, ... and a config value must not change meaning with the parser's schema.
+
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
+// [-+]? (0 | [1-9][0-9]*)? (\.[0-9]*)? ([eE][-+]?[0-9]+)?  with at least one mantissa digit.
+bool is_decimal_number(const std::string& s) {
+  const std::size_t n = s.size();
+  std::size_t i = 0;
+  if (i < n && (s[i] == '+' || s[i] == '-')) ++i;
+  std::size_t mantissa_digits = 0;
+  if (i < n && s[i] == '0') {
+    ++i;
+    ++mantissa_digits;
+    if (i < n && is_digit(s[i])) return false;  // leading zero
+  } else {
+    while (i < n && is_digit(s[i])) ++i, ++mantissa_digits;
+  }
+  if (i < n && s[i] == '.') {
+    ++i;
+    while (i < n && is_digit(s[i])) ++i, ++mantissa_digits;
+  }
+  if (mantissa_digits == 0) return false;
+  if (i < n && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < n && (s[i] == '+' || s[i] == '-')) ++i;
+    if (i == n || !is_digit(s[i])) return false;
+    while (i < n && is_digit(s[i])) ++i;
+  }
+  return i == n;
+}
+
+// [-+]? (0 | [1-9][0-9]*)
+bool is_decimal_integer(const std::string& s) {
+  std::size_t i = (!s.empty() && (s[0] == '+' || s[0] == '-')) ? 1 : 0;
+  if (i == s.size()) return false;
+  if (s[i] == '0') return i + 1 == s.size();
+  return std::all_of(s.begin() + static_cast<std::ptrdiff_t>(i), s.end(), is_digit);
+}
+
+// A plain scalar as shown after "found": numbers bare, look-alikes bare with the reason they are
+// refused, anything else quoted.
+std::string describe_plain(const std::string& t) {
+  if (is_decimal_number(t)) return shorten(t);
+  const bool signed_text = !t.empty() && (t[0] == '+' || t[0] == '-');
+  const std::string body = lower(signed_text ? t.substr(1) : t);
+  const auto rest_in = [&](std::size_t from, const char* chars) {
+    return body.size() > from && body.find_first_not_of(chars, from) == std::string::npos;
+  };
+  if (body.rfind("0x", 0) == 0 && rest_in(2, "0123456789abcdef"))
+    return t + " (hexadecimal; write a decimal number)";
+  if (body.rfind("0o", 0) == 0 && rest_in(2, "01234567")) return t + " (octal; write a decimal number)";
+  if (body.rfind("0b", 0) == 0 && rest_in(2, "01")) return t + " (binary; write a decimal number)";
+  if (body.size() > 1 && body[0] == '0' && is_digit(body[1]) && is_decimal_number("1" + body.substr(1)))
+    return shorten(t) + " (leading zero, which YAML 1.1 reads as octal; write a decimal number)";
+  if (body == ".nan" || body == ".inf" || body == "nan" || body == "inf" || body == "infinity")
+    return t + " (non-finite)";
+  if (t == "true" || t == "false") return t + " (a boolean)";
+  static const std::unordered_set<std::string> yaml11_booleans = {"y",  "n",   "yes",  "no",
+                                                                  "on", "off", "true", "false"};
+  if (!signed_text && yaml11_booleans.count(body) != 0) return t + " (a YAML 1.1 boolean)";
+  return quote(t);
+}
+
+std::string describe(const Value& v) {
+  switch (v.kind) {
+    case Value::Kind::null:
+      return "null";
+    case Value::Kind::sequence:
+      return v.items.empty() ? "an empty sequence" : "a sequence";
+    case Value::Kind::mapping:
+      return v.entries.empty() ? "an empty mapping" : "a mapping";
+    case Value::Kind::scalar:
+      break;
+  }
+  if (!v.quoted) return describe_plain(v.text);
+  const bool looks_typed = is_decimal_number(v.text) || v.text == "true" || v.text == "false";
+  return quote(v.text) + (looks_typed ? " (a quoted string; remove the quotes)" : "");
+}
+
+std::string describe_length(const Value& v) {
+  if (v.kind != Value::Kind::sequence) return describe(v);
+  return v.items.empty() ? "an empty sequence"
+                         : "a sequence of " + count_items(v.items.size(), "item", "items");
+}
+
+std::string compose(const Mark& mark, const std::string& key_path, const std::string& detail) {
+  return to_string(mark) + ": " + (key_path.empty() ? "" : key_path + ": ") + detail;
+}
+
+[[noreturn]] void fail_value(const Value& v, const std::string& path, const std::string& expected,
+                             const std::string& found) {
+  throw ConfigError(v.mark, path, "expected " + expected + ", found " + found);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scalar conversion
+
+std::string number_expectation(const Bounds& b) {
+  const std::string range = b.describe();
+  return range.empty() ? "a number" : "a number " + range;
+}
+
+double read_number(const Value& v, const std::string& path, const Bounds& b) {
+  const std::string expected = number_expectation(b);
+  if (v.kind != Value::Kind::scalar || v.quoted || !is_decimal_number(v.text))
+    fail_value(v, path, expected, describe(v));
+  const char* first = v.text.data();
+  const char* const last = first + v.text.size();
+  if (*first == '+') ++first;  // from_chars takes no plus sign
+  double x = 0.0;
+  const auto [end, ec] = std::from_chars(first, last, x);
+  if (ec == std::errc::result_out_of_range)
+    fail_value(v, path, expected, shorten(v.text) + " (outside the range of a double)");
+  if (ec != std::errc() || end != last) fail_value(v, path, expected, describe(v));
+  if (!b.contains(x)) fail_value(v, path, expected, shorten(v.text));
+  return x;
+}
+
+std::string integer_expectation(std::int64_t lo, std::int64_t hi) {
+  constexpr auto kMin = std::numeric_limits<std::int64_t>::min();
+  constexpr auto kMax = std::numeric_limits<std::int64_t>::max();
+  if (lo == kMin && hi == kMax) return "an integer";
+  if (hi == kMax) return "an integer >= " + std::to_string(lo);
+  if (lo == kMin) return "an integer <= " + std::to_string(hi);
+  return "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+}
+
+std::int64_t read_integer(const Value& v, const std::string& path, std::int64_t lo, std::int64_t hi) {
+  const std::string expected = integer_expectation(lo, hi);
+  if (v.kind != Value::Kind::scalar || v.quoted) fail_value(v, path, expected, describe(v));
+  if (!is_decimal_integer(v.text)) {
+    if (is_decimal_number(v.text)) fail_value(v, path, expected, shorten(v.text) + " (not an integer)");
+    fail_value(v, path, expected, describe(v));
+  }
+  const char* first = v.text.data();
+  const char* const last = first + v.text.size();
+  if (*first == '+') ++first;
+  std::int64_t x = 0;
+  const auto [end, ec] = std::from_chars(first, last, x);
+  if (ec == std::errc::result_out_of_range)
+    fail_value(v, path, expected, shorten(v.text) + " (outside the 64-bit integer range)");
+  if (ec != std::errc() || end != last) fail_value(v, path, expected, describe(v));
+  if (x < lo || x > hi) fail_value(v, path, expected, v.text);
+  return x;
+}
+
+bool read_boolean(const Value& v, const std::string& path) {
+  if (v.kind == Value::Kind::scalar && !v.quoted) {
+    if (v.text == "true") return true;
+    if (v.text == "false") return false;
+  }
+  fail_value(v, path, "true or false", describe(v));
+}
+
+std::string read_string(const Value& v, const std::string& path) {
+  if (v.kind != Value::Kind::scalar) fail_value(v, path, "a string", describe(v));
+  return v.text;
+}
+
+std::string choice_expectation(const std::vector<std::string>& allowed) {
+  return "one of: " + join_list(allowed);
+}
+
+std::string read_choice(const Value& v, const std::string& path, const std::vector<std::string>& allowed) {
+  const std::string expected = choice_expectation(allowed);
+  if (v.kind != Value::Kind::scalar) fail_value(v, path, expected, describe(v));
+  if (std::find(allowed.begin(), allowed.end(), v.text) == allowed.end())
+    fail_value(v, path, expected, quote(v.text));
+  return v.text;
+}
+
+std::string vec3_expectation(const Bounds& b) {
+  const std::string range = b.describe();
+  return "a sequence of 3 numbers" + (range.empty() ? "" : " " + range);
+}
+
+Eigen::Vector3d read_vec3(const Value& v, const std::string& path, const Bounds& b) {
+  const std::string expected = vec3_expectation(b);
+  if (v.kind != Value::Kind::sequence) fail_value(v, path, expected, describe(v));
+  if (v.items.size() != 3) fail_value(v, path, expected, describe_length(v));
+  Eigen::Vector3d out;
+  for (int i = 0; i < 3; ++i)
+    out[i] = read_number(v.items[static_cast<std::size_t>(i)], path + "[" + std::to_string(i) + "]", b);
+  return out;
+}
+
+Bounds make_bounds(double lo, double hi, bool lo_open, bool hi_open) {
+  if (!(lo <= hi)) throw std::invalid_argument("yamlcfg::Bounds: lo must not exceed hi (nor be NaN)");
+  return Bounds{lo, hi, lo_open, hi_open};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Loading
+
+// Where the nodes being converted come from. Override values have no useful line/column of
+// their own, so all of them point at the --set text.
+struct Source {
+  std::string name;
+  bool fixed = false;
+
+  Mark at(const YAML::Mark& m) const {
+    if (fixed || m.line < 0) return Mark{name, 0, 0};
+    return Mark{name, m.line + 1, m.column + 1};
+  }
+};
+
+// Copies a yaml-cpp tree into Values, enforcing the structural rules on the way.
+class Converter {
+ public:
+  Converter(const Source& source, std::size_t& node_count, std::string path, int depth)
+      : source_(source), node_count_(node_count), path_(std::move(path)), base_depth_(depth) {}
+
+  Value run(const YAML::Node& node);
+
+ private:
+  std::size_t count(const YAML::Node& y, int depth, std::size_t budget);
+  Value convert(const YAML::Node& y, int depth);
+  void check_tag(const YAML::Node& y, const Mark& mark) const;
+  void open(const YAML::Node& y, const Mark& mark);
+
+  const Source& source_;
+  std::size_t& node_count_;
+  std::string path_;  // key path of the node being converted, for messages
+  int base_depth_;
+  // Collections on the current path. yaml-cpp resolves `&x [*x]` into a node that contains
+  // itself, so an alias naming an open collection would recurse forever.
+  std::vector<YAML::Node> open_;
+};
+
+Value Converter::run(const YAML::Node& node) {
+  // Count before copying, so that an alias bomb is refused without first allocating a million
+  // nodes. convert() counts again, as a safety net; keys are not counted by either.
+  const std::size_t budget = kMaxNodes - node_count_;
+  if (count(node, base_depth_, budget) > budget)
+    throw ConfigError(source_.at(node.Mark()), path_,
+                      "more than " + std::to_string(kMaxNodes) + " YAML nodes (aliases count at every use)");
+  return convert(node, base_depth_);
+}
+
+// Nodes that `y` expands to, stopping once over `budget`. Too deep or cyclic parts are not
+// followed: convert() reports them with their key path.
+std::size_t Converter::count(const YAML::Node& y, int depth, std::size_t budget) {
+  std::size_t n = 1;
+  if (depth > kMaxDepth || !(y.IsSequence() || y.IsMap())) return n;
+  for (const YAML::Node& o : open_)
+    if (o.is(y)) return n;
+  open_.push_back(y);
+  const bool is_map = y.IsMap();
+  for (auto it = y.begin(); it != y.end() && n <= budget; ++it) {
+    const auto item = *it;  // a copy: yaml-cpp's iterator hands out temporaries
+    n += count(is_map ? item.second : item, depth + 1, budget - n);
+  }
+  open_.pop_back();
+  return n;
+}
+
+void Converter::check_tag(const YAML::Node& y, const Mark& mark) const {
+  // yaml-cpp reports "?" for plain nodes, "!" for quoted scalars, "" for nulls; anything else was
+  // written by the user (!!str, !include, ...) and would be silently ignored by the accessors.
+  const std::string& tag = y.Tag();
+  if (!tag.empty() && tag != "?" && tag != "!")
+    throw ConfigError(mark, path_, "expected a value without a YAML tag, found the tag " + tag);
+}
+
+void Converter::open(const YAML::Node& y, const Mark& mark) {
+  for (const YAML::Node& o : open_)
+    if (o.is(y)) throw ConfigError(mark, path_, "alias cycle (an alias refers to a node that contains it)");
+  open_.push_back(y);
+}
+
+Value Converter::convert(const YAML::Node& y, int depth) {
+  const Mark mark = source_.at(y.Mark());
+  if (++node_count_ > kMaxNodes)
+    throw ConfigError(mark, path_,
+                      "more than " + std::to_string(kMaxNodes) + " YAML nodes (aliases count at every use)");
+  if (depth > kMaxDepth)
+    throw ConfigError(mark, path_, "nested deeper than " + std::to_string(kMaxDepth) + " levels");
+  check_tag(y, mark);
+
+  Value v;
+  v.mark = mark;
+  switch (y.Type()) {
+    case YAML::NodeType::Null:
+      return v;
+    case YAML::NodeType::Scalar:
+      v.kind = Value::Kind::scalar;
+      v.text = y.Scalar();
+      v.quoted = y.Tag() == "!";
+      return v;
+    case YAML::NodeType::Sequence: {
+      open(y, mark);
+      v.kind = Value::Kind::sequence;
+      const std::size_t len = path_.size();
+      std::size_t i = 0;
+      for (const YAML::Node& item : y) {
+        path_ += "[" + std::to_string(i++) + "]";
+        v.items.push_back(convert(item, depth + 1));
+        path_.resize(len);
+      }
+      open_.pop_back();
+      return v;
+    }
+    case YAML::NodeType::Map: {
+      open(y, mark);
+      v.kind = Value::Kind::mapping;
+      const std::size_t len = path_.size();
+      // yaml-cpp 0.7 keeps duplicate keys as separate pairs and lookups see only the first.
+      std::unordered_map<std::string, std::size_t> index;
+      // Range-for keeps each pair alive; yaml-cpp's it->first would point into a dead proxy.
+      for (const auto& pair : y) {
+        const YAML::Node& k = pair.first;
+        const Mark key_mark = source_.at(k.Mark());
+        if (!k.IsScalar()) {
+          const char* kind = k.IsNull() ? "null" : k.IsSequence() ? "a sequence" : "a mapping";
+          throw ConfigError(key_mark, path_, std::string("expected a scalar key, found ") + kind);
+        }
+        check_tag(k, key_mark);
+        const std::string key = k.Scalar();
+        path_ = join_key(path_, key);
+        const auto [pos, inserted] = index.emplace(key, v.entries.size());
+        if (!inserted)
+          throw ConfigError(
+              key_mark, path_,
+              "duplicate key (first defined at " + to_string(v.entries[pos->second].key_mark) + ")");
+        Value value = convert(pair.second, depth + 1);
+        // An empty value gets the mark of the token after it, often on the next line.
+        if (value.kind == Value::Kind::null) value.mark = key_mark;
+        v.entries.push_back(Entry{key, key_mark, std::move(value)});
+        path_.resize(len);
+      }
+      open_.pop_back();
+      return v;
+    }
+    case YAML::NodeType::Undefined:
+      break;
+  }
+  throw ConfigError(mark, path_, "undefined YAML node");
+}
+
+// Counts documents without building nodes.
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  int documents = 0;
+  YAML::Mark second;
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents == 2) second = mark;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// Converts yaml-cpp's exceptions, whose marks are 0-based, into ConfigErrors.
+template <class F>
+auto with_yaml_errors(const Source& source, const std::string& key_path, F&& f) {
+  try {
+    return f();
+  } catch (const YAML::DeepRecursion& e) {
+    throw ConfigError(source.at(e.mark), key_path,
+                      "nested deeper than " + std::to_string(kMaxDepth) + " levels (YAML parser gave up)");
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(source.at(e.mark), key_path, "YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(source.at(e.mark), key_path, "YAML error: " + e.msg);
+  }
+}
+
+// The first document of `text`. It is parsed from memory (the same YAML::Load that
+// YAML::LoadFile runs) so that the digest covers exactly the bytes that were parsed.
+YAML::Node parse_document(const std::string& text, const Source& source, const std::string& key_path) {
+  return with_yaml_errors(source, key_path, [&] {
+    std::istringstream in(text);
+    return YAML::Load(in);
+  });
+}
+
+// Refuses a second document, which YAML::Load would drop silently. Called after the root's type
+// check, whose message is the more useful one for junk such as a lone ",".
+void check_single_document(const std::string& text, const Source& source, const std::string& key_path) {
+  const DocumentCounter counter = with_yaml_errors(source, key_path, [&] {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentCounter c;
+    while (c.documents < 2 && parser.HandleNextDocument(c)) {
+    }
+    return c;
+  });
+  if (counter.documents > 1)
+    throw ConfigError(source.at(counter.second), key_path,
+                      "expected a single YAML document, found a second one");
+}
+
+std::string read_bytes(const std::string& name, const Mark& site, const std::string& site_path) {
+  std::error_code ec;
+  const auto status = fs::status(name, ec);
+  if (!fs::exists(status))
+    throw ConfigError(site, site_path, "cannot open " + quote_whole(name) + ": no such file");
+  if (fs::is_directory(status))
+    throw ConfigError(site, site_path, "cannot open " + quote_whole(name) + ": a directory");
+  std::ifstream in(name, std::ios::binary);
+  if (!in) throw ConfigError(site, site_path, "cannot open " + quote_whole(name) + ": not readable");
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw ConfigError(site, site_path, "cannot read " + quote_whole(name));
+  return bytes;
+}
+
+// Same file reached by different spellings must compare equal for the cycle check.
+std::string file_identity(const std::string& name) {
+  std::error_code ec;
+  const fs::path canonical = fs::weakly_canonical(name, ec);
+  if (!ec) return canonical.string();
+  return fs::absolute(name, ec).lexically_normal().string();
+}
+
+struct Include {
+  std::string name;  // resolved against the including file's directory
+  Mark mark;
+  std::string path;  // "include" or "include[i]"
+};
+
+// One step of an override key path: a mapping key or a sequence index.
+struct Step {
+  std::string key;
+  std::size_t index = 0;
+  bool is_index = false;
+};
+
+class Loader {
+ public:
+  explicit Loader(Loaded& out) : out_(out) {}
+
+  Value load_file(const std::string& name, const Mark& site, const std::string& site_path);
+  void apply_override(Value& root, const std::string& text);
+
+ private:
+  std::vector<Include> take_includes(Value& root, const std::string& file) const;
+  static std::vector<Step> parse_key_path(const std::string& key_path, const Mark& at);
+  static Value& step_into(Value& parent, const Step& step, std::string& shown, const Mark& at);
+
+  Loaded& out_;
+  std::size_t node_count_ = 0;
+  std::vector<std::pair<std::string, std::string>> open_files_;  // (identity, name), include chain
+  std::unordered_map<std::string, std::string> done_files_;      // identity -> name
+};
+
+Value Loader::load_file(const std::string& name, const Mark& site, const std::string& site_path) {
+  const std::string id = file_identity(name);
+  for (std::size_t i = 0; i < open_files_.size(); ++i) {
+    if (open_files_[i].first != id) continue;
+    std::string chain;
+    for (std::size_t j = i; j < open_files_.size(); ++j) chain += open_files_[j].second + " -> ";
+    throw ConfigError(site, site_path, "include cycle: " + chain + name);
+  }
+  if (const auto it = done_files_.find(id); it != done_files_.end())
+    throw ConfigError(
+        site, site_path,
+        "file " + quote_whole(name) + " is included twice (first as " + quote_whole(it->second) + ")");
+
+  const std::string bytes = read_bytes(name, site, site_path);
+  out_.files.push_back(name);
+  out_.digest_material += "file " + std::to_string(name.size()) + ":" + name + " " +
+                          std::to_string(bytes.size()) + ":" + bytes + "\n";
+
+  const Source source{name, false};
+  const YAML::Node doc = parse_document(bytes, source, "");
+  if (!doc.IsMap()) {
+    const std::string expected = "expected a mapping at the root, found ";
+    if (doc.IsNull() && doc.Mark().line < 0)
+      throw ConfigError(Mark{name, 1, 1}, "", expected + "an empty document");
+    const char* found = doc.IsNull() ? "null" : doc.IsSequence() ? "a sequence" : nullptr;
+    throw ConfigError(source.at(doc.Mark()), "",
+                      expected + (found ? std::string(found) : "the scalar " + quote(doc.Scalar())));
+  }
+  check_single_document(bytes, source, "");
+
+  open_files_.emplace_back(id, name);
+  Value root = Converter(source, node_count_, "", 1).run(doc);
+  const std::vector<Include> includes = take_includes(root, name);
+  if (!includes.empty()) {
+    std::unordered_map<std::string, std::size_t> index;
+    for (std::size_t i = 0; i < root.entries.size(); ++i) index.emplace(root.entries[i].key, i);
+    for (const Include& inc : includes) {
+      Value sub = load_file(inc.name, inc.mark, inc.path);
+      for (Entry& e : sub.entries) {
+        const auto [pos, inserted] = index.emplace(e.key, root.entries.size());
+        if (!inserted)
+          throw ConfigError(
+              e.key_mark, e.key,
+              "top-level key defined twice (first at " + to_string(root.entries[pos->second].key_mark) + ")");
+        root.entries.push_back(std::move(e));
+      }
+    }
+  }
+  open_files_.pop_back();
+  done_files_.emplace(id, name);
+  return root;
+}
+
+std::vector<Include> Loader::take_includes(Value& root, const std::string& file) const {
+  const auto it = std::find_if(root.entries.begin(), root.entries.end(),
+                               [](const Entry& e) { return e.key == "include"; });
+  if (it == root.entries.end()) return {};
+  const Value value = std::move(it->value);
+  root.entries.erase(it);
+
+  const fs::path base = fs::path(file).parent_path();
+  const auto resolve = [&](const Value& v, const std::string& path) {
+    if (v.kind != Value::Kind::scalar || v.text.empty()) fail_value(v, path, "a file name", describe(v));
+    return Include{(base / v.text).lexically_normal().string(), v.mark, path};
+  };
+  std::vector<Include> out;
+  if (value.kind == Value::Kind::scalar) {
+    out.push_back(resolve(value, "include"));
+  } else if (value.kind == Value::Kind::sequence) {
+    for (std::size_t i = 0; i < value.items.size(); ++i)
+      out.push_back(resolve(value.items[i], "include[" + std::to_string(i) + "]"));
+  } else {
+    fail_value(value, "include", "a file name or a sequence of file names", describe(value));
+  }
+  return out;
+}
+
+std::vector<Step> Loader::parse_key_path(const std::string& key_path, const Mark& at) {
+  const auto bad = [&]() {
+    throw ConfigError(
+        at, "",
+        "expected key.path=value (keys joined by '.', sequence indices like cases[2]), found the key path " +
+            quote(key_path));
+  };
+  std::vector<Step> steps;
+  const std::size_t n = key_path.size();
+  std::size_t i = 0;
+  while (true) {
+    const std::size_t start = i;
+    while (i < n && key_path[i] != '.' && key_path[i] != '[' && key_path[i] != ']') ++i;
+    if (i == start) bad();
+    steps.push_back(Step{key_path.substr(start, i - start), 0, false});
+    while (i < n && key_path[i] == '[') {
+      const std::size_t digits = ++i;
+      while (i < n && is_digit(key_path[i])) ++i;
+      if (i == digits || i == n || key_path[i] != ']') bad();
+      Step step;
+      step.is_index = true;
+      const auto [end, ec] = std::from_chars(key_path.data() + digits, key_path.data() + i, step.index);
+      if (ec != std::errc() || end != key_path.data() + i) bad();
+      steps.push_back(step);
+      ++i;
+    }
+    if (i == n) break;
+    if (key_path[i] != '.') bad();
+    ++i;
+  }
+  return steps;
+}
+
+Value& Loader::step_into(Value& parent, const Step& step, std::string& shown, const Mark& at) {
+  const std::string parent_name = shown.empty() ? "the root" : shown;
+  if (!step.is_index) {
+    shown = join_key(shown, step.key);
+    if (parent.kind != Value::Kind::mapping)
+      throw ConfigError(at, shown,
+                        "unknown key path (" + parent_name + " is " + describe(parent) + ", not a mapping)");
+    for (Entry& e : parent.entries)
+      if (e.key == step.key) return e.value;
+    throw ConfigError(at, shown, "unknown key path (" + parent_name + " has no key " + quote(step.key) + ")");
+  }
+  shown += "[" + std::to_string(step.index) + "]";
+  if (parent.kind != Value::Kind::sequence)
+    throw ConfigError(at, shown,
+                      "unknown key path (" + parent_name + " is " + describe(parent) + ", not a sequence)");
+  if (step.index >= parent.items.size())
+    throw ConfigError(at, shown,
+                      "unknown key path (" + parent_name + " has " +
+                          count_items(parent.items.size(), "element", "elements") + ")");
+  return parent.items[step.index];
+}
+
+void Loader::apply_override(Value& root, const std::string& text) {
+  out_.digest_material += "set " + std::to_string(text.size()) + ":" + text + "\n";
+  const Source source{"--set " + text, true};
+  const Mark at{source.name, 0, 0};
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos) throw ConfigError(at, "", "expected key.path=value, found no '='");
+  const std::vector<Step> steps = parse_key_path(text.substr(0, eq), at);
+
+  // Walk to the parent first: a missing parent is an error even if the value is bad too.
+  Value* parent = &root;
+  std::string shown;
+  for (std::size_t i = 0; i + 1 < steps.size(); ++i) parent = &step_into(*parent, steps[i], shown, at);
+  const Step& leaf = steps.back();
+  const std::string leaf_path =
+      leaf.is_index ? shown + "[" + std::to_string(leaf.index) + "]" : join_key(shown, leaf.key);
+  if (!leaf.is_index && parent->kind != Value::Kind::mapping)
+    throw ConfigError(at, leaf_path,
+                      "unknown key path (" + (shown.empty() ? std::string("the root") : shown) + " is " +
+                          describe(*parent) + ", not a mapping)");
+
+  const std::string value_text = text.substr(eq + 1);
+  const YAML::Node y = parse_document(value_text, source, leaf_path);
+  check_single_document(value_text, source, leaf_path);
+  if ((y.IsSequence() || y.IsMap()) && y.Style() == YAML::EmitterStyle::Block)
+    throw ConfigError(
+        at, leaf_path,
+        std::string("expected a scalar or a flow value such as [1, 2] or {a: 1}, found a block ") +
+            (y.IsMap() ? "mapping" : "sequence"));
+  Value value = Converter(source, node_count_, leaf_path, static_cast<int>(steps.size()) + 1).run(y);
+
+  if (leaf.is_index) {
+    std::string ignored = shown;
+    step_into(*parent, leaf, ignored, at) = std::move(value);
+    return;
+  }
+  for (Entry& e : parent->entries) {
+    if (e.key == leaf.key) {
+      e.value = std::move(value);
+      return;
+    }
+  }
+  parent->entries.push_back(Entry{leaf.key, at, std::move(value)});
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+std::string to_string(const Mark& mark) {
+  if (mark.line == 0) return mark.file;
+  return mark.file + ":" + std::to_string(mark.line) + ":" + std::to_string(mark.column);
+}
+
+ConfigError::ConfigError(Mark mark, std::string key_path, const std::string& detail)
+    : std::runtime_error(compose(mark, key_path, detail)),
+      mark_(std::move(mark)),
+      key_path_(std::move(key_path)) {}
+
+Bounds Bounds::any() { return Bounds{}; }
+Bounds Bounds::positive() { return greater_than(0.0); }
+Bounds Bounds::nonnegative() { return at_least(0.0); }
+Bounds Bounds::closed(double lo, double hi) { return make_bounds(lo, hi, false, false); }
+Bounds Bounds::open(double lo, double hi) { return make_bounds(lo, hi, true, true); }
+Bounds Bounds::open_closed(double lo, double hi) { return make_bounds(lo, hi, true, false); }
+Bounds Bounds::closed_open(double lo, double hi) { return make_bounds(lo, hi, false, true); }
+Bounds Bounds::at_least(double lo) { return make_bounds(lo, Bounds{}.hi, false, true); }
+Bounds Bounds::greater_than(double lo) { return make_bounds(lo, Bounds{}.hi, true, true); }
+Bounds Bounds::at_most(double hi) { return make_bounds(Bounds{}.lo, hi, true, false); }
+Bounds Bounds::less_than(double hi) { return make_bounds(Bounds{}.lo, hi, true, true); }
+
+bool Bounds::contains(double x) const {
+  if (!std::isfinite(x)) return false;
+  const bool above_lo = lo_open ? x > lo : x >= lo;
+  const bool below_hi = hi_open ? x < hi : x <= hi;
+  return above_lo && below_hi;
+}
+
+std::string Bounds::describe() const {
+  const bool has_lo = std::isfinite(lo);
+  const bool has_hi = std::isfinite(hi);
+  if (!has_lo && !has_hi) return "";
+  if (!has_hi) return (lo_open ? "> " : ">= ") + format_number(lo);
+  if (!has_lo) return (hi_open ? "< " : "<= ") + format_number(hi);
+  return std::string("in ") + (lo_open ? "(" : "[") + format_number(lo) + ", " + format_number(hi) +
+         (hi_open ? ")" : "]");
+}
+
+const Value* Value::find(const std::string& key) const {
+  for (const Entry& e : entries)
+    if (e.key == key) return &e.value;
+  return nullptr;
+}
+
+Loaded load(const std::string& path, const std::vector<std::string>& overrides) {
+  Loaded out;
+  Loader loader(out);
+  Value root = loader.load_file(path, Mark{path, 0, 0}, "");
+  for (const std::string& text : overrides) loader.apply_override(root, text);
+  out.root = std::make_shared<const Value>(std::move(root));
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Map
+
+// Keys asked for, per mapping node. Keyed by node so that every view of one mapping agrees.
+struct Map::State {
+  struct Asked {
+    std::vector<std::string> order;  // for the "expected one of" list
+    std::unordered_set<std::string> set;
+  };
+  std::unordered_map<const Value*, Asked> asked;
+};
+
+Map::Map(std::shared_ptr<const Value> node, std::shared_ptr<State> state, std::string path)
+    : node_(std::move(node)), state_(std::move(state)), path_(std::move(path)) {}
+
+Map root(const Loaded& loaded) {
+  if (!loaded.root || loaded.root->kind != Value::Kind::mapping)
+    throw std::logic_error("yamlcfg::root: Loaded holds no root mapping (not produced by load())");
+  return Map(loaded.root, std::make_shared<Map::State>(), "");
+}
+
+std::string Map::key_path(const std::string& key) const { return join_key(path_, key); }
+
+const Value* Map::lookup(const std::string& key) {
+  State::Asked& asked = state_->asked[node_.get()];
+  if (asked.set.insert(key).second) asked.order.push_back(key);
+  return node_->find(key);
+}
+
+const Value& Map::require(const std::string& key, const std::string& expected) {
+  const Value* v = lookup(key);
+  if (v == nullptr)
+    throw ConfigError(node_->mark, key_path(key), "missing required key (expected " + expected + ")");
+  return *v;
+}
+
+Map Map::child(const Value& node, std::string path) const {
+  // Aliasing constructor: points at the child while owning the whole tree.
+  return Map(std::shared_ptr<const Value>(node_, &node), state_, std::move(path));
+}
+
+double Map::num(const std::string& key, Bounds b) {
+  return read_number(require(key, number_expectation(b)), key_path(key), b);
+}
+
+double Map::num(const std::string& key, double def, Bounds b) {
+  const Value* v = lookup(key);
+  return v ? read_number(*v, key_path(key), b) : def;
+}
+
+std::int64_t Map::integer(const std::string& key, std::int64_t lo, std::int64_t hi) {
+  return read_integer(require(key, integer_expectation(lo, hi)), key_path(key), lo, hi);
+}
+
+std::int64_t Map::integer(const std::string& key, std::int64_t def, std::int64_t lo, std::int64_t hi) {
+  const Value* v = lookup(key);
+  return v ? read_integer(*v, key_path(key), lo, hi) : def;
+}
+
+bool Map::boolean(const std::string& key) {
+  return read_boolean(require(key, "true or false"), key_path(key));
+}
+
+bool Map::boolean(const std::string& key, bool def) {
+  const Value* v = lookup(key);
+  return v ? read_boolean(*v, key_path(key)) : def;
+}
+
+std::string Map::str(const std::string& key) { return read_string(require(key, "a string"), key_path(key)); }
+
+std::string Map::str(const std::string& key, const std::string& def) {
+  const Value* v = lookup(key);
+  return v ? read_string(*v, key_path(key)) : def;
+}
+
+std::string Map::choice(const std::string& key, const std::vector<std::string>& allowed) {
+  return read_choice(require(key, choice_expectation(allowed)), key_path(key), allowed);
+}
+
+std::string Map::choice(const std::string& key, const std::string& def,
+                        const std::vector<std::string>& allowed) {
+  const Value* v = lookup(key);
+  return v ? read_choice(*v, key_path(key), allowed) : def;
+}
+
+Eigen::Vector3d Map::vec3(const std::string& key, Bounds b) {
+  return read_vec3(require(key, vec3_expectation(b)), key_path(key), b);
+}
+
+Eigen::Vector3d Map::vec3(const std::string& key, const Eigen::Vector3d& def, Bounds b) {
+  const Value* v = lookup(key);
+  return v ? read_vec3(*v, key_path(key), b) : def;
+}
+
+Eigen::MatrixXd Map::matrix(const std::string& key, int rows, int cols, Bounds b) {
+  if (rows == 0 || rows < -1 || cols == 0 || cols < -1)
+    throw std::invalid_argument("yamlcfg::Map::matrix: rows and cols must be >= 1 or -1 (any)");
+  const std::string range = b.describe();
+  const std::string each = range.empty() ? "" : ", each " + range;
+  const std::string row_text =
+      cols > 0 ? "rows of " + count_items(static_cast<std::size_t>(cols), "number", "numbers")
+               : "equal-length rows of numbers";
+  const std::string expected =
+      (rows > 0 && cols > 0 ? "a " + std::to_string(rows) + "x" + std::to_string(cols) + " matrix ("
+                            : "a matrix (") +
+      (rows > 0 ? std::to_string(rows) + " " : "a sequence of ") + row_text + each + ")";
+
+  const std::string path = key_path(key);
+  const Value& v = require(key, expected);
+  if (v.kind != Value::Kind::sequence) fail_value(v, path, expected, describe(v));
+  if (v.items.empty() || (rows > 0 && v.items.size() != static_cast<std::size_t>(rows)))
+    fail_value(v, path, expected, describe_length(v));
+
+  const std::size_t n_rows = v.items.size();
+  std::size_t n_cols = cols > 0 ? static_cast<std::size_t>(cols) : 0;  // 0: taken from row 0
+  Eigen::MatrixXd out;
+  for (std::size_t r = 0; r < n_rows; ++r) {
+    const Value& row = v.items[r];
+    const std::string row_path = path + "[" + std::to_string(r) + "]";
+    if (row.kind != Value::Kind::sequence || row.items.empty()) {
+      const std::string row_expected =
+          n_cols > 0 ? "a row of " + count_items(n_cols, "number", "numbers") : "a row of numbers";
+      fail_value(row, row_path, row_expected, describe_length(row));
+    }
+    if (n_cols == 0) n_cols = row.items.size();
+    if (row.items.size() != n_cols)
+      fail_value(row, row_path,
+                 "a row of " + count_items(n_cols, "number", "numbers") + (cols > 0 ? "" : " (as row 0)"),
+                 describe_length(row));
+    if (r == 0) out.resize(static_cast<Eigen::Index>(n_rows), static_cast<Eigen::Index>(n_cols));
+    for (std::size_t c = 0; c < n_cols; ++c)
+      out(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) =
+          read_number(row.items[c], row_path + "[" + std::to_string(c) + "]", b);
+  }
+  return out;
+}
+
+std::vector<double> Map::num_list(const std::string& key, std::size_t min_len, std::size_t max_len,
+                                  Bounds b) {
+  if (min_len > max_len) throw std::invalid_argument("yamlcfg::Map::num_list: min_len > max_len");
+  std::string expected = "a sequence of ";
+  if (min_len == max_len)
+    expected += count_items(min_len, "number", "numbers");
+  else if (max_len == std::numeric_limits<std::size_t>::max())
+    expected += min_len == 0 ? "numbers" : "at least " + count_items(min_len, "number", "numbers");
+  else
+    expected += std::to_string(min_len) + " to " + std::to_string(max_len) + " numbers";
+  const std::string range = b.describe();
+  if (!range.empty()) expected += " " + range;
+
+  const std::string path = key_path(key);
+  const Value& v = require(key, expected);
+  if (v.kind != Value::Kind::sequence) fail_value(v, path, expected, describe(v));
+  if (v.items.size() < min_len || v.items.size() > max_len) fail_value(v, path, expected, describe_length(v));
+  std::vector<double> out;
+  out.reserve(v.items.size());
+  for (std::size_t i = 0; i < v.items.size(); ++i)
+    out.push_back(read_number(v.items[i], path + "[" + std::to_string(i) + "]", b));
+  return out;
+}
+
+std::vector<std::string> Map::str_list(const std::string& key) {
+  const std::string path = key_path(key);
+  const Value& v = require(key, "a sequence of strings");
+  if (v.kind != Value::Kind::sequence) fail_value(v, path, "a sequence of strings", describe(v));
+  std::vector<std::string> out;
+  out.reserve(v.items.size());
+  for (std::size_t i = 0; i < v.items.size(); ++i)
+    out.push_back(read_string(v.items[i], path + "[" + std::to_string(i) + "]"));
+  return out;
+}
+
+bool Map::has(const std::string& key) const { return node_->find(key) != nullptr; }
+
+Map Map::map(const std::string& key) {
+  const std::string path = key_path(key);
+  const Value& v = require(key, "a mapping");
+  if (v.kind != Value::Kind::mapping) fail_value(v, path, "a mapping", describe(v));
+  return child(v, path);
+}
+
+std::vector<Map> Map::map_list(const std::string& key) {
+  const std::string path = key_path(key);
+  const Value& v = require(key, "a sequence of mappings");
+  if (v.kind != Value::Kind::sequence) fail_value(v, path, "a sequence of mappings", describe(v));
+  std::vector<Map> out;
+  out.reserve(v.items.size());
+  for (std::size_t i = 0; i < v.items.size(); ++i) {
+    const Value& item = v.items[i];
+    const std::string item_path = path + "[" + std::to_string(i) + "]";
+    if (item.kind != Value::Kind::mapping) fail_value(item, item_path, "a mapping", describe(item));
+    out.push_back(child(item, item_path));
+  }
+  return out;
+}
+
+std::vector<std::string> Map::keys() const {
+  std::vector<std::string> out;
+  out.reserve(node_->entries.size());
+  for (const Entry& e : node_->entries) out.push_back(e.key);
+  return out;
+}
+
+void Map::consume(const std::string& key) { lookup(key); }
+
+void Map::fail(const std::string& key, const std::string& expected, const std::string& found) const {
+  throw ConfigError(mark(key), key_path(key), "expected " + expected + ", found " + found);
+}
+
+void Map::fail_here(const std::string& message) const { throw ConfigError(mark(), path_, message); }
+
+Mark Map::mark() const { return node_->mark; }
+
+Mark Map::mark(const std::string& key) const {
+  const Value* v = node_->find(key);
+  return v ? v->mark : node_->mark;
+}
+
+void Map::done() const {
+  const auto it = state_->asked.find(node_.get());
+  for (const Entry& e : node_->entries) {
+    if (it != state_->asked.end() && it->second.set.count(e.key) != 0) continue;
+    const std::string known = it == state_->asked.end() ? "" : join_list(it->second.order);
+    throw ConfigError(e.key_mark, key_path(e.key),
+                      known.empty() ? "unknown key (this mapping takes no keys)"
+                                    : "unknown key (expected one of: " + known + ")");
+  }
+}
+
+}  // namespace wtsim::yamlcfg

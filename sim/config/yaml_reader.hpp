@@ -1,0 +1,207 @@
+#pragma once
+// Strict reading of YAML config files (STYLE.md "Strict config as plain structs").
+//
+// load() reads the root file and its includes into one merged tree, applies the command-line
+// --set overrides, and keeps every file's bytes for the config digest. Map is the strict view a
+// config loader walks to fill its parameter structs: each accessor reads one key and marks it
+// consumed; done() then rejects every key nobody read, so a misspelt key is an error instead of a
+// silently used default. Every error is a ConfigError whose message starts with the place it
+// points at and the key path:
+//
+//   plant.yaml:12:18: cables.front.stiffness_N_m: expected a number > 0, found -40
+//   --set cases[3].amplitude_deg=x: cases[3].amplitude_deg: expected a number, found "x"
+//
+// Numbers must be plain decimal literals (3, 0.5, -2.0e-3, 30.); hexadecimal, octal-looking,
+// quoted, boolean-like and non-finite values are rejected with a hint. A key that is present with
+// an empty value (`key:`) is null, which every accessor rejects, also the optional ones: only an
+// absent key takes the default.
+//
+// Typical use:
+//   const yamlcfg::Loaded cfg = yamlcfg::load(path, set_overrides);
+//   yamlcfg::Map r = yamlcfg::root(cfg);
+//   yamlcfg::Map cable = r.map("cable");
+//   p.stiffness_N_m = cable.num("stiffness_N_m", yamlcfg::Bounds::positive());
+//   p.damping_N_s_m = cable.num("damping_N_s_m", 0.0, yamlcfg::Bounds::nonnegative());
+//   cable.done();
+//   r.done();
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace wtsim::yamlcfg {
+
+/// A place in the input. Lines and columns are 1-based. For a --set override, `file` is the
+/// override as typed ("--set key=value") and line = column = 0; an error about a whole file
+/// (e.g. it cannot be opened) also has line = 0.
+struct Mark {
+  std::string file;
+  int line = 0;
+  int column = 0;
+};
+
+/// "file:line:col", or only `file` when line == 0.
+std::string to_string(const Mark& mark);
+
+/// A user error in the configuration (bad file, bad syntax, bad or unknown key).
+/// what() is "<mark>: <key.path>: <detail>", the key path left out when empty; detail is usually
+/// "expected <X>, found <Y>".
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(Mark mark, std::string key_path, const std::string& detail);
+  const Mark& mark() const noexcept { return mark_; }
+  const std::string& key_path() const noexcept { return key_path_; }
+
+ private:
+  Mark mark_;
+  std::string key_path_;
+};
+
+/// Accepted range of a number. Every Bounds also demands a finite value.
+struct Bounds {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = true;  ///< lo itself is excluded
+  bool hi_open = true;  ///< hi itself is excluded
+
+  static Bounds any();                              ///< finite
+  static Bounds positive();                         ///< > 0
+  static Bounds nonnegative();                      ///< >= 0
+  static Bounds closed(double lo, double hi);       ///< [lo, hi]
+  static Bounds open(double lo, double hi);         ///< (lo, hi)
+  static Bounds open_closed(double lo, double hi);  ///< (lo, hi]
+  static Bounds closed_open(double lo, double hi);  ///< [lo, hi)
+  static Bounds at_least(double lo);                ///< >= lo
+  static Bounds greater_than(double lo);            ///< > lo
+  static Bounds at_most(double hi);                 ///< <= hi
+  static Bounds less_than(double hi);               ///< < hi
+
+  bool contains(double x) const;
+  /// The range as text for messages: "> 0", "in [0, 1]", or "" for any().
+  std::string describe() const;
+};
+
+struct Entry;
+
+/// One node of the loaded tree: yaml-cpp's node copied together with the file it came from.
+/// The tree is a plain tree (aliases are expanded), so every node has exactly one key path.
+struct Value {
+  enum class Kind { null, scalar, sequence, mapping };
+  Kind kind = Kind::null;
+  Mark mark;                   ///< where the node starts; for a null map value, its key's mark
+  std::string text;            ///< scalar: the text without quotes
+  bool quoted = false;         ///< scalar was quoted or a block scalar: a string, never a number
+  std::vector<Value> items;    ///< sequence elements
+  std::vector<Entry> entries;  ///< mapping entries in file order; keys are unique
+
+  /// The value stored under `key` of a mapping, or nullptr.
+  const Value* find(const std::string& key) const;
+};
+
+struct Entry {
+  std::string key;
+  Mark key_mark;
+  Value value;
+};
+
+/// The root file plus its includes, merged, with the --set overrides applied.
+struct Loaded {
+  std::shared_ptr<const Value> root;  ///< the merged root mapping, without its `include` key
+  /// Input of the config digest (config_sha256), to be hashed by the caller: for every file read,
+  /// in order, "file <name length>:<name> <byte count>:<bytes>\n"; then for every override
+  /// "set <length>:<key=value>\n". The length prefixes keep the concatenation unambiguous.
+  std::string digest_material;
+  std::vector<std::string> files;  ///< files read, in order (as named by the user / the include)
+};
+
+/// Loads `path` (one YAML document; the root must be a mapping) and, recursively, the files
+/// named by its top-level `include:` (a file name or a sequence of them, relative to the
+/// including file's directory). The included files' top-level keys are merged into the root; a
+/// top-level key defined twice is an error naming both places, as are include cycles and a file
+/// included twice. Then each override "a.b.c=value" is applied in order: the value text is
+/// parsed as a YAML scalar or flow node (`x=[1, 2, 3]`), the parent a.b (which may index into
+/// sequences: `cases[2].amplitude_deg=3`) must exist and be a mapping, and the leaf key may be
+/// new (so that done() reports a misspelt one, located at the --set text).
+/// Rejected, as ConfigError: unreadable files, YAML syntax errors, more than one document, a
+/// root that is not a mapping, duplicate keys at any depth, non-scalar keys, YAML tags, nesting
+/// deeper than 64 levels, more than 1,000,000 nodes (aliases counted at every use), alias cycles.
+Loaded load(const std::string& path, const std::vector<std::string>& overrides = {});
+
+/// Strict view of one mapping of a Loaded tree at a key path. Copies share the record of which
+/// keys were read, as do all views of the same mapping obtained from one root() call.
+class Map {
+ public:
+  /// Plain decimal number within `b`.
+  double num(const std::string& key, Bounds b = Bounds::any());
+  double num(const std::string& key, double def, Bounds b = Bounds::any());
+  /// Plain decimal integer (no fraction, no exponent) in [lo, hi].
+  std::int64_t integer(const std::string& key, std::int64_t lo, std::int64_t hi);
+  std::int64_t integer(const std::string& key, std::int64_t def, std::int64_t lo, std::int64_t hi);
+  /// Exactly `true` or `false`.
+  bool boolean(const std::string& key);
+  bool boolean(const std::string& key, bool def);
+  /// Any scalar, quoted or not, as its text.
+  std::string str(const std::string& key);
+  std::string str(const std::string& key, const std::string& def);
+  /// A string out of `allowed`; the error lists them.
+  std::string choice(const std::string& key, const std::vector<std::string>& allowed);
+  std::string choice(const std::string& key, const std::string& def, const std::vector<std::string>& allowed);
+  /// A sequence of exactly 3 numbers, each within `b`.
+  Eigen::Vector3d vec3(const std::string& key, Bounds b = Bounds::any());
+  Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& def, Bounds b = Bounds::any());
+  /// A sequence of rows, each a sequence of numbers within `b`, all rows of equal length.
+  /// rows / cols = -1: any count >= 1.
+  Eigen::MatrixXd matrix(const std::string& key, int rows, int cols, Bounds b = Bounds::any());
+  /// A sequence of min_len..max_len numbers, each within `b`.
+  std::vector<double> num_list(const std::string& key, std::size_t min_len, std::size_t max_len,
+                               Bounds b = Bounds::any());
+  /// A sequence (possibly empty) of scalars.
+  std::vector<std::string> str_list(const std::string& key);
+
+  /// Whether the key is present (whatever its value). Does not consume it.
+  bool has(const std::string& key) const;
+  /// A nested mapping, path "<path>.<key>".
+  Map map(const std::string& key);
+  /// A sequence (possibly empty) of mappings, paths "<path>.<key>[i]".
+  std::vector<Map> map_list(const std::string& key);
+  /// The keys present, in file order. Does not consume them.
+  std::vector<std::string> keys() const;
+  /// Marks `key` as read, e.g. a key that another part of the loader handles.
+  void consume(const std::string& key);
+
+  /// Throws "<mark(key)>: <path.key>: expected <expected>, found <found>".
+  [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& found) const;
+  /// Throws "<mark()>: <path>: <message>".
+  [[noreturn]] void fail_here(const std::string& message) const;
+  Mark mark() const;                                 ///< where this mapping starts
+  Mark mark(const std::string& key) const;           ///< the key's value, or this mapping if absent
+  const std::string& path() const { return path_; }  ///< "" for the root, "airframe", "cases[3]"
+  /// Throws for the first key (in file order) that no accessor or consume() asked for:
+  /// "<key mark>: <path.key>: unknown key (expected one of: a, b, c)", listing the keys asked for.
+  void done() const;
+
+ private:
+  struct State;
+  friend Map root(const Loaded& loaded);
+  Map(std::shared_ptr<const Value> node, std::shared_ptr<State> state, std::string path);
+
+  std::string key_path(const std::string& key) const;
+  /// Records `key` as asked for and returns its value, or nullptr when absent.
+  const Value* lookup(const std::string& key);
+  /// As lookup, but a missing key is an error describing `expected`.
+  const Value& require(const std::string& key, const std::string& expected);
+  Map child(const Value& node, std::string path) const;
+
+  std::shared_ptr<const Value> node_;  // aliases into the Loaded tree, keeping it alive
+  std::shared_ptr<State> state_;
+  std::string path_;
+};
+
+/// Strict view of the merged root. Each call starts a fresh record of consumed keys.
+Map root(const Loaded& loaded);
+
+}  // namespace wtsim::yamlcfg

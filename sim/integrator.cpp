@@ -1,0 +1,151 @@
+#include "sim/integrator.hpp"
+
+#include <arkode/arkode_erkstep.h>
+#include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
+
+#include <cstdlib>
+#include <cstring>
+
+#include "sim/sundials.hpp"
+
+namespace wtsim::sim {
+
+namespace {
+
+int rhs_callback(realtype t, N_Vector y, N_Vector ydot, void* user) {
+  // No C++ exception may cross into SUNDIALS: OdeSystem::rhs is noexcept by contract.
+  return static_cast<OdeSystem*>(user)->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+}
+
+/// SUNDIALS' *GetReturnFlagName allocate the string with malloc; copy and free it.
+std::string take_name(char* s) {
+  std::string out = s ? s : "UNKNOWN_FLAG";
+  std::free(s);
+  return out;
+}
+
+class ArkodeErk final : public Integrator {
+ public:
+  ArkodeErk(const IntegratorParams& p, OdeSystem& sys, long n, double t0, const double* y0)
+      : y_(n, ctx_) {
+    std::memcpy(y_.data(), y0, sizeof(double) * n);
+    mem_ = ERKStepCreate(rhs_callback, t0, y_.get(), ctx_.get());
+    if (!mem_) throw SolverError("ERKStepCreate", "ERKStepCreate failed");
+    check(ERKStepSStolerances(mem_, p.rtol, p.atol), "ERKStepSStolerances");
+    check(ERKStepSetUserData(mem_, &sys), "ERKStepSetUserData");
+    check(ERKStepSetMaxNumSteps(mem_, p.max_steps), "ERKStepSetMaxNumSteps");
+    t_ = t0;
+  }
+  ~ArkodeErk() override { ERKStepFree(&mem_); }
+
+  void reset(double t, const double* y) override {
+    std::memcpy(y_.data(), y, sizeof(double) * y_.size());
+    check(ERKStepReset(mem_, t, y_.get()), "ERKStepReset");
+    t_ = t;
+  }
+  void advance(double t_out, double* y) override {
+    if (t_out > t_) {
+      check(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime");
+      double tret = t_;
+      check(ERKStepEvolve(mem_, t_out, y_.get(), &tret, ARK_NORMAL), "ERKStepEvolve");
+      t_ = tret;
+    }
+    std::memcpy(y, y_.data(), sizeof(double) * y_.size());
+  }
+  long rhs_evals() const override {
+    long fe = 0;
+    ERKStepGetNumRhsEvals(mem_, &fe);
+    return fe;
+  }
+  double last_step() const override {
+    double h = 0;
+    ERKStepGetLastStep(mem_, &h);
+    return h;
+  }
+
+ private:
+  void check(int flag, const char* call) const {
+    if (flag >= 0) return;
+    const std::string name = take_name(ERKStepGetReturnFlagName(flag));
+    throw SolverError(name, std::string(call) + " returned " + name, t_, last_step());
+  }
+  Context ctx_;
+  Vector y_;
+  void* mem_ = nullptr;
+  double t_ = 0;
+};
+
+class Cvode final : public Integrator {
+ public:
+  Cvode(const IntegratorParams& p, OdeSystem& sys, long n, double t0, const double* y0)
+      : y_(n, ctx_), A_(make_dense_matrix(n, ctx_)), ls_(make_dense_solver(y_, A_, ctx_)) {
+    std::memcpy(y_.data(), y0, sizeof(double) * n);
+    mem_ = CVodeCreate(p.kind == IntegratorKind::cvode_bdf ? CV_BDF : CV_ADAMS, ctx_.get());
+    if (!mem_) throw SolverError("CVodeCreate", "CVodeCreate failed");
+    check(CVodeInit(mem_, rhs_callback, t0, y_.get()), "CVodeInit");
+    check(CVodeSStolerances(mem_, p.rtol, p.atol), "CVodeSStolerances");
+    check(CVodeSetUserData(mem_, &sys), "CVodeSetUserData");
+    check(CVodeSetMaxNumSteps(mem_, p.max_steps), "CVodeSetMaxNumSteps");
+    check(CVodeSetLinearSolver(mem_, ls_.get(), A_.get()), "CVodeSetLinearSolver");
+    t_ = t0;
+  }
+  ~Cvode() override { CVodeFree(&mem_); }
+
+  void reset(double t, const double* y) override {
+    std::memcpy(y_.data(), y, sizeof(double) * y_.size());
+    check(CVodeReInit(mem_, t, y_.get()), "CVodeReInit");
+    t_ = t;
+  }
+  void advance(double t_out, double* y) override {
+    if (t_out > t_) {
+      check(CVodeSetStopTime(mem_, t_out), "CVodeSetStopTime");
+      double tret = t_;
+      check(CVode(mem_, t_out, y_.get(), &tret, CV_NORMAL), "CVode");
+      t_ = tret;
+    }
+    std::memcpy(y, y_.data(), sizeof(double) * y_.size());
+  }
+  long rhs_evals() const override {
+    long fe = 0;
+    CVodeGetNumRhsEvals(mem_, &fe);
+    return fe;
+  }
+  double last_step() const override {
+    double h = 0;
+    CVodeGetLastStep(mem_, &h);
+    return h;
+  }
+
+ private:
+  void check(int flag, const char* call) const {
+    if (flag >= 0) return;
+    const std::string name = take_name(CVodeGetReturnFlagName(flag));
+    throw SolverError(name, std::string(call) + " returned " + name, t_, last_step());
+  }
+  Context ctx_;
+  Vector y_;
+  DenseMatrix A_;
+  LinearSolver ls_;
+  void* mem_ = nullptr;
+  double t_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Integrator> make_integrator(const IntegratorParams& p, OdeSystem& sys, long n,
+                                            double t0, const double* y0) {
+  if (p.kind == IntegratorKind::arkode_erk) return std::make_unique<ArkodeErk>(p, sys, n, t0, y0);
+  return std::make_unique<Cvode>(p, sys, n, t0, y0);
+}
+
+const char* to_string(IntegratorKind k) {
+  switch (k) {
+    case IntegratorKind::arkode_erk: return "arkode_erk";
+    case IntegratorKind::cvode_bdf: return "cvode_bdf";
+    case IntegratorKind::cvode_adams: return "cvode_adams";
+  }
+  return "?";
+}
+
+}  // namespace wtsim::sim

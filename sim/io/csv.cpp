@@ -1,0 +1,127 @@
+#include "sim/io/csv.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "sim/io/files.hpp"
+
+namespace wtsim::io {
+
+namespace {
+
+char* put(char* first, const char* text) {
+  const std::size_t n = std::strlen(text);
+  std::memcpy(first, text, n);
+  return first + n;
+}
+
+}  // namespace
+
+char* format_number_to(char* first, double v, int significant) {
+  if (significant < 1 || significant > 17) {
+    throw std::invalid_argument("format_number: significant digits must be 1..17 (got " +
+                                std::to_string(significant) + ")");
+  }
+  // Fixed spellings for the special values: printf would give "-nan" for some NaN payloads and
+  // "-0" for negative zero, and neither says anything a reader of the CSV needs.
+  if (std::isnan(v)) return put(first, "nan");
+  if (std::isinf(v)) return put(first, v > 0 ? "inf" : "-inf");
+  if (v == 0.0) return put(first, "0");
+  const auto r = std::to_chars(first, first + kMaxNumberChars, v, std::chars_format::general, significant);
+  return r.ptr;  // cannot fail: 17 digits, sign, point and a 3-digit exponent fit in 32 chars
+}
+
+std::string format_number(double v, int significant) {
+  char buf[kMaxNumberChars];
+  const char* end = format_number_to(buf, v, significant);
+  return std::string(buf, static_cast<std::size_t>(end - buf));
+}
+
+void append_csv_cell(std::string& out, std::string_view cell) {
+  if (cell.find_first_of(",\"\r\n") == std::string_view::npos) {
+    out.append(cell.data(), cell.size());
+    return;
+  }
+  out.push_back('"');
+  for (char c : cell) {
+    if (c == '"') out.push_back('"');
+    out.push_back(c);
+  }
+  out.push_back('"');
+}
+
+CsvWriter::CsvWriter(AtomicFile& sink, int significant) : file_(&sink), significant_(significant) {
+  format_number(0.0, significant);  // validates `significant` up front
+  line_.reserve(4096);
+}
+
+CsvWriter::CsvWriter(std::string& sink, int significant) : text_(&sink), significant_(significant) {
+  format_number(0.0, significant);
+  line_.reserve(4096);
+}
+
+void CsvWriter::header(const std::vector<std::string>& names) {
+  if (header_done_ || rows_ > 0 || cells_ > 0) {
+    throw std::logic_error("CsvWriter: header must come once, before any row");
+  }
+  for (const auto& n : names) cell(std::string_view(n));
+  emit();
+  header_done_ = true;
+}
+
+void CsvWriter::header(std::initializer_list<std::string_view> names) {
+  if (header_done_ || rows_ > 0 || cells_ > 0) {
+    throw std::logic_error("CsvWriter: header must come once, before any row");
+  }
+  for (auto n : names) cell(n);
+  emit();
+  header_done_ = true;
+}
+
+CsvWriter& CsvWriter::cell(double v) {
+  separator();
+  char buf[kMaxNumberChars];
+  const char* end = format_number_to(buf, v, significant_);
+  line_.append(buf, static_cast<std::size_t>(end - buf));
+  return *this;
+}
+
+CsvWriter& CsvWriter::cell(std::string_view text) {
+  separator();
+  append_csv_cell(line_, text);
+  return *this;
+}
+
+void CsvWriter::end_row() {
+  emit();
+  ++rows_;
+}
+
+void CsvWriter::row(const double* values, std::size_t count) {
+  for (std::size_t i = 0; i < count; ++i) cell(values[i]);
+  end_row();
+}
+
+void CsvWriter::emit() {
+  if (cells_ == 0) throw std::logic_error("CsvWriter: a line needs at least one cell");
+  if (columns_ == 0) {
+    columns_ = cells_;
+  } else if (cells_ != columns_) {
+    const std::size_t got = cells_;
+    line_.clear();  // drop the bad line so the writer stays consistent
+    cells_ = 0;
+    throw std::logic_error("CsvWriter: row " + std::to_string(rows_ + 1) + " has " + std::to_string(got) +
+                           " cells, the table has " + std::to_string(columns_));
+  }
+  line_.push_back('\n');
+  if (file_) {
+    file_->write(line_);
+  } else {
+    text_->append(line_);
+  }
+  line_.clear();  // keeps its capacity: no allocation for the next row
+  cells_ = 0;
+}
+
+}  // namespace wtsim::io

@@ -1,0 +1,182 @@
+#include "sim/io/files.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <stdexcept>
+#include <system_error>
+#include <utility>
+
+namespace wtsim::io {
+
+namespace {
+
+// strerror(errno) text without strerror's shared static buffer (batch runs write from many threads).
+std::string error_text(int err) { return std::error_code(err, std::generic_category()).message(); }
+
+std::atomic<std::uint64_t> g_temp_counter{0};
+
+}  // namespace
+
+AtomicFile::AtomicFile(std::string final_path) : final_path_(std::move(final_path)) {
+  const std::size_t slash = final_path_.rfind('/');
+  const std::string name = slash == std::string::npos ? final_path_ : final_path_.substr(slash + 1);
+  if (name.empty() || name == "." || name == "..") {
+    throw std::runtime_error("cannot write '" + final_path_ + "': the path names a directory, not a file");
+  }
+  // Same directory as the final path, so that the rename cannot cross file systems.
+  const std::string dir_prefix = slash == std::string::npos ? "" : final_path_.substr(0, slash + 1);
+  dir_ = dir_prefix.empty() ? "." : dir_prefix;
+  temp_path_ = dir_prefix + "." + name + ".tmp." + std::to_string(::getpid()) + "." +
+               std::to_string(g_temp_counter.fetch_add(1));
+  do {
+    fd_ = ::open(temp_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  } while (fd_ < 0 && errno == EINTR);
+  if (fd_ < 0) {
+    const int err = errno;
+    temp_path_.clear();  // nothing to remove
+    throw std::runtime_error("cannot create '" + final_path_ + "' (temporary file in " + dir_ +
+                             "): " + error_text(err));
+  }
+  buffer_.reserve(kBufferBytes);
+}
+
+AtomicFile::AtomicFile(AtomicFile&& other) noexcept
+    : final_path_(std::move(other.final_path_)),
+      temp_path_(std::move(other.temp_path_)),
+      dir_(std::move(other.dir_)),
+      fd_(std::exchange(other.fd_, -1)),
+      buffer_(std::move(other.buffer_)),
+      hash_(other.hash_),
+      bytes_(other.bytes_),
+      committed_(other.committed_),
+      failed_(other.failed_) {
+  other.temp_path_.clear();
+  other.failed_ = true;  // the husk accepts nothing
+}
+
+AtomicFile::~AtomicFile() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!committed_ && !temp_path_.empty()) ::unlink(temp_path_.c_str());
+}
+
+void AtomicFile::fail(const char* what) {
+  const int err = errno;
+  failed_ = true;
+  throw std::runtime_error(std::string("cannot ") + what + " '" + final_path_ + "' (temporary '" +
+                           temp_path_ + "'): " + error_text(err));
+}
+
+void AtomicFile::check_usable() const {
+  if (committed_) throw std::logic_error("AtomicFile '" + final_path_ + "' used after commit()");
+  if (failed_) {
+    throw std::runtime_error("cannot write '" + final_path_ + "': an earlier write or commit failed");
+  }
+}
+
+void AtomicFile::write_all(const char* data, std::size_t size) {
+  while (size > 0) {
+    const ssize_t n = ::write(fd_, data, size);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("write");
+    }
+    if (n == 0) {  // no progress and no error code: report it as the device being full
+      errno = ENOSPC;
+      fail("write");
+    }
+    data += n;
+    size -= static_cast<std::size_t>(n);
+  }
+}
+
+void AtomicFile::flush_buffer() {
+  if (buffer_.empty()) return;
+  write_all(buffer_.data(), buffer_.size());
+  buffer_.clear();  // keeps its capacity
+}
+
+void AtomicFile::write(std::string_view data) {
+  check_usable();
+  hash_.update(data);
+  bytes_ += data.size();
+  if (buffer_.size() + data.size() <= kBufferBytes) {
+    buffer_.append(data.data(), data.size());
+    return;
+  }
+  flush_buffer();
+  if (data.size() >= kBufferBytes) {
+    write_all(data.data(), data.size());
+  } else {
+    buffer_.append(data.data(), data.size());
+  }
+}
+
+std::string AtomicFile::commit() {
+  check_usable();
+  flush_buffer();
+  // The data must be on disk before the rename makes it visible under the final name; otherwise a
+  // crash could leave a complete-looking name over empty blocks.
+  while (::fsync(fd_) != 0) {
+    if (errno != EINTR) fail("fsync");
+  }
+  const int fd = std::exchange(fd_, -1);  // close is never retried (the descriptor is gone on Linux)
+  if (::close(fd) != 0) fail("close");
+  if (::rename(temp_path_.c_str(), final_path_.c_str()) != 0) fail("rename temporary file onto");
+  committed_ = true;
+  temp_path_.clear();
+
+  // Make the new directory entry durable too; best effort, the rename is already atomic.
+  int dfd;
+  do {
+    dfd = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  } while (dfd < 0 && errno == EINTR);
+  if (dfd >= 0) {
+    (void)::fsync(dfd);
+    ::close(dfd);
+  }
+  return hash_.hex_digest();
+}
+
+std::string write_file_atomic(const std::string& path, std::string_view contents) {
+  AtomicFile f(path);
+  f.write(contents);
+  return f.commit();
+}
+
+namespace {
+
+// Creates one directory; success when it exists already as a directory.
+void make_one(const std::string& dir, const std::string& requested) {
+  if (::mkdir(dir.c_str(), 0777) == 0) return;
+  const int err = errno;
+  struct stat st {};
+  if (err == EEXIST && ::stat(dir.c_str(), &st) == 0) {
+    if (S_ISDIR(st.st_mode)) return;  // also covers a concurrent mkdir of the same path
+    throw std::runtime_error("cannot create directory '" + requested + "': '" + dir +
+                             "' exists and is not a directory");
+  }
+  std::string msg = "cannot create directory '" + requested + "'";
+  if (dir != requested) msg += " (at '" + dir + "')";
+  throw std::runtime_error(msg + ": " + error_text(err));
+}
+
+}  // namespace
+
+void ensure_directory(const std::string& path) {
+  if (path.empty()) throw std::runtime_error("cannot create directory '': empty path");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) return;
+  // Each prefix ending before a '/', then the whole path; "/" and repeated slashes are skipped.
+  for (std::size_t pos = path.find('/', 1); pos != std::string::npos; pos = path.find('/', pos + 1)) {
+    if (path[pos - 1] == '/') continue;
+    make_one(path.substr(0, pos), path);
+  }
+  if (path.back() != '/') make_one(path, path);
+}
+
+}  // namespace wtsim::io

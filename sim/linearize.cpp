@@ -1,0 +1,107 @@
+#include "sim/linearize.hpp"
+
+#include <cmath>
+
+namespace wtsim::sim {
+
+namespace {
+
+namespace sx = models::sx;
+constexpr int kN = 15, kM = 3, kP = 9;
+
+/// Full plant state from the trim state and a minimal perturbation.
+models::PlantState compose(const models::PlantState& x0, const Eigen::VectorXd& dx) {
+  models::PlantState x = x0;
+  for (int i = 0; i < 3; ++i) { x(sx::p + i) += dx(i); x(sx::v + i) += dx(3 + i); }
+  const Eigen::Quaterniond q0(x0(sx::q), x0(sx::q + 1), x0(sx::q + 2), x0(sx::q + 3));
+  const Eigen::Vector3d th = dx.segment<3>(6);
+  const double a = th.norm();
+  const Eigen::Quaterniond dq = a > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(a, th / a)) : Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond q = q0 * dq;  // body-axis perturbation
+  x(sx::q) = q.w(); x(sx::q + 1) = q.x(); x(sx::q + 2) = q.y(); x(sx::q + 3) = q.z();
+  for (int i = 0; i < 3; ++i) { x(sx::w + i) += dx(9 + i); x(sx::d + i) += dx(12 + i); }
+  return x;
+}
+
+/// Minimal-state derivative f(dx, du) and outputs h(dx).
+void eval(const Scenario& sc, const TrimResult& tr, const Eigen::VectorXd& dx, const Eigen::Vector3d& du,
+          Eigen::VectorXd& f, Eigen::VectorXd& h) {
+  const models::PlantState x = compose(tr.x, dx);
+  models::PlantInputs in;
+  in.wind_mps = tr.wind_mps;
+  in.surface_cmd = tr.surfaces + du;
+  double xd[sx::kSize];
+  models::PlantOutputs po;
+  models::plant_derivatives(sc.plant, 0.0, x.data(), in, xd, &po);
+  f.resize(kN);
+  for (int i = 0; i < 3; ++i) { f(i) = xd[sx::p + i]; f(3 + i) = xd[sx::v + i]; }
+  // d(δθ)/dt = ω to first order about ω = 0 (the trim is at rest).
+  for (int i = 0; i < 3; ++i) f(6 + i) = x(sx::w + i);
+  for (int i = 0; i < 3; ++i) { f(9 + i) = xd[sx::w + i]; f(12 + i) = xd[sx::d + i]; }
+  const Eigen::Vector3d eu = models::euler_321(po.R_TB);
+  h.resize(kP);
+  h << x(sx::w), x(sx::w + 1), x(sx::w + 2), eu(0), eu(1), eu(2), x(0), x(1), x(2);
+}
+
+}  // namespace
+
+LinearModel linearize(const Scenario& sc, const TrimResult& tr) {
+  LinearModel lm;
+  lm.states = {"x", "y", "z", "vx", "vy", "vz", "dphi_B", "dtheta_B", "dpsi_B", "p", "q", "r", "de", "da", "dr"};
+  lm.inputs = {"de_cmd", "da_cmd", "dr_cmd"};
+  lm.outputs = {"p", "q", "r", "phi", "theta", "psi", "x", "y", "z"};
+  auto jac = [&](double scale, Eigen::MatrixXd& A, Eigen::MatrixXd& B, Eigen::MatrixXd& C, Eigen::MatrixXd& D) {
+    A.resize(kN, kN); B.resize(kN, kM); C.resize(kP, kN); D.resize(kP, kM);
+    Eigen::VectorXd fp, fm, hp, hm;
+    // Steps: 1 mm, 1 mm/s, 1 mrad, 1 mrad/s, 1 mrad (times scale): small against the motion,
+    // large against rounding of quantities of order 1-100.
+    const double step[kN] = {1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3};
+    for (int j = 0; j < kN; ++j) {
+      Eigen::VectorXd d = Eigen::VectorXd::Zero(kN);
+      const double hs = step[j] * scale;
+      d(j) = hs;
+      eval(sc, tr, d, Eigen::Vector3d::Zero(), fp, hp);
+      d(j) = -hs;
+      eval(sc, tr, d, Eigen::Vector3d::Zero(), fm, hm);
+      A.col(j) = (fp - fm) / (2 * hs);
+      C.col(j) = (hp - hm) / (2 * hs);
+    }
+    for (int j = 0; j < kM; ++j) {
+      Eigen::Vector3d u = Eigen::Vector3d::Zero();
+      const double hs = 1e-3 * scale;
+      u(j) = hs;
+      eval(sc, tr, Eigen::VectorXd::Zero(kN), u, fp, hp);
+      u(j) = -hs;
+      eval(sc, tr, Eigen::VectorXd::Zero(kN), u, fm, hm);
+      B.col(j) = (fp - fm) / (2 * hs);
+      D.col(j) = (hp - hm) / (2 * hs);
+    }
+  };
+  Eigen::MatrixXd A2, B2, C2, D2;
+  jac(1.0, lm.A, lm.B, lm.C, lm.D);
+  jac(0.5, A2, B2, C2, D2);
+  lm.max_step_disagreement = (lm.A - A2).cwiseAbs().maxCoeff() / std::max(1.0, lm.A.cwiseAbs().maxCoeff());
+  return lm;
+}
+
+Eigen::MatrixXd closed_loop_sas(const Scenario& sc, const LinearModel& lm) {
+  // δcmd = K_y y + K_i (∫z, ∫y), from controllers/sas.hpp with the limits inactive:
+  //   δe = kq q + kθ θ − kθ kp_z z − kθ ki_z ∫z
+  //   δa = kp p + kφ φ − kφ kp_y y − kφ ki_y ∫y
+  //   δr = kr r + kψ ψ
+  const auto& s = sc.sas;
+  Eigen::MatrixXd Ky = Eigen::MatrixXd::Zero(kM, kP), Ki = Eigen::MatrixXd::Zero(kM, 2);
+  Ky(0, 1) = s.pitch.k_rate_s; Ky(0, 4) = s.pitch.k_attitude; Ky(0, 8) = -s.pitch.k_attitude * s.lift.k_p_rad_m;
+  Ki(0, 0) = -s.pitch.k_attitude * s.lift.k_i_rad_m_s;
+  Ky(1, 0) = s.roll.k_rate_s; Ky(1, 3) = s.roll.k_attitude; Ky(1, 7) = -s.roll.k_attitude * s.lateral.k_p_rad_m;
+  Ki(1, 1) = -s.roll.k_attitude * s.lateral.k_i_rad_m_s;
+  Ky(2, 2) = s.yaw.k_rate_s; Ky(2, 5) = s.yaw.k_attitude;
+  Eigen::MatrixXd Acl = Eigen::MatrixXd::Zero(kN + 2, kN + 2);
+  Acl.topLeftCorner(kN, kN) = lm.A + lm.B * Ky * lm.C;
+  Acl.topRightCorner(kN, 2) = lm.B * Ki;
+  Acl.bottomLeftCorner(2, kN).row(0) = lm.C.row(8);  // ∫z' = z
+  Acl.bottomLeftCorner(2, kN).row(1) = lm.C.row(7);  // ∫y' = y
+  return Acl;
+}
+
+}  // namespace wtsim::sim

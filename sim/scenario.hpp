@@ -1,0 +1,95 @@
+#pragma once
+// Everything one configuration describes, as plain immutable structs (STYLE.md: config as plain
+// structs, loaded strictly from YAML by sim/config/load.cpp). SI units and radians throughout.
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "controllers/inputs.hpp"
+#include "controllers/sas.hpp"
+#include "models/common/ticks.hpp"
+#include "models/plant.hpp"
+#include "models/sensors/suite.hpp"
+#include "sim/integrator.hpp"
+
+namespace wtsim::sim {
+
+struct TurbulenceParams {
+  double intensity = 0;        ///< [-] σ_u / V of each gust component (0 = smooth flow)
+  double length_scale_m = 1;   ///< [m] correlation length; time constant L/V
+  double update_s = 0.01;      ///< [s] gust samples, linearly interpolated between
+};
+
+struct TunnelParams {
+  double width_m = 6.5;    ///< [m] test section (y)
+  double height_m = 5.5;   ///< [m] test section (z)
+  TurbulenceParams turbulence;
+};
+
+/// Hard limits end a run with status `envelope`; while the SAS is off, crossing
+/// guard_fraction × limit re-engages it at once (the rig operator's safety catch).
+struct EnvelopeParams {
+  Eigen::Vector3d position_limit_m = Eigen::Vector3d(1, 1, 1);     ///< [m] |x|, |y|, |z| of the CM
+  Eigen::Vector3d attitude_limit = Eigen::Vector3d(0.5, 0.5, 0.5);  ///< [rad] |φ|, |θ − θ_trim|, |ψ|
+  double guard_fraction = 0.6;                                      ///< [-]
+};
+
+struct ComputerParams {
+  double period_s = 0.005;        ///< [s] control computer sample period
+  double output_delay_s = 0;      ///< [s] computation delay from sample to D/A output
+};
+
+enum class SurfaceSel { none, elevator, aileron, rudder };
+enum class InputKind { doublet, s3211, mseq, hold, alpha_sweep };
+
+struct CaseSpec {
+  std::string id;                 ///< Table 4 id without '#' and suffix, e.g. "19-03"
+  std::string table4_id;          ///< as printed in the memo, e.g. "#19-03"
+  SurfaceSel surface = SurfaceSel::none;
+  InputKind input = InputKind::hold;
+  double amplitude_rad = 0;       ///< [rad] signed
+  double pulse_width_s = 0;       ///< [s]
+  double wind_mps = 35;           ///< [m/s] constant wind, or the ramp's start
+  double wind_end_mps = 35;       ///< [m/s] α-sweep end
+  double ramp_start_s = 0;        ///< [s]
+  double ramp_duration_s = 0;     ///< [s]
+  double duration_s = 10;         ///< [s] record length
+  std::optional<double> sas_off_s;       ///< [s] control OFF (absent: stays ON)
+  std::optional<double> sas_on_s;        ///< [s] control back ON at a fixed time (hold cases)
+  double input_start_s = 0.9;     ///< [s] first edge of the test input (fig. 18)
+  double reengage_after_s = 1.0;  ///< [s] control ON this long after the input ends
+  controllers::MseqParams mseq;
+};
+
+struct RunDefaults {
+  double log_rate_hz = 200;                 ///< [Hz] time-history rows
+  std::uint64_t seed = 1;
+  std::vector<std::string> imus;            ///< variants flown when --imu is not given
+};
+
+struct TrimParams {
+  double tolerance = 1e-10;   ///< max-norm of the scaled residual
+  long max_iterations = 200;
+};
+
+struct Scenario {
+  TickClock clock;
+  models::PlantParams plant;
+  TunnelParams tunnel;
+  EnvelopeParams envelope;
+  ComputerParams computer;
+  controllers::SasParams sas;
+  IntegratorParams integrator;
+  TrimParams trim;
+  std::map<std::string, models::SuiteParams> imus;
+  std::vector<CaseSpec> cases;
+  RunDefaults run;
+  std::string source;         ///< the root config file
+  std::string config_sha256;  ///< digest of every file read and every override
+};
+
+const char* to_string(SurfaceSel s);
+const char* to_string(InputKind k);
+
+}  // namespace wtsim::sim

@@ -1,0 +1,389 @@
+#include "sim/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+
+#include "models/common/random.hpp"
+#include "sim/sundials.hpp"
+
+namespace wtsim::sim {
+
+namespace sx = models::sx;
+using models::PlantState;
+
+const char* to_string(RunStatus s) {
+  switch (s) {
+    case RunStatus::ok: return "ok";
+    case RunStatus::envelope: return "envelope";
+    case RunStatus::solver_failure: return "solver_failure";
+    case RunStatus::nonfinite: return "nonfinite";
+    case RunStatus::timeout: return "timeout";
+    case RunStatus::error: return "error";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+constexpr double kG = 9.80665;  // [m/s^2] standard gravity, for accelerations logged in g
+const char* const kStateNames[sx::kSize] = {"x_T", "y_T", "z_T", "vx_T", "vy_T", "vz_T",
+                                            "q_w", "q_x", "q_y", "q_z", "p", "q", "r",
+                                            "delta_e", "delta_a", "delta_r"};
+
+/// The plant as the integrator sees it: parameters, the inputs held since the last event, and a
+/// record of the first non-finite value so the run can say which state and when.
+class PlantSystem final : public OdeSystem {
+ public:
+  explicit PlantSystem(const models::PlantParams& p) : P_(p) {}
+  models::PlantInputs inputs;
+  int nonfinite_index = -1;
+  double nonfinite_t = 0;
+
+  int rhs(double t, const double* y, double* ydot) noexcept override {
+    for (int i = 0; i < sx::kSize; ++i)
+      if (!std::isfinite(y[i])) return flag_nonfinite(i, t);
+    models::plant_derivatives(P_, t, y, inputs, ydot);
+    for (int i = 0; i < sx::kSize; ++i)
+      if (!std::isfinite(ydot[i])) return flag_nonfinite(i, t);
+    return 0;
+  }
+
+ private:
+  int flag_nonfinite(int i, double t) {
+    if (nonfinite_index < 0) { nonfinite_index = i; nonfinite_t = t; }
+    return -1;  // unrecoverable: NaN must not stall the integrator into TOO_MUCH_WORK
+  }
+  const models::PlantParams& P_;
+};
+
+/// A periodic event source on the tick clock.
+struct Periodic {
+  Tick period;
+  Tick next;
+  bool due(Tick k) const { return period > 0 && k == next; }
+  void advance(Tick k) { if (period > 0 && k == next) next += period; }
+};
+
+Tick to_ticks_or_throw(const TickClock& c, double s, const char* what) {
+  Tick t;
+  if (!c.to_ticks(s, t))
+    throw std::invalid_argument(std::string(what) + " (" + std::to_string(s) +
+                                " s) is not a whole number of ticks");
+  return t;
+}
+
+int surface_index(SurfaceSel s) {
+  switch (s) {
+    case SurfaceSel::elevator: return models::kElevator;
+    case SurfaceSel::aileron: return models::kAileron;
+    case SurfaceSel::rudder: return models::kRudder;
+    case SurfaceSel::none: return -1;
+  }
+  return -1;
+}
+
+/// Turbulence: each component a first-order Gauss-Markov process, σ = intensity·V, τ = L/V,
+/// sampled every update_s by its exact discretisation g' = φ g + σ √(1−φ²) n, φ = e^(−Δt/τ),
+/// and interpolated linearly between samples so the air velocity stays continuous.
+class Turbulence {
+ public:
+  Turbulence(const TurbulenceParams& p, std::uint64_t seed, double V) : p_(p), rng_(seed) {
+    for (int i = 0; i < 3; ++i) cur_(i) = sigma(V) * rng_.normal();
+    next_ = cur_;
+  }
+  bool active() const { return p_.intensity > 0; }
+  /// Advances one sample; returns the gust at the knot and its rate until the next knot.
+  void step(double V, Eigen::Vector3d& gust, Eigen::Vector3d& rate) {
+    cur_ = next_;
+    const double tau = p_.length_scale_m / std::max(V, 1.0);
+    const double phi = std::exp(-p_.update_s / tau);
+    const double s = sigma(V) * std::sqrt(1 - phi * phi);
+    for (int i = 0; i < 3; ++i) next_(i) = phi * cur_(i) + s * rng_.normal();
+    gust = cur_;
+    rate = (next_ - cur_) / p_.update_s;
+  }
+
+ private:
+  double sigma(double V) const { return p_.intensity * V; }
+  TurbulenceParams p_;
+  Rng rng_;
+  Eigen::Vector3d cur_, next_;
+};
+
+models::SensorTruth truth_of(double t, const PlantState& x, const models::PlantOutputs& o) {
+  models::SensorTruth tr;
+  tr.t_s = t;
+  tr.w_B = x.segment<3>(sx::w);
+  tr.w_dot_B = o.w_dot_B;
+  tr.f_cm_B = o.specific_force_B;
+  tr.R_TB = o.R_TB;
+  tr.euler = models::euler_321(o.R_TB);
+  tr.p_T = x.segment<3>(sx::p);
+  return tr;
+}
+
+}  // namespace
+
+std::vector<std::string> time_history_columns(const Scenario& sc) {
+  std::vector<std::string> c = {
+      "t_s", "x_m", "y_m", "z_m", "phi_deg", "theta_deg", "psi_deg", "p_deg_s", "q_deg_s", "r_deg_s",
+      "alpha_deg", "beta_deg", "airspeed_mps", "wind_mps", "de_deg", "da_deg", "dr_deg",
+      "de_cmd_deg", "da_cmd_deg", "dr_cmd_deg", "input_deg", "sas_on",
+      "p_meas_deg_s", "q_meas_deg_s", "r_meas_deg_s", "ax_meas_g", "ay_meas_g", "az_meas_g",
+      "phi_meas_deg", "theta_meas_deg", "psi_meas_deg", "x_meas_m", "y_meas_m", "z_meas_m",
+      "ax_g", "ay_g", "az_g"};
+  for (const auto& cab : sc.plant.cables) c.push_back("T_" + cab.name + "_N");
+  c.push_back("slack");
+  return c;
+}
+
+RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuiteParams& imu,
+                   std::uint64_t seed, RowSink* sink) {
+  RunResult res;
+  double t_now = 0;
+  try {
+    const TickClock& clk = sc.clock;
+    const TrimResult tr = trim(sc, cs.wind_mps);
+
+    // --- schedule on the tick clock ---
+    const Tick end_tick = to_ticks_or_throw(clk, cs.duration_s, "duration_s");
+    Periodic control{to_ticks_or_throw(clk, sc.computer.period_s, "computer.period_s"), 0};
+    const Tick delay_ticks = to_ticks_or_throw(clk, sc.computer.output_delay_s, "computer.output_delay_s");
+    Periodic log{to_ticks_or_throw(clk, 1.0 / sc.run.log_rate_hz, "1/log_rate_hz"), 0};
+    Turbulence turb(sc.tunnel.turbulence, derive_seed(seed, "turbulence"), cs.wind_mps);
+    Periodic gust{turb.active() ? to_ticks_or_throw(clk, sc.tunnel.turbulence.update_s, "turbulence.update_s") : 0, 0};
+    models::SensorSuite suite(imu, clk, derive_seed(seed, "sensors"));
+    std::vector<Periodic> sensor_events;
+    for (Tick p : suite.event_periods()) sensor_events.push_back({p, 0});
+
+    const int surf = surface_index(cs.surface);
+    std::optional<controllers::TestSignal> signal;
+    if (cs.input == InputKind::doublet || cs.input == InputKind::s3211 || cs.input == InputKind::mseq) {
+      controllers::InputParams ip;
+      ip.shape = cs.input == InputKind::doublet ? controllers::InputShape::doublet
+               : cs.input == InputKind::s3211   ? controllers::InputShape::s3211
+                                                : controllers::InputShape::mseq;
+      ip.amplitude_rad = cs.amplitude_rad;
+      ip.pulse_ticks = to_ticks_or_throw(clk, cs.pulse_width_s, "pulse_width_s");
+      ip.start_tick = to_ticks_or_throw(clk, cs.input_start_s, "input_start_s");
+      ip.mseq = cs.mseq;
+      signal.emplace(ip);
+    }
+    std::vector<Tick> oneoff;  // ticks where something switches
+    Tick off_tick = -1, on_tick = -1, ramp0 = -1, ramp1 = -1;
+    if (cs.sas_off_s) { off_tick = to_ticks_or_throw(clk, *cs.sas_off_s, "sas_off_s"); oneoff.push_back(off_tick); }
+    if (cs.sas_on_s) { on_tick = to_ticks_or_throw(clk, *cs.sas_on_s, "sas_on_s"); oneoff.push_back(on_tick); }
+    if (signal) {
+      for (Tick e : signal->edge_ticks()) oneoff.push_back(e);
+      if (cs.sas_off_s) {
+        on_tick = signal->end_tick() + to_ticks_or_throw(clk, cs.reengage_after_s, "reengage_after_s");
+        oneoff.push_back(on_tick);
+      }
+    }
+    if (cs.ramp_duration_s > 0) {
+      ramp0 = to_ticks_or_throw(clk, cs.ramp_start_s, "ramp_start_s");
+      ramp1 = ramp0 + to_ticks_or_throw(clk, cs.ramp_duration_s, "ramp_duration_s");
+      oneoff.push_back(ramp0);
+      oneoff.push_back(ramp1);
+    }
+    oneoff.push_back(end_tick);
+    std::sort(oneoff.begin(), oneoff.end());
+    oneoff.erase(std::unique(oneoff.begin(), oneoff.end()), oneoff.end());
+    std::size_t next_oneoff = 0;
+
+    // --- initial state: the trim, SAS engaged ---
+    PlantState x = tr.x;
+    PlantSystem sys(sc.plant);
+    sys.inputs.surface_cmd = tr.surfaces;
+    sys.inputs.wind_mps = cs.wind_mps;
+    controllers::SasReference ref;
+    ref.surface_trim = tr.surfaces;
+    ref.theta_trim = tr.euler(1);
+    ref.psi_ref = 0;
+    ref.p_ref_T = Eigen::Vector3d(0, 0, 0);
+    controllers::SasState sas_state;
+    bool sas_on = true;
+    Eigen::Vector3d computer_out = tr.surfaces;  // held D/A output of the control computer
+    std::deque<std::pair<Tick, Eigen::Vector3d>> pending;  // outputs waiting for the computation delay
+    Eigen::Vector3d applied_out = tr.surfaces;
+    double input_now = 0;
+    const double dt_control = clk.seconds(control.period);
+
+    auto wind_at = [&](Tick k) {
+      if (ramp0 < 0 || k <= ramp0) return cs.wind_mps;
+      if (k >= ramp1) return cs.wind_end_mps;
+      return cs.wind_mps + (cs.wind_end_mps - cs.wind_mps) * double(k - ramp0) / double(ramp1 - ramp0);
+    };
+    const Eigen::Vector3d trim_euler = tr.euler;
+    const Eigen::Vector3d trim_p = tr.x.segment<3>(sx::p);
+    auto deviation = [&](const models::SensorTruth& t) {
+      Eigen::Vector3d pos = t.p_T, att = t.euler - trim_euler;
+      return std::make_pair(pos, att);
+    };
+
+    std::unique_ptr<Integrator> integ = make_integrator(sc.integrator, sys, sx::kSize, 0.0, x.data());
+    const auto columns = time_history_columns(sc);
+    std::vector<double> row(columns.size());
+    if (sink) sink->begin(columns);
+
+    double xdot[sx::kSize];
+    models::PlantOutputs po;
+    bool first = true;
+    for (Tick k = 0;;) {
+      t_now = clk.seconds(k);
+      // 1. Truth at this instant (the state is continuous; inputs are those held until now).
+      models::plant_derivatives(sc.plant, t_now, x.data(), sys.inputs, xdot, &po);
+      const models::SensorTruth truth = truth_of(t_now, x, po);
+      for (int i = 0; i < sx::kSize; ++i)
+        if (!std::isfinite(x(i)) || !std::isfinite(xdot[i])) {
+          res.status = RunStatus::nonfinite;
+          res.message = std::string("state ") + kStateNames[i] + " non-finite at t=" + std::to_string(t_now) + " s";
+          res.sim_s = t_now;
+          return res;
+        }
+      if (first) { suite.initialise(truth); first = false; }
+
+      // 2. Envelope: hard limits end the run; the guard re-engages a disengaged SAS.
+      const auto [pos, att] = deviation(truth);
+      const auto& env = sc.envelope;
+      for (int i = 0; i < 3; ++i) {
+        if (std::fabs(pos(i)) > env.position_limit_m(i) || std::fabs(att(i)) > env.attitude_limit(i)) {
+          static const char* const pn[3] = {"x", "y", "z"};
+          static const char* const an[3] = {"phi", "theta", "psi"};
+          res.status = RunStatus::envelope;
+          res.message = std::fabs(pos(i)) > env.position_limit_m(i)
+              ? std::string("|") + pn[i] + "| = " + std::to_string(std::fabs(pos(i))) + " m beyond " + std::to_string(env.position_limit_m(i)) + " m"
+              : std::string("|") + an[i] + " - trim| = " + std::to_string(std::fabs(att(i)) * kDeg) + " deg beyond " + std::to_string(env.attitude_limit(i) * kDeg) + " deg";
+          res.message += " at t=" + std::to_string(t_now) + " s";
+          res.sim_s = t_now;
+          return res;
+        }
+      }
+      bool changed = false;
+
+      // 3. Schedule.
+      if (k == off_tick) sas_on = false;
+      if (k == on_tick && !sas_on) { sas_on = true; res.summary.reengage_s = t_now; }
+      if (!sas_on && (k > off_tick)) {
+        bool near = false;
+        for (int i = 0; i < 3; ++i)
+          near = near || std::fabs(pos(i)) > env.guard_fraction * env.position_limit_m(i) ||
+                 std::fabs(att(i)) > env.guard_fraction * env.attitude_limit(i);
+        if (near) { sas_on = true; res.summary.guard_reengaged = true; res.summary.reengage_s = t_now; }
+      }
+      // Wind ramp and gust knots re-anchor the linear input ramps at this instant.
+      const bool ramp_switch = (k == ramp0 || k == ramp1);
+      if (ramp_switch || gust.due(k)) {
+        if (gust.due(k)) {
+          turb.step(wind_at(k), sys.inputs.gust_T, sys.inputs.gust_rate_T);
+        } else {
+          sys.inputs.gust_T += sys.inputs.gust_rate_T * (t_now - sys.inputs.t0);
+        }
+        if (ramp_switch)
+          sys.inputs.wind_rate_mps2 = (k == ramp0 && ramp1 > ramp0)
+              ? (cs.wind_end_mps - cs.wind_mps) / cs.ramp_duration_s : 0.0;
+        sys.inputs.wind_mps = wind_at(k);
+        sys.inputs.t0 = t_now;
+        changed = true;
+      }
+
+      // 4. Sensors, then 5. the control computer.
+      suite.update(k, truth);
+      if (control.due(k)) {
+        const Eigen::Vector3d cmd = sas_on ? controllers::sas_step(sc.sas, ref, sas_state, suite.read(), dt_control)
+                                           : ref.surface_trim;
+        if (delay_ticks == 0) computer_out = cmd;
+        else pending.emplace_back(k + delay_ticks, cmd);
+      }
+      while (!pending.empty() && pending.front().first <= k) { computer_out = pending.front().second; pending.pop_front(); }
+      const double in = signal ? signal->value(k) : 0.0;
+      Eigen::Vector3d out = computer_out;
+      if (surf >= 0) out(surf) += in;
+      input_now = in;
+      if (out != applied_out) { applied_out = out; sys.inputs.surface_cmd = out; changed = true; }
+
+      // 6. Log row and summary.
+      const double V = wind_at(k);
+      if (log.due(k) || k == end_tick) {
+        const Eigen::Vector3d& eu = truth.euler;
+        const auto& m = suite.read();
+        std::size_t j = 0;
+        auto put = [&](double v) { row[j++] = v; };
+        put(t_now); put(x(0)); put(x(1)); put(x(2));
+        put(eu(0) * kDeg); put(eu(1) * kDeg); put(eu(2) * kDeg);
+        put(x(sx::w) * kDeg); put(x(sx::w + 1) * kDeg); put(x(sx::w + 2) * kDeg);
+        put(po.air.alpha * kDeg); put(po.air.beta * kDeg); put(po.air.airspeed); put(V);
+        for (int i = 0; i < 3; ++i) put(x(sx::d + i) * kDeg);
+        for (int i = 0; i < 3; ++i) put(applied_out(i) * kDeg);
+        put(input_now * kDeg); put(sas_on ? 1.0 : 0.0);
+        for (int i = 0; i < 3; ++i) put(m.rate_B(i) * kDeg);
+        for (int i = 0; i < 3; ++i) put(m.accel_B(i) / kG);
+        put(m.phi * kDeg); put(m.theta * kDeg); put(m.psi * kDeg);
+        for (int i = 0; i < 3; ++i) put(m.p_T(i));
+        for (int i = 0; i < 3; ++i) put(truth.f_cm_B(i) / kG);
+        bool slack = false;
+        for (const auto& c : po.cables) { put(c.tension_N); slack = slack || c.slack; }
+        put(slack ? 1.0 : 0.0);
+        if (slack) ++res.summary.slack_samples;
+        if (sink) sink->row(row.data(), j);
+      }
+      auto& S = res.summary;
+      S.peak_p = std::max(S.peak_p, std::fabs(x(sx::w)));
+      S.peak_q = std::max(S.peak_q, std::fabs(x(sx::w + 1)));
+      S.peak_r = std::max(S.peak_r, std::fabs(x(sx::w + 2)));
+      S.max_offset_m = std::max(S.max_offset_m, (truth.p_T - trim_p).norm());
+      S.max_attitude = std::max(S.max_attitude, att.cwiseAbs().maxCoeff());
+
+      control.advance(k); log.advance(k); gust.advance(k);
+      for (auto& s : sensor_events) s.advance(k);
+      while (next_oneoff < oneoff.size() && oneoff[next_oneoff] <= k) ++next_oneoff;
+      if (k >= end_tick) break;
+
+      // 7. Next event; restart the integrator only after a discontinuity.
+      Tick next = end_tick;
+      if (next_oneoff < oneoff.size()) next = std::min(next, oneoff[next_oneoff]);
+      if (control.period > 0) next = std::min(next, control.next);
+      if (log.period > 0) next = std::min(next, log.next);
+      if (gust.period > 0) next = std::min(next, gust.next);
+      for (const auto& s : sensor_events) next = std::min(next, s.next);
+      if (!pending.empty()) next = std::min(next, pending.front().first);
+      if (changed) {
+        Eigen::Map<Eigen::Vector4d> q(x.data() + sx::q);
+        q.normalize();
+        integ->reset(t_now, x.data());
+        ++res.resets;
+      }
+      try {
+        integ->advance(clk.seconds(next), x.data());
+      } catch (const SolverError&) {
+        if (sys.nonfinite_index >= 0) {
+          res.status = RunStatus::nonfinite;
+          res.message = std::string("state derivative or state ") + kStateNames[sys.nonfinite_index] +
+                        " non-finite at t=" + std::to_string(sys.nonfinite_t) + " s";
+          res.sim_s = sys.nonfinite_t;
+          res.rhs_evals = integ->rhs_evals();
+          return res;
+        }
+        throw;
+      }
+      k = next;
+    }
+    res.sim_s = clk.seconds(end_tick);
+    res.rhs_evals = integ->rhs_evals();
+  } catch (const SolverError& e) {
+    res.status = RunStatus::solver_failure;
+    res.message = e.what();
+    res.message += " (flag " + e.flag + ", t=" + std::to_string(e.t_s) + " s, h=" + std::to_string(e.h_s) + " s)";
+    res.sim_s = t_now;
+  } catch (const std::exception& e) {
+    res.status = RunStatus::error;
+    res.message = e.what();
+    res.sim_s = t_now;
+  }
+  return res;
+}
+
+}  // namespace wtsim::sim

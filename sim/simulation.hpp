@@ -1,0 +1,54 @@
+#pragma once
+// One run: a Table 4 case flown with one sensor variant (DESIGN.md "Data flow of one run").
+// Trim at the case's starting wind with the SAS engaged, then the hybrid loop on the integer tick
+// clock: the plant ODE is integrated from event to event; at each event the schedule switches,
+// sensors sample truth, the control computer samples and outputs, and a log row is written.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/scenario.hpp"
+#include "sim/trim.hpp"
+
+namespace wtsim::sim {
+
+enum class RunStatus { ok, envelope, solver_failure, nonfinite, timeout, error };
+const char* to_string(RunStatus s);
+
+struct RunSummary {
+  double peak_p = 0, peak_q = 0, peak_r = 0;  ///< [rad/s] max |true body rate| over the record
+  double max_offset_m = 0;    ///< [m] max distance of the CM from its trim position
+  double max_attitude = 0;    ///< [rad] max of |φ−φ0|, |θ−θ0|, |ψ−ψ0| over the record
+  long slack_samples = 0;     ///< log rows at which some cable was slack
+  bool guard_reengaged = false;  ///< the SAS was re-engaged early by the envelope guard
+  double reengage_s = -1;     ///< [s] when the SAS came back ON (−1: never switched)
+};
+
+struct RunResult {
+  RunStatus status = RunStatus::ok;
+  std::string message;   ///< empty when ok
+  double sim_s = 0;      ///< [s] simulated time reached
+  RunSummary summary;
+  long rhs_evals = 0;
+  long resets = 0;       ///< integrator restarts at discontinuities
+};
+
+/// Receives the time history, one row per log tick, columns as named by begin().
+class RowSink {
+ public:
+  virtual ~RowSink() = default;
+  virtual void begin(const std::vector<std::string>& columns) = 0;
+  virtual void row(const double* values, std::size_t n) = 0;
+};
+
+/// Names of the time-history columns for a scenario (cable tensions are T_<cable>_N).
+std::vector<std::string> time_history_columns(const Scenario& sc);
+
+/// Never throws for a failure inside the run: it becomes the status. `sink` may be null.
+RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuiteParams& imu,
+                   std::uint64_t seed, RowSink* sink);
+
+/// The wind speed [m/s] a case starts at.
+inline double initial_wind(const CaseSpec& cs) { return cs.wind_mps; }
+
+}  // namespace wtsim::sim

@@ -1,0 +1,13 @@
+include(GoogleTest)
+# One test executable per *_test.cpp; the tree mirrors the source tree (tests/models for models/ ...).
+file(GLOB_RECURSE WTSIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src ${WTSIM_TEST_SOURCES})
+  file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
+  string(REPLACE "/" "_" name ${rel})
+  string(REPLACE ".cpp" "" name ${name})
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE wtsim_sim GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE
+    WTSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" WTSIM_BINARY="${CMAKE_BINARY_DIR}/wtsim")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()

@@ -1,0 +1,165 @@
+// wtsim: cable-mount wind-tunnel flight simulator of the NAL 5% spaceplane model (NAL TM-705).
+// The command line is wired here and nowhere else.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "sim/batch.hpp"
+#include "sim/config/load.hpp"
+#include "sim/trim.hpp"
+#include "wtsim/version.hpp"
+
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+constexpr int kExitUsage = 2;
+
+/// The default config: ./config/table4.yaml, else the one beside the executable's source tree.
+std::string default_config() {
+  namespace fs = std::filesystem;
+  if (fs::exists("config/table4.yaml")) return "config/table4.yaml";
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path p = exe.parent_path().parent_path() / "config" / "table4.yaml";
+    if (fs::exists(p)) return p.string();
+  }
+  return "config/table4.yaml";
+}
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == ',') { if (!cur.empty()) out.push_back(cur); cur.clear(); }
+    else if (c != ' ') cur += c;
+  }
+  if (!cur.empty()) out.push_back(cur);
+  return out;
+}
+
+void print_trim_yaml(const wtsim::sim::TrimResult& t, const wtsim::sim::Scenario& sc) {
+  auto f = [](double v) { char b[64]; std::snprintf(b, sizeof b, "%.9g", v == 0 ? 0.0 : v); return std::string(b); };
+  std::cout << "wind_mps: " << f(t.wind_mps) << "\n"
+            << "alpha_deg: " << f(t.alpha * kDeg) << "\n"
+            << "beta_deg: " << f(t.beta * kDeg) << "\n"
+            << "phi_deg: " << f(t.euler(0) * kDeg) << "\n"
+            << "theta_deg: " << f(t.euler(1) * kDeg) << "\n"
+            << "psi_deg: " << f(t.euler(2) * kDeg) << "\n"
+            << "de_deg: " << f(t.surfaces(0) * kDeg) << "\n"
+            << "da_deg: " << f(t.surfaces(1) * kDeg) << "\n"
+            << "dr_deg: " << f(t.surfaces(2) * kDeg) << "\n"
+            << "x_m: " << f(t.x(0)) << "\n"
+            << "y_m: " << f(t.x(1)) << "\n"
+            << "z_m: " << f(t.x(2)) << "\n";
+  for (std::size_t i = 0; i < t.tensions_N.size(); ++i)
+    std::cout << "T_" << sc.plant.cables[i].name << "_N: " << f(t.tensions_N[i]) << "\n";
+  std::cout << "residual_max: " << f(t.residual_max) << "\n"
+            << "iterations: " << t.iterations << "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"wtsim " + std::string(wtsim::kVersion) +
+               ": cable-mount wind-tunnel flight simulator of the NAL 5% spaceplane model (NAL TM-705).\n"
+               "Units: SI inside; every YAML key and CSV column carries its unit in its name."};
+  app.set_version_flag("--version", std::string("wtsim ") + wtsim::kVersion);
+  app.require_subcommand(1);
+
+  std::string config;
+  std::vector<std::string> sets;
+  auto add_common = [&](CLI::App* c) {
+    c->add_option("config", config, "root config file (default: config/table4.yaml)");
+    c->add_option("--set", sets, "override a config value: key.path=value (repeatable), e.g. "
+                                 "--set airframe.mass_kg=31 --set 'cases[0].amplitude_deg=2'")
+        ->take_all()->allow_extra_args(false);
+  };
+
+  wtsim::sim::BatchOptions bo;
+  std::string cases_arg, imu_arg;
+  long long seed = -1;
+  CLI::App* run = app.add_subcommand("run",
+      "Fly every selected Table 4 case with every selected IMU variant and write\n"
+      "DIR/runs/<case>__<imu>.csv, DIR/summary.csv and DIR/manifest.json.\n"
+      "Exit code: 0 every run ok, 1 some run not ok (all files still written), 2 bad command line or config.");
+  add_common(run);
+  run->add_option("--out", bo.out_dir, "output directory (default: results)");
+  run->add_option("--cases", cases_arg, "comma list of case ids, '*' and '?' globs (e.g. 19-*,20-0?); default all");
+  run->add_option("--imu", imu_arg, "comma list of sensor variants (default: the config's run.imus)");
+  run->add_option("--jobs", bo.jobs, "parallel runs (default 1); output is identical for any value")
+      ->check(CLI::Range(1, 256));
+  run->add_option("--seed", seed, "global seed (default: the config's run.seed); same seed, same bytes")
+      ->check(CLI::NonNegativeNumber);
+
+  double wind = 0;
+  CLI::App* trim_cmd = app.add_subcommand("trim",
+      "Print the trim (equilibrium with the SAS engaged) at a wind speed as YAML:\n"
+      "alpha, attitude and surfaces [deg], position [m], cable tensions [N], residual_max\n"
+      "(largest state-derivative magnitude at the solution, SI units).");
+  add_common(trim_cmd);
+  trim_cmd->add_option("--wind", wind, "tunnel wind speed [m/s]")->required()->check(CLI::Range(0.1, 100.0));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitUsage;
+  }
+  if (config.empty()) config = default_config();
+
+  wtsim::sim::Scenario sc;
+  try {
+    sc = wtsim::sim::load_scenario(config, sets);
+  } catch (const wtsim::yamlcfg::ConfigError& e) {
+    std::cerr << "wtsim: config error: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "wtsim: config error: " << config << ": " << e.what() << "\n";
+    return kExitUsage;
+  }
+
+  if (*trim_cmd) {
+    try {
+      print_trim_yaml(wtsim::sim::trim(sc, wind), sc);
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "wtsim trim: " << e.what() << "\n";
+      return 1;
+    }
+  }
+
+  bo.case_patterns = split_list(cases_arg);
+  bo.imus = split_list(imu_arg);
+  bo.seed = seed >= 0 ? static_cast<std::uint64_t>(seed) : sc.run.seed;
+  bo.progress = isatty(STDERR_FILENO);
+  try {
+    wtsim::sim::select_runs(sc, bo);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "wtsim run: " << e.what() << "\n";
+    return kExitUsage;
+  }
+  try {
+    const auto br = wtsim::sim::run_batch(sc, bo);
+    std::cerr << "wtsim run: " << br.summary_line << "\n";
+    for (const auto& r : br.runs)
+      if (r.result.status != wtsim::sim::RunStatus::ok)
+        std::cerr << "  " << r.cs->id << " " << r.imu << ": " << to_string(r.result.status) << ": "
+                  << r.result.message << "\n";
+    std::cout << bo.out_dir << "\n";
+    return br.exit_code;
+  } catch (const std::exception& e) {
+    std::cerr << "wtsim run: " << e.what() << "\n";
+    return 1;
+  }
+}
