@@ -13,16 +13,16 @@ aero:
     CL_alpha: 2.6        # low-aspect-ratio (b^2/S = 2.0) delta: about 2.6 per rad
     CL_q: 2.0
     CL_alphadot: 0.5
-    CL_de: 0.55
+    CL_de: 0.30
     CD0: 0.045
     CD_alpha: 0.0
     CD_alpha2: 0.9       # induced drag of a low-aspect-ratio wing
-    Cm0: -0.012
-    Cm_alpha: 0.12       # statically unstable in pitch at low speed: the model needs the SAS
+    Cm0: 0.025
+    Cm_alpha: -0.20      # statically stable; the cable mount's heave-pitch coupling still needs the SAS
     Cm_q: -0.9
     Cm_alphadot: -0.3
-    Cm_de: -0.45
-    CY_beta: -0.55
+    Cm_de: -0.35
+    CY_beta: -0.30
     CY_p: 0.0
     CY_r: 0.25
     CY_da: 0.0
@@ -31,9 +31,9 @@ aero:
     Cl_p: -0.22
     Cl_r: 0.08
     Cl_da: 0.10
-    Cl_dr: 0.015
-    Cn_beta: 0.04        # weak directional stability: lightly damped Dutch roll without the SAS
+    Cl_dr: 0.02
+    Cn_beta: 0.10
     Cn_p: -0.04
     Cn_r: -0.06
     Cn_da: -0.008
-    Cn_dr: -0.07
+    Cn_dr: -0.10

@@ -6,15 +6,18 @@ computer:
   output_delay_s: 0.0    # assumed: computation finishes within the sample
 sas:
   # Gains carry their signs (see aero.yaml's control-derivative signs). Designed on the linear
-  # model with an ideal IMU; README "SAS design" gives the closed-loop modes they achieve.
-  pitch: {k_rate_s: 0.10, k_attitude: 0.80}     # elevator per pitch rate [rad/(rad/s)], per theta error
-  roll:  {k_rate_s: -0.05, k_attitude: -0.40}   # aileron
-  yaw:   {k_rate_s: 0.15, k_attitude: 0.60}     # rudder
+  # model (sim/linearize.cpp) with an ideal IMU by a bounded random search that maximised the
+  # smallest damping ratio of the governed modes at 30, 35 and 40 m/s; README "SAS design" gives
+  # the closed-loop modes they achieve. The trim schedule (controllers/sas.hpp) carries the
+  # quasi-static part, so the lift loop only corrects residual height errors.
+  pitch: {k_rate_s: 0.75, k_attitude: 0.34}     # elevator per pitch rate [rad/(rad/s)], per theta error
+  roll:  {k_rate_s: -0.64, k_attitude: -2.5}    # aileron
+  yaw:   {k_rate_s: 1.00, k_attitude: 0.22}     # rudder
   lift:                                          # z error -> theta command (floats the model)
-    k_p_rad_m: 0.15
-    k_i_rad_m_s: 0.15
+    k_p_rad_m: 0.010
+    k_i_rad_m_s: 0.10
     cmd_limit_deg: 8.0
-  lateral:                                       # y error -> phi command
-    k_p_rad_m: -0.10
-    k_i_rad_m_s: -0.05
+  lateral:                                       # y error -> phi command; the front cable is
+    k_p_rad_m: 0.0                               # clamped, so y needs no position loop (0 = off)
+    k_i_rad_m_s: 0.0
     cmd_limit_deg: 10.0

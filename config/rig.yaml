@@ -14,18 +14,24 @@ cables:
   # plane between the side walls, a rear cable through the rear fuselage stretched vertically
   # between floor and ceiling. Anchors in the tunnel frame (x upstream, y right, z down, origin at
   # the tunnel centre); attachments from the nose tip in body axes (the CM is at x = -1.90 m).
-  # The cables pass through eyelets, so the model can slide along each (kind: pulley).
+  # Assumed geometry, chosen after linear analysis (README "Default rig"): the front cable is
+  # clamped to the model (kind: fixed, each side its own spring) at the CM station in the front
+  # fuselage; the rear cable runs through an eyelet (kind: pulley), so the tail may slide up and
+  # down it. A front cable far ahead of the CM with a sliding eyelet couples heave and pitch
+  # through the lift slope into a flutter-like divergence of 2.5 1/s, which the memo's rig, flown
+  # with the control OFF during every response test, clearly did not have.
   front:
-    kind: pulley
-    anchor1_m: [0.80, -3.25, 0.0]
-    anchor2_m: [0.80, 3.25, 0.0]
-    attach_m: [-1.10, 0.0, 0.0]
-    # Assumed: the memo says pre-tension sets the motion range but gives no value. 300 N gives a
-    # transverse stiffness 2 T0 / (W/2) of about 185 N/m at the eyelet.
-    pretension_N: 300.0
+    kind: fixed
+    anchor1_m: [0.0, -3.25, 0.0]
+    anchor2_m: [0.0, 3.25, 0.0]
+    attach_m: [-1.90, 0.0, 0.0]
+    # Assumed: the memo says pre-tension sets the motion range but gives no value. 1000 N gives
+    # a transverse (heave) stiffness 2 T0 / (W/2) of about 615 N/m at the model, enough to keep
+    # the 4 deg elevator doublets inside the envelope with the control OFF.
+    pretension_N: 1000.0
     # Assumed: a steel cable with an in-line spring, stiffness set by the spring.
     stiffness_N_m: 2000.0
-    damping_N_s_m: 20.0   # assumed: friction in the eyelet and the spring's hysteresis
+    damping_N_s_m: 20.0   # assumed: the spring's hysteresis
   rear:
     kind: pulley
     anchor1_m: [-0.80, 0.0, -2.75]

@@ -13,6 +13,7 @@
 // Gains carry their signs (they depend on the sign conventions of the control derivatives).
 // The integrators run only while the SAS is engaged, with forward-Euler at the control period.
 #include <Eigen/Dense>
+#include <vector>
 
 #include "models/sensors/measurement.hpp"
 
@@ -35,12 +36,23 @@ struct SasParams {
   PositionLoop lateral;  ///< y → φ_cmd
 };
 
-/// The trim the law is incremental about.
-struct SasReference {
-  Eigen::Vector3d surface_trim = Eigen::Vector3d::Zero();  ///< [rad] δe, δa, δr at trim
+/// One point of the trim schedule: the equilibrium at a tunnel speed.
+struct TrimPoint {
+  double wind_mps = 0;                                     ///< [m/s]
+  Eigen::Vector3d surface_trim = Eigen::Vector3d::Zero();  ///< [rad] δe, δa, δr
   double theta_trim = 0;                                   ///< [rad]
-  double psi_ref = 0;                                      ///< [rad]
-  Eigen::Vector3d p_ref_T = Eigen::Vector3d::Zero();       ///< [m] where the model should float
+};
+
+/// The trim the law is incremental about, scheduled on the tunnel speed (which the rig sets and
+/// the control computer knows), so that the α-sweep follows the quasi-static trim and the
+/// position loops only correct what the schedule misses.
+struct SasReference {
+  std::vector<TrimPoint> schedule;                    ///< ascending wind; at least one point
+  double psi_ref = 0;                                 ///< [rad]
+  Eigen::Vector3d p_ref_T = Eigen::Vector3d::Zero();  ///< [m] where the model should float
+
+  /// Linear interpolation in wind speed, held constant beyond the ends.
+  TrimPoint at(double wind_mps) const;
 };
 
 struct SasState {
@@ -50,6 +62,6 @@ struct SasState {
 
 /// One control-law sample: returns the surface commands [rad]; advances the integrators by dt.
 Eigen::Vector3d sas_step(const SasParams& P, const SasReference& ref, SasState& s,
-                         const models::Measurements& m, double dt_s);
+                         const models::Measurements& m, double wind_mps, double dt_s);
 
 }  // namespace wtsim::controllers

@@ -96,11 +96,18 @@ Eigen::MatrixXd closed_loop_sas(const Scenario& sc, const LinearModel& lm) {
   Ky(1, 0) = s.roll.k_rate_s; Ky(1, 3) = s.roll.k_attitude; Ky(1, 7) = -s.roll.k_attitude * s.lateral.k_p_rad_m;
   Ki(1, 1) = -s.roll.k_attitude * s.lateral.k_i_rad_m_s;
   Ky(2, 2) = s.yaw.k_rate_s; Ky(2, 5) = s.yaw.k_attitude;
-  Eigen::MatrixXd Acl = Eigen::MatrixXd::Zero(kN + 2, kN + 2);
+  // An integrator with zero gain feeds nothing back: it is left out rather than reported as a
+  // neutral mode of the closed loop.
+  std::vector<int> ints;  // 0: ∫z, 1: ∫y
+  if (s.lift.k_i_rad_m_s != 0) ints.push_back(0);
+  if (s.lateral.k_i_rad_m_s != 0) ints.push_back(1);
+  const int ni = static_cast<int>(ints.size());
+  Eigen::MatrixXd Acl = Eigen::MatrixXd::Zero(kN + ni, kN + ni);
   Acl.topLeftCorner(kN, kN) = lm.A + lm.B * Ky * lm.C;
-  Acl.topRightCorner(kN, 2) = lm.B * Ki;
-  Acl.bottomLeftCorner(2, kN).row(0) = lm.C.row(8);  // ∫z' = z
-  Acl.bottomLeftCorner(2, kN).row(1) = lm.C.row(7);  // ∫y' = y
+  for (int k = 0; k < ni; ++k) {
+    Acl.block(0, kN + k, kN, 1) = lm.B * Ki.col(ints[k]);
+    Acl.block(kN + k, 0, 1, kN) = lm.C.row(ints[k] == 0 ? 8 : 7);  // ∫z' = z, ∫y' = y
+  }
   return Acl;
 }
 

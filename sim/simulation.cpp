@@ -200,8 +200,18 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
     sys.inputs.surface_cmd = tr.surfaces;
     sys.inputs.wind_mps = cs.wind_mps;
     controllers::SasReference ref;
-    ref.surface_trim = tr.surfaces;
-    ref.theta_trim = tr.euler(1);
+    ref.schedule.push_back({cs.wind_mps, tr.surfaces, tr.euler(1)});
+    if (cs.wind_end_mps != cs.wind_mps) {
+      // Trim schedule over the sweep: 1 m/s apart is far finer than the trim curve's curvature.
+      const int n = std::max(2, static_cast<int>(std::ceil(std::fabs(cs.wind_end_mps - cs.wind_mps))) + 1);
+      for (int i = 1; i < n; ++i) {
+        const double V = cs.wind_mps + (cs.wind_end_mps - cs.wind_mps) * i / (n - 1);
+        const TrimResult ti = trim(sc, V);
+        ref.schedule.push_back({V, ti.surfaces, ti.euler(1)});
+      }
+      std::sort(ref.schedule.begin(), ref.schedule.end(),
+                [](const auto& a, const auto& b) { return a.wind_mps < b.wind_mps; });
+    }
     ref.psi_ref = 0;
     ref.p_ref_T = Eigen::Vector3d(0, 0, 0);
     controllers::SasState sas_state;
@@ -293,8 +303,9 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
       // 4. Sensors, then 5. the control computer.
       suite.update(k, truth);
       if (control.due(k)) {
-        const Eigen::Vector3d cmd = sas_on ? controllers::sas_step(sc.sas, ref, sas_state, suite.read(), dt_control)
-                                           : ref.surface_trim;
+        // With the SAS off the computer holds the trim deflections of the record's start.
+        const Eigen::Vector3d cmd = sas_on ? controllers::sas_step(sc.sas, ref, sas_state, suite.read(), wind_at(k), dt_control)
+                                           : tr.surfaces;
         if (delay_ticks == 0) computer_out = cmd;
         else pending.emplace_back(k + delay_ticks, cmd);
       }

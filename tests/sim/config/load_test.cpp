@@ -1,0 +1,100 @@
+// The default config holds every Table 4 case with the memo's values, and each class of bad
+// input is rejected with its location, key path, expectation and finding.
+#include "sim/config/load.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <tuple>
+
+namespace wtsim::sim {
+namespace {
+
+using ::testing::HasSubstr;
+const std::string kDefault = WTSIM_SOURCE_DIR "/config/table4.yaml";
+
+TEST(DefaultConfig, EveryTable4CaseWithTheMemosAmplitudeAndWidth) {
+  // SEED-DIGEST.md section 7, transcribed independently of config/table4.yaml.
+  const std::map<std::string, std::tuple<SurfaceSel, InputKind, double, double>> table4 = {
+      {"19-01", {SurfaceSel::elevator, InputKind::doublet, 4.0, 0.55}}, {"19-02", {SurfaceSel::elevator, InputKind::doublet, -4.0, 0.55}},
+      {"23-01", {SurfaceSel::elevator, InputKind::doublet, 4.0, 0.55}}, {"19-03", {SurfaceSel::elevator, InputKind::s3211, 3.0, 0.30}},
+      {"19-04", {SurfaceSel::elevator, InputKind::s3211, -3.0, 0.30}}, {"23-02", {SurfaceSel::elevator, InputKind::s3211, 3.0, 0.30}},
+      {"19-05", {SurfaceSel::elevator, InputKind::mseq, 2.0, 0.20}}, {"19-06", {SurfaceSel::elevator, InputKind::mseq, -2.0, 0.20}},
+      {"20-09", {SurfaceSel::elevator, InputKind::mseq, 2.0, 0.20}}, {"23-03", {SurfaceSel::elevator, InputKind::mseq, 2.0, 0.20}},
+      {"20-01", {SurfaceSel::rudder, InputKind::doublet, -2.0, 0.44}}, {"20-02", {SurfaceSel::rudder, InputKind::doublet, 2.0, 0.44}},
+      {"23-04", {SurfaceSel::rudder, InputKind::doublet, -2.0, 0.44}}, {"20-03", {SurfaceSel::rudder, InputKind::s3211, 1.5, 0.22}},
+      {"20-04", {SurfaceSel::rudder, InputKind::s3211, -1.5, 0.22}}, {"20-05", {SurfaceSel::rudder, InputKind::s3211, 1.5, 0.22}},
+      {"20-06", {SurfaceSel::rudder, InputKind::s3211, -1.5, 0.22}}, {"23-05", {SurfaceSel::rudder, InputKind::s3211, 1.5, 0.22}},
+      {"23-06", {SurfaceSel::rudder, InputKind::mseq, 1.5, 0.22}}, {"20-07", {SurfaceSel::aileron, InputKind::doublet, 2.0, 0.22}},
+      {"20-08", {SurfaceSel::aileron, InputKind::doublet, -2.0, 0.22}}};
+  const Scenario sc = load_scenario(kDefault);
+  std::map<std::string, const CaseSpec*> by_id;
+  for (const auto& c : sc.cases) by_id[c.id] = &c;
+  EXPECT_EQ(sc.cases.size(), 27u);
+  for (const auto& [id, want] : table4) {
+    ASSERT_TRUE(by_id.count(id)) << id;
+    const CaseSpec& c = *by_id[id];
+    EXPECT_EQ(c.surface, std::get<0>(want)) << id;
+    EXPECT_EQ(c.input, std::get<1>(want)) << id;
+    EXPECT_NEAR(c.amplitude_rad * 180 / M_PI, std::get<2>(want), 1e-12) << id;
+    EXPECT_NEAR(c.pulse_width_s, std::get<3>(want), 1e-12) << id;
+  }
+  for (const char* id : {"21-1", "21-2", "21-3"}) ASSERT_TRUE(by_id.count(id)) << id;
+  EXPECT_NEAR(by_id["21-1"]->wind_mps, 30.0, 1e-12);
+  EXPECT_NEAR(by_id["21-2"]->wind_mps, 35.0, 1e-12);
+  EXPECT_NEAR(by_id["21-3"]->wind_mps, 40.0, 1e-12);
+  for (const char* id : {"21-4", "22-1", "22-2"}) {
+    ASSERT_TRUE(by_id.count(id)) << id;
+    EXPECT_EQ(by_id[id]->input, InputKind::alpha_sweep);
+    EXPECT_NEAR(by_id[id]->wind_mps, 40.4, 1e-12);
+    EXPECT_NEAR(by_id[id]->wind_end_mps, 30.0, 1e-12);
+  }
+}
+
+TEST(DefaultConfig, DegreesBecomeRadiansOnce) {
+  const Scenario sc = load_scenario(kDefault);
+  EXPECT_NEAR(sc.plant.actuators[0].limit, 20.0 * M_PI / 180, 1e-15);
+}
+
+struct BadCase {
+  const char* name;
+  std::vector<std::string> sets;
+  std::vector<std::string> fragments;  // each must appear in the message
+};
+
+class BadOverride : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadOverride, RejectedWithLocationPathExpectationAndFinding) {
+  const BadCase& b = GetParam();
+  try {
+    load_scenario(kDefault, b.sets);
+    FAIL() << b.name << ": accepted";
+  } catch (const yamlcfg::ConfigError& e) {
+    const std::string msg = e.what();
+    for (const auto& f : b.fragments) EXPECT_THAT(msg, HasSubstr(f)) << b.name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Classes, BadOverride,
+    ::testing::Values(
+        BadCase{"unknown_key", {"airframe.mass_kgg=3"}, {"--set airframe.mass_kgg=3", "airframe.mass_kgg", "unknown key"}},
+        BadCase{"wrong_type", {"airframe.mass_kg=heavy"}, {"airframe.mass_kg", "expected", "heavy"}},
+        BadCase{"non_finite", {"airframe.mass_kg=.nan"}, {"airframe.mass_kg", ".nan"}},
+        BadCase{"negative_mass", {"airframe.mass_kg=-30"}, {"airframe.mass_kg", "> 0", "-30"}},
+        BadCase{"boolean_for_number", {"airframe.mass_kg=yes"}, {"airframe.mass_kg", "yes"}},
+        BadCase{"hex", {"airframe.mass_kg=0x1E"}, {"airframe.mass_kg", "0x1E"}},
+        BadCase{"inertia_not_pd", {"airframe.inertia_kg_m2.Ixz=-30"}, {"airframe.inertia_kg_m2", "positive-definite"}},
+        BadCase{"pulse_not_ticks", {"clock.tick_s=0.001", "cases[3].pulse_width_s=0.0003"}, {"cases[3].pulse_width_s", "whole number of clock ticks"}},
+        BadCase{"control_period_not_ticks", {"computer.period_s=0.0050005"}, {"computer.period_s", "whole number of clock ticks"}},
+        BadCase{"mseq_zero_bits", {"case_defaults.mseq.register_bits=0"}, {"register_bits", "0"}},
+        BadCase{"mseq_100_bits", {"case_defaults.mseq.register_bits=100"}, {"register_bits", "100"}},
+        BadCase{"anchor_inside_model", {"cables.rear.anchor1_m=[0.1,0,0]"}, {"cables.rear.anchor1_m", "outside the model"}},
+        BadCase{"bad_choice", {"cables.rear.kind=elastic"}, {"cables.rear.kind", "pulley", "elastic"}},
+        BadCase{"missing_parent", {"no_such_section.x=1"}, {"no_such_section"}},
+        BadCase{"unknown_imu_in_run", {"run.imus=[ideal,nope]"}, {"run.imus", "nope"}}));
+
+}  // namespace
+}  // namespace wtsim::sim
