@@ -10,12 +10,12 @@ sas:
   # smallest damping ratio of the governed modes at 30, 35 and 40 m/s; README "SAS design" gives
   # the closed-loop modes they achieve. The trim schedule (controllers/sas.hpp) carries the
   # quasi-static part, so the lift loop only corrects residual height errors.
-  pitch: {k_rate_s: 0.75, k_attitude: 0.34}     # elevator per pitch rate [rad/(rad/s)], per theta error
-  roll:  {k_rate_s: -0.64, k_attitude: -2.5}    # aileron
-  yaw:   {k_rate_s: 1.00, k_attitude: 0.22}     # rudder
+  pitch: {k_rate_s: 0.37, k_attitude: 0.29}     # elevator per pitch rate [rad/(rad/s)], per theta error
+  roll:  {k_rate_s: -0.37, k_attitude: -4.0}    # aileron
+  yaw:   {k_rate_s: 0.47, k_attitude: 0.17}     # rudder
   lift:                                          # z error -> theta command (floats the model)
     k_p_rad_m: 0.010
-    k_i_rad_m_s: 0.10
+    k_i_rad_m_s: 0.50
     cmd_limit_deg: 8.0
   lateral:                                       # y error -> phi command; the front cable is
     k_p_rad_m: 0.0                               # clamped, so y needs no position loop (0 = off)
