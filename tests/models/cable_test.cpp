@@ -183,6 +183,44 @@ TEST(CableDamping, RotationOfTheAttachmentPoint) {
   EXPECT_NEAR(load.M_B.z(), -19.2, 1e-9) << "yaw damping moment";
 }
 
+TEST(CableDamping, SegmentRatesMatchTheMotionOfTheAttachmentPoint) {
+  // Second method for l̇_i with a rotated, rotating body: move the body along its instantaneous
+  // motion, p(t) = p + v t, R(t) = R exp([ω_B]× t), and difference the segment lengths centrally
+  // (h = 1e-6: truncation ≈ 1e-12 m/s, round-off ε·3 m/h ≈ 1e-9 m/s). With k = 0 each segment's
+  // tension is T0 + c l̇_i, so T_i − T0 = c l̇_i; T0 is large enough that neither goes slack.
+  CableParams c = side_wall_pulley();
+  c.kind = CableKind::fixed;
+  c.anchor1_T = Eigen::Vector3d(0.9, 3, 0.1);
+  c.anchor2_T = Eigen::Vector3d(0.7, -3, -0.1);
+  c.attach_B = Eigen::Vector3d(0.8, 0.05, -0.1);
+  c.pretension_N = 500;
+  c.stiffness_N_m = 0;
+  c.damping_N_s_m = 40;
+  c.rest_length1_m = 3;
+  c.rest_length2_m = 3;
+  const Eigen::Vector3d p_T(0.05, -0.1, 0.08), v_T(0.3, -0.2, 0.1), w_B(0.4, -0.7, 1.3);
+  const Eigen::Matrix3d R_TB = (Eigen::AngleAxisd(0.9, Eigen::Vector3d::UnitZ()) *
+                                Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  auto lengths = [&](double t) {
+    const Eigen::Matrix3d R = R_TB * Eigen::AngleAxisd(w_B.norm() * t, w_B.normalized()).toRotationMatrix();
+    const Eigen::Vector3d P = p_T + v_T * t + R * c.attach_B;
+    return Eigen::Vector2d((c.anchor1_T - P).norm(), (c.anchor2_T - P).norm());
+  };
+  const double h = 1e-6;
+  const Eigen::Vector2d ldot = (lengths(h) - lengths(-h)) / (2 * h);
+  // Recover the segment tensions from the load: F = T1 e1 + T2 e2 with e_i known from geometry.
+  const CableLoad load = cable_load(c, p_T, v_T, R_TB, w_B);
+  const Eigen::Vector3d P = p_T + R_TB * c.attach_B;
+  Eigen::Matrix<double, 3, 2> E;
+  E.col(0) = (c.anchor1_T - P).normalized();
+  E.col(1) = (c.anchor2_T - P).normalized();
+  const Eigen::Vector2d T = E.colPivHouseholderQr().solve(load.F_T);
+  EXPECT_NEAR(T(0) - 500, 40 * ldot(0), 1e-6) << "segment 1 damping tension c l̇1";
+  EXPECT_NEAR(T(1) - 500, 40 * ldot(1), 1e-6) << "segment 2 damping tension c l̇2";
+  EXPECT_NEAR(load.tension_N - 500, 20 * (ldot(0) + ldot(1)), 1e-6) << "mean tension";
+}
+
 TEST(CableSlack, PulleyFarLongerThanTheGeometry) {
   CableParams c = side_wall_pulley();
   c.pretension_N = 10;
