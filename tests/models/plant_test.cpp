@@ -247,8 +247,9 @@ double total_energy(const PlantParams& P, const PlantState& x) {
 TEST(PlantIntegrated, EnergyIsConservedWithElasticCablesAndGravity) {
   // Conservative forces only: no air load, undamped cables, gravity. The front cable is a pulley
   // between the side walls (L ≥ anchor distance = L0, so T ≥ T0 > 0: always taut); the rear is a
-  // fixed-kind cable floor to ceiling with rest lengths 1.8 m < 2 m (600 N preload per segment,
-  // far above the ≈150 N swing from weight and motion), so both stay in their smooth regime.
+  // fixed-kind cable floor to ceiling with rest lengths 1.8 m < 2 m (600 N preload per segment);
+  // the run asserts that neither segment goes slack, so both stay in their smooth regime. The start
+  // is off equilibrium (the front sags under gravity), so tens of joules move between the terms.
   PlantParams P = no_aero_params();
   P.airframe.inertia_B = asymmetric_inertia();
   CableParams front;
