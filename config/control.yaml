@@ -4,6 +4,9 @@ computer:
   # analog update period and the 200 Hz record.
   period_s: 0.005
   output_delay_s: 0.0    # assumed: computation finishes within the sample
+  # Assumed: the servo PWM commands (fig. 3) resolve 10 bits over each surface's +-limit
+  # (about 1 us in a 1 ms pulse range): 0.04 deg steps at +-20 deg.
+  command_bits: 10
 sas:
   # Gains carry their signs (see aero.yaml's control-derivative signs). Designed on the linear
   # model (sim/linearize.cpp) with an ideal IMU by a bounded random search that maximised the

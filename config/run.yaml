@@ -12,4 +12,4 @@ trim:
 run:
   log_rate_hz: 200.0      # time-history rows per second
   seed: 1
-  imus: [ideal]
+  imus: [conventional, fog_analog, ideal]   # the two IMUs the memo compared, and truth

@@ -38,6 +38,7 @@ struct EnvelopeParams {
 struct ComputerParams {
   double period_s = 0.005;        ///< [s] control computer sample period
   double output_delay_s = 0;      ///< [s] computation delay from sample to D/A output
+  int command_bits = 0;           ///< PWM command resolution over ±each surface's limit (0: exact)
 };
 
 enum class SurfaceSel { none, elevator, aileron, rudder };

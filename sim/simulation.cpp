@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <array>
 #include <deque>
 #include <limits>
 
@@ -157,7 +158,7 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
     Periodic gust{turb.active() ? to_ticks_or_throw(clk, sc.tunnel.turbulence.update_s, "turbulence.update_s") : 0, 0};
     models::SensorSuite suite(imu, clk, derive_seed(seed, "sensors"));
     std::vector<Periodic> sensor_events;
-    for (Tick p : suite.event_periods()) sensor_events.push_back({p, 0});
+    for (const auto& [p, phase] : suite.event_periods()) sensor_events.push_back({p, phase});
 
     const int surf = surface_index(cs.surface);
     std::optional<controllers::TestSignal> signal;
@@ -221,6 +222,12 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
     Eigen::Vector3d applied_out = tr.surfaces;
     double input_now = 0;
     const double dt_control = clk.seconds(control.period);
+    std::array<models::sensors::QuantizerParams, 3> pwm;
+    if (sc.computer.command_bits > 0)
+      for (int i = 0; i < 3; ++i)
+        pwm[i] = models::sensors::quantizer_from_bits(sc.computer.command_bits, sc.plant.actuators[i].limit,
+                                                      models::sensors::Coding::twos_complement,
+                                                      models::sensors::Rounding::nearest);
 
     auto wind_at = [&](Tick k) {
       if (ramp0 < 0 || k <= ramp0) return cs.wind_mps;
@@ -313,6 +320,8 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
       const double in = signal ? signal->value(k) : 0.0;
       Eigen::Vector3d out = computer_out;
       if (surf >= 0) out(surf) += in;
+      if (sc.computer.command_bits > 0)
+        for (int i = 0; i < 3; ++i) out(i) = models::sensors::quantize(pwm[i], out(i));
       input_now = in;
       if (out != applied_out) { applied_out = out; sys.inputs.surface_cmd = out; changed = true; }
 

@@ -1,22 +1,92 @@
 #include "models/sensors/suite.hpp"
 
+#include <algorithm>
+
 namespace wtsim::models {
 
+using sensors::Vec;
+
+Eigen::Vector3d specific_force_at(const SensorTruth& t, const Eigen::Vector3d& r) {
+  return t.f_cm_B + t.w_dot_B.cross(r) + t.w_B.cross(t.w_B.cross(r));
+}
+
+Chain::Chain(const ChainParams& p, const TickClock& clock, std::uint64_t seed) : p_(p) {
+  std::uint64_t s = seed;
+  for (const auto& sp : p.stages) stages_.push_back(sensors::make_stage(sp, clock, s = splitmix64(s)));
+}
+
+Vec Chain::input_of(const SensorTruth& t) const {
+  switch (p_.quantity) {
+    case ChainQuantity::rate: return t.w_B;
+    case ChainQuantity::specific_force: return specific_force_at(t, p_.location_B);
+    case ChainQuantity::attitude: return t.euler.head<2>();
+    case ChainQuantity::position: return t.p_T;
+    case ChainQuantity::heading: return t.euler.tail<1>();
+  }
+  return Vec();
+}
+
+void Chain::initialise_raw(const Vec& in, const sensors::StageContext& ctx) {
+  Vec x = in;
+  for (auto& s : stages_) { s->initialise(x, ctx); x = s->out(); }
+  out_ = x;
+}
+
+void Chain::update_raw(Tick k, const Vec& in, const sensors::StageContext& ctx) {
+  // Stages in order, each on its own clock; a stage that is not due holds its output.
+  const Vec* x = &in;
+  for (auto& s : stages_) { s->step(k, *x, ctx); x = &s->out(); }
+  out_ = *x;
+}
+
+void Chain::initialise(const SensorTruth& t) { initialise_raw(input_of(t), {t.f_cm_B}); }
+void Chain::update(Tick k, const SensorTruth& t) { update_raw(k, input_of(t), {specific_force_at(t, p_.location_B)}); }
+
+std::vector<std::pair<Tick, Tick>> Chain::events() const {
+  std::vector<std::pair<Tick, Tick>> ev;
+  Tick upstream = 0;  // the hold period feeding the next stage
+  for (const auto& s : stages_) {
+    for (const auto& e : s->events()) ev.push_back(e);
+    if (s->latency() > 0 && upstream > 0) ev.emplace_back(upstream, s->latency() % upstream);
+    if (s->period() > 0) upstream = s->period();
+  }
+  return ev;
+}
+
 SensorSuite::SensorSuite(const SuiteParams& p, const TickClock& clock, std::uint64_t seed)
-    : p_(p), clock_(clock), rng_(seed) {}
+    : p_(p),
+      gyro_(p.gyro, clock, derive_seed(seed, "gyro")),
+      accel_(p.accel, clock, derive_seed(seed, "accel")),
+      vg_(p.vertical_gyro, clock, derive_seed(seed, "vertical_gyro")),
+      pos_(p.position, clock, derive_seed(seed, "position")),
+      heading_(p.heading, clock, derive_seed(seed, "heading")) {}
 
-void SensorSuite::initialise(const SensorTruth& trim) { update(0, trim); }
+void SensorSuite::initialise(const SensorTruth& t) {
+  gyro_.initialise(t); accel_.initialise(t); vg_.initialise(t); pos_.initialise(t); heading_.initialise(t);
+  collect();
+}
 
-std::vector<Tick> SensorSuite::event_periods() const { return {}; }
+std::vector<std::pair<Tick, Tick>> SensorSuite::event_periods() const {
+  std::vector<std::pair<Tick, Tick>> ev;
+  for (const Chain* c : {&gyro_, &accel_, &vg_, &pos_, &heading_})
+    for (const auto& e : c->events()) ev.push_back(e);
+  std::sort(ev.begin(), ev.end());
+  ev.erase(std::unique(ev.begin(), ev.end()), ev.end());
+  return ev;
+}
 
-void SensorSuite::update(Tick, const SensorTruth& truth) {
-  // ideal chains: truth with no delay
-  out_.rate_B = truth.w_B;
-  out_.accel_B = truth.f_cm_B;
-  out_.phi = truth.euler(0);
-  out_.theta = truth.euler(1);
-  out_.psi = truth.euler(2);
-  out_.p_T = truth.p_T;
+void SensorSuite::update(Tick k, const SensorTruth& t) {
+  gyro_.update(k, t); accel_.update(k, t); vg_.update(k, t); pos_.update(k, t); heading_.update(k, t);
+  collect();
+}
+
+void SensorSuite::collect() {
+  out_.rate_B = gyro_.out().head<3>();
+  out_.accel_B = accel_.out().head<3>();
+  out_.phi = vg_.out()(0);
+  out_.theta = vg_.out()(1);
+  out_.p_T = pos_.out().head<3>();
+  out_.psi = heading_.out()(0);
 }
 
 }  // namespace wtsim::models

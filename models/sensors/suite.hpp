@@ -1,27 +1,57 @@
 #pragma once
-// A sensor suite: the IMU (gyros and accelerometers), the vertical gyro and the ground 3-D
-// position measurement, each a measurement chain from truth to what the control computer reads
-// (DESIGN.md "Sensors: pluggable measurement pipelines"). The engine calls update() at every
-// event tick and read() when the control computer samples; each chain decides when it is due.
+// A sensor suite: the IMU's gyros and accelerometers, the vertical gyro, the ground 3-D position
+// measurement and the heading, each a chain of stages from truth to what the control computer
+// reads (DESIGN.md "Sensors: pluggable measurement pipelines"). The engine calls update() at
+// every event tick and read() when the control computer samples; each stage decides when it acts.
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "models/common/random.hpp"
 #include "models/common/ticks.hpp"
 #include "models/sensors/measurement.hpp"
+#include "models/sensors/stages.hpp"
 
 namespace wtsim::models {
 
-enum class ChainType { ideal };
+/// What a chain measures.
+enum class ChainQuantity { rate, specific_force, attitude, position, heading };
 
 struct ChainParams {
-  ChainType type = ChainType::ideal;
+  ChainQuantity quantity = ChainQuantity::rate;
+  /// [m] sensor location relative to the CM, body axes (accelerometers: the lever arm).
+  Eigen::Vector3d location_B = Eigen::Vector3d::Zero();
+  std::vector<sensors::StageParams> stages;  ///< empty: ideal
 };
 
 struct SuiteParams {
   std::string name;        ///< variant name, as given to --imu
   std::string description;
-  ChainParams gyro, accel, vertical_gyro, position;
+  ChainParams gyro{ChainQuantity::rate}, accel{ChainQuantity::specific_force},
+      vertical_gyro{ChainQuantity::attitude}, position{ChainQuantity::position}, heading{ChainQuantity::heading};
+};
+
+/// Specific force at a point r_B fixed in the body: f_cm + ω̇ × r + ω × (ω × r).
+Eigen::Vector3d specific_force_at(const SensorTruth& t, const Eigen::Vector3d& r_B);
+
+/// One measurement chain at run time.
+class Chain {
+ public:
+  Chain(const ChainParams& p, const TickClock& clock, std::uint64_t seed);
+  void initialise(const SensorTruth& t);
+  void update(Tick k, const SensorTruth& t);
+  const sensors::Vec& out() const { return out_; }
+  /// (period, phase) pairs at which the engine must stop for this chain.
+  std::vector<std::pair<Tick, Tick>> events() const;
+  /// Feeds a raw input vector (tests and `wtsim spec` drive chains with test signals).
+  void initialise_raw(const sensors::Vec& in, const sensors::StageContext& ctx);
+  void update_raw(Tick k, const sensors::Vec& in, const sensors::StageContext& ctx);
+  sensors::Vec input_of(const SensorTruth& t) const;
+
+ private:
+  ChainParams p_;
+  std::vector<std::unique_ptr<sensors::Stage>> stages_;
+  sensors::Vec out_;
 };
 
 class SensorSuite {
@@ -29,16 +59,16 @@ class SensorSuite {
   SensorSuite(const SuiteParams& p, const TickClock& clock, std::uint64_t seed);
   /// Settles every chain on the trim truth (filters and holds start in steady state).
   void initialise(const SensorTruth& trim);
-  /// Periods [ticks] at which this suite needs the engine to stop and call update().
-  std::vector<Tick> event_periods() const;
+  /// (period, phase) pairs [ticks] at which the engine must stop and call update().
+  std::vector<std::pair<Tick, Tick>> event_periods() const;
   void update(Tick now, const SensorTruth& truth);
   const Measurements& read() const { return out_; }
   const SuiteParams& params() const { return p_; }
 
  private:
+  void collect();
   SuiteParams p_;
-  TickClock clock_;
-  Rng rng_;
+  Chain gyro_, accel_, vg_, pos_, heading_;
   Measurements out_;
 };
 

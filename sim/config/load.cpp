@@ -3,6 +3,7 @@
 #include <cmath>
 #include <set>
 
+#include "sim/config/sensors_load.hpp"
 #include "sim/io/sha256.hpp"
 
 namespace wtsim::sim {
@@ -119,24 +120,9 @@ controllers::PositionLoop load_position_loop(Map m) {
   return L;
 }
 
-models::ChainParams load_chain(Map m) {
-  models::ChainParams c;
-  m.choice("type", {"ideal"});
-  c.type = models::ChainType::ideal;
-  m.done();
-  return c;
-}
-
-models::SuiteParams load_suite(Map m, const std::string& name) {
-  models::SuiteParams s;
-  s.name = name;
-  s.description = m.str("description", "");
-  s.gyro = load_chain(m.map("gyro"));
-  s.accel = load_chain(m.map("accel"));
-  s.vertical_gyro = load_chain(m.map("vertical_gyro"));
-  s.position = load_chain(m.map("position"));
-  m.done();
-  return s;
+std::string loaded_dir(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
 }
 
 Tick whole_ticks(Map& m, const std::string& key, double seconds, const TickClock& clk, double min_s = 0) {
@@ -286,6 +272,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     whole_ticks(c, "period_s", sc.computer.period_s, sc.clock, sc.clock.tick_s);
     sc.computer.output_delay_s = c.num("output_delay_s", 0.0, Bounds::nonnegative());
     whole_ticks(c, "output_delay_s", sc.computer.output_delay_s, sc.clock);
+    sc.computer.command_bits = static_cast<int>(c.integer("command_bits", 0, 0, 24));
+    if (sc.computer.command_bits == 1) c.fail("command_bits", "0 (exact) or 2..24 bits", "1");
     c.done();
   }
   {
@@ -313,9 +301,11 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     sc.trim.max_iterations = t.integer("max_iterations", 200, 1, 100000);
     t.done();
   }
+  // Shared chain definitions the variants reuse by YAML alias; read through the variants.
+  if (r.has("rig_instruments")) r.consume("rig_instruments");
   {
     Map im = r.map("imus");
-    for (const auto& n : im.keys()) sc.imus[n] = load_suite(im.map(n), n);
+    for (const auto& n : im.keys()) sc.imus[n] = load_suite(im.map(n), n, sc.clock, sc.plant.airframe, loaded_dir(path));
     if (sc.imus.empty()) im.fail_here("expected at least one sensor variant");
     im.done();
   }

@@ -1,0 +1,375 @@
+#include "models/sensors/stages.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <deque>
+#include <stdexcept>
+#include <unsupported/Eigen/MatrixFunctions>
+
+namespace wtsim::models::sensors {
+
+namespace {
+
+constexpr double kC = 299792458.0;  // [m/s] speed of light in vacuum
+
+Tick period_ticks(double period_s, const TickClock& clock, const char* what) {
+  Tick t = 0;
+  if (period_s == 0) return 0;
+  if (!clock.to_ticks(period_s, t) || t <= 0)
+    throw std::invalid_argument(std::string(what) + " period " + std::to_string(period_s) +
+                                " s is not a positive whole number of ticks");
+  return t;
+}
+
+class Ideal final : public Stage {
+ public:
+  void initialise(const Vec& in, const StageContext&) override { out_ = in; }
+  void step(Tick, const Vec& in, const StageContext&) override { out_ = in; }
+};
+
+class Fog final : public Stage {
+ public:
+  Fog(const FogParams& p, const TickClock& c, std::uint64_t seed) : p_(p), rng_(seed) {
+    period_ = period_ticks(p.period_s, c, "fog_phase_modulated");
+    sigma_ = p.period_s > 0 ? p.detector_noise_W_rtHz / std::sqrt(p.period_s) : 0.0;
+  }
+  void initialise(const Vec& in, const StageContext&) override { out_ = measure(in, false); }
+  void step(Tick k, const Vec& in, const StageContext&) override {
+    if (due(k)) out_ = measure(in, true);
+  }
+
+ private:
+  Vec measure(const Vec& rate, bool noisy) {
+    Vec o(rate.size());
+    for (int i = 0; i < rate.size(); ++i) {
+      FogHarmonics h = fog_harmonics(p_, rate(i));
+      if (noisy && sigma_ > 0) { h.s1 += sigma_ * rng_.normal(); h.s2 += sigma_ * rng_.normal(); }
+      o(i) = fog_demodulate(p_, h);
+    }
+    return o;
+  }
+  FogParams p_;
+  Rng rng_;
+  double sigma_;
+};
+
+class ErrorModel final : public Stage {
+ public:
+  ErrorModel(const ErrorModelParams& p, const TickClock& c, std::uint64_t seed) : p_(p), rng_(seed) {
+    period_ = period_ticks(p.period_s, c, "error_model");
+    const long q = p.M.rows();
+    rw_ = Vec::Zero(q);
+    gm_ = Vec::Zero(q);
+    noise_ = Vec::Zero(q);
+    T_ = p.period_s;
+    if (T_ > 0) {
+      gm_phi_.resize(q);
+      gm_w_.resize(q);
+      for (long i = 0; i < q; ++i) {
+        // Exact discretisation of the Gauss-Markov bias: independent of the sample period.
+        const double tau = p.gm_tau_s.size() ? p.gm_tau_s(i) : 0.0;
+        gm_phi_(i) = tau > 0 ? std::exp(-T_ / tau) : 0.0;
+        gm_w_(i) = tau > 0 && p.gm_sigma.size() ? p.gm_sigma(i) * std::sqrt(1 - gm_phi_(i) * gm_phi_(i)) : 0.0;
+      }
+    } else if ((p.noise_density.size() && p.noise_density.maxCoeff() > 0) ||
+               (p.random_walk.size() && p.random_walk.maxCoeff() > 0) ||
+               (p.gm_sigma.size() && p.gm_sigma.maxCoeff() > 0)) {
+      throw std::invalid_argument("error_model: noise and drift need a sample period (period_s > 0)");
+    }
+  }
+  void initialise(const Vec& in, const StageContext& ctx) override {
+    // The run starts with the drift at zero and the Gauss-Markov bias drawn from its stationary law.
+    rw_.setZero();
+    for (long i = 0; i < gm_.size(); ++i)
+      gm_(i) = p_.gm_sigma.size() ? p_.gm_sigma(i) * rng_.normal() : 0.0;
+    noise_ = rw_ + gm_;
+    out_ = deterministic(in, ctx) + noise_;
+  }
+  void step(Tick k, const Vec& in, const StageContext& ctx) override {
+    // The deterministic errors act continuously (no hold, no delay); the random ones are drawn at
+    // the sample period and held in between.
+    if (T_ > 0 && due(k)) {
+      for (long i = 0; i < noise_.size(); ++i) {
+        if (p_.random_walk.size()) rw_(i) += p_.random_walk(i) * std::sqrt(T_) * rng_.normal();
+        gm_(i) = gm_phi_(i) * gm_(i) + gm_w_(i) * rng_.normal();
+        const double n = p_.noise_density.size() ? p_.noise_density(i) / std::sqrt(T_) * rng_.normal() : 0.0;
+        noise_(i) = rw_(i) + gm_(i) + n;
+      }
+    }
+    out_ = deterministic(in, ctx) + noise_;
+  }
+
+ private:
+  Vec deterministic(const Vec& x, const StageContext& ctx) const {
+    Vec y = p_.M * x;
+    if (p_.bias.size()) y += p_.bias;
+    if (p_.nonlinearity != 0) {
+      // S-shaped error u³ − u (zero at 0 and ±FS, so it is the deviation from the end-point line),
+      // scaled so its largest magnitude over ±FS is nonlinearity × FS: max|u³−u| = 2/(3√3).
+      const double k = p_.nonlinearity * p_.full_scale * 3 * std::sqrt(3.0) / 2;
+      for (long i = 0; i < y.size(); ++i) {
+        const double u = (p_.M.row(i) * x)(0) / p_.full_scale;
+        y(i) += k * (u * u * u - u);
+      }
+    }
+    if (p_.g_sensitivity.size()) y += p_.g_sensitivity * ctx.specific_force_B;
+    return y;
+  }
+  ErrorModelParams p_;
+  Rng rng_;
+  double T_ = 0;
+  Vec rw_, gm_, gm_phi_, gm_w_, noise_;
+};
+
+class Output final : public Stage {
+ public:
+  Output(const OutputParams& p, const TickClock& c) : p_(p) { period_ = period_ticks(p.period_s, c, "output"); }
+  void initialise(const Vec& in, const StageContext&) override { out_ = map(in); }
+  void step(Tick k, const Vec& in, const StageContext&) override {
+    if (due(k)) out_ = map(in);
+  }
+
+ private:
+  Vec map(const Vec& x) const {
+    Vec y(x.size());
+    for (long i = 0; i < x.size(); ++i) {
+      double v = x(i);
+      if (p_.saturation > 0) v = std::clamp(v, -p_.saturation, p_.saturation);
+      v = quantize(p_.quantizer, v);
+      if (p_.dac_V_per_unit != 0) v = v * p_.dac_V_per_unit + (p_.dac_offset_V.size() ? p_.dac_offset_V(i) : 0.0);
+      y(i) = v;
+    }
+    return y;
+  }
+  OutputParams p_;
+};
+
+class Analog final : public Stage {
+ public:
+  Analog(const AnalogParams& p, const TickClock& c, std::uint64_t seed) : p_(p), rng_(seed) {
+    period_ = period_ticks(p.period_s, c, "analog");
+    if (period_ == 0) throw std::invalid_argument("analog: the line needs a simulation step period_s > 0");
+    sigma_ = p.noise_V_rtHz / std::sqrt(p.period_s);
+    if (p.family != FilterFamily::none) {
+      const StateSpace ss = lowpass(p.family, p.order, p.cutoff_hz);
+      // Zero-order-hold discretisation: exp([[A, B], [0, 0]] T) = [[Φ, Γ], [0, I]].
+      const long n = ss.A.rows();
+      Mat M = Mat::Zero(n + 1, n + 1);
+      M.topLeftCorner(n, n) = ss.A * p.period_s;
+      M.topRightCorner(n, 1) = ss.B * p.period_s;
+      const Mat E = M.exp();
+      Phi_ = E.topLeftCorner(n, n);
+      Gam_ = E.topRightCorner(n, 1);
+      C_ = ss.C;
+      A_ = ss.A;
+      B_ = ss.B;
+    }
+  }
+  void initialise(const Vec& in, const StageContext&) override {
+    const long q = in.size();
+    x_.assign(q, Vec());
+    if (Phi_.size()) {
+      // Steady state for a constant input u: x = −A⁻¹ B u.
+      const Vec xs = -A_.partialPivLu().solve(B_);
+      for (long i = 0; i < q; ++i) x_[i] = xs * in(i);
+    }
+    out_ = in;
+  }
+  void step(Tick k, const Vec& in, const StageContext&) override {
+    if (!due(k)) return;
+    Vec y(in.size());
+    for (long i = 0; i < in.size(); ++i) {
+      // The output at k is the state reached over the last step (held input), plus line noise.
+      if (Phi_.size()) {
+        y(i) = (C_ * x_[i])(0);
+        x_[i] = Phi_ * x_[i] + Gam_ * in(i);
+      } else {
+        y(i) = in(i);
+      }
+      if (sigma_ > 0) y(i) += sigma_ * rng_.normal();
+    }
+    out_ = y;
+  }
+
+ private:
+  AnalogParams p_;
+  Rng rng_;
+  double sigma_ = 0;
+  Mat Phi_, A_;
+  Vec Gam_, B_;
+  Eigen::RowVectorXd C_;
+  std::vector<Vec> x_;
+};
+
+class Serial final : public Stage {
+ public:
+  Serial(const SerialParams& p, const TickClock& c) : p_(p) {
+    delay_ = c.nearest(p.bytes_per_frame * p.bits_per_byte / p.baud);
+    if (delay_ <= 0) throw std::invalid_argument("serial: frame time is shorter than one tick");
+    q_.lsb = p.lsb;
+  }
+  void initialise(const Vec& in, const StageContext&) override {
+    out_ = in.unaryExpr([this](double v) { return quantize(q_, v); });
+    queue_.clear();
+    last_in_ = out_;
+  }
+  void step(Tick k, const Vec& in, const StageContext&) override {
+    // A new value upstream starts a frame; it arrives delay_ ticks later.
+    if (in != last_in_) {
+      last_in_ = in;
+      queue_.emplace_back(k + delay_, in.unaryExpr([this](double v) { return quantize(q_, v); }));
+    }
+    while (!queue_.empty() && queue_.front().first <= k) { out_ = queue_.front().second; queue_.pop_front(); }
+  }
+  std::vector<std::pair<Tick, Tick>> events() const override { return {}; }
+  Tick latency() const override { return delay_; }
+
+ private:
+  SerialParams p_;
+  QuantizerParams q_;
+  Tick delay_ = 0;
+  Vec last_in_;
+  std::deque<std::pair<Tick, Vec>> queue_;
+};
+
+class Computer final : public Stage {
+ public:
+  explicit Computer(const ComputerParams& p) : p_(p) {
+    if (p.adc_bits > 0) adc_ = quantizer_from_bits(p.adc_bits, p.adc_range_V, Coding::twos_complement, Rounding::nearest);
+  }
+  void initialise(const Vec& in, const StageContext&) override { out_ = map(in); }
+  void step(Tick, const Vec& in, const StageContext&) override { out_ = map(in); }
+
+ private:
+  Vec map(const Vec& v) const {
+    Vec a = v;
+    if (p_.adc_bits > 0)
+      for (long i = 0; i < a.size(); ++i) a(i) = quantize(adc_, std::clamp(a(i), -p_.adc_range_V, p_.adc_range_V));
+    if (p_.offset.size()) a -= p_.offset;
+    return p_.C.size() ? Vec(p_.C * a) : a;
+  }
+  ComputerParams p_;
+  QuantizerParams adc_;
+};
+
+}  // namespace
+
+double quantize(const QuantizerParams& q, double x) {
+  if (!(q.lsb > 0)) return x;
+  double n = x / q.lsb;
+  n = q.rounding == Rounding::nearest ? std::round(n) : std::trunc(n);
+  double v = n * q.lsb;
+  if (q.highest > q.lowest) v = std::clamp(v, q.lowest, q.highest);
+  return v;
+}
+
+QuantizerParams quantizer_from_bits(int bits, double range, Coding coding, Rounding rounding) {
+  if (bits < 2 || bits > 52) throw std::invalid_argument("quantizer: bits must be 2..52");
+  QuantizerParams q;
+  // Both codings give 2^(bits−1) steps per side of the range: LSB = range / 2^(bits−1) (memo sec.
+  // 3.3 (1): 8 bits with 7 of magnitude over ±100 deg/s is about 0.78 deg/s).
+  q.lsb = range / std::ldexp(1.0, bits - 1);
+  q.coding = coding;
+  q.rounding = rounding;
+  const double top = (std::ldexp(1.0, bits - 1) - 1) * q.lsb;
+  q.highest = top;
+  q.lowest = coding == Coding::sign_magnitude ? -top : -std::ldexp(1.0, bits - 1) * q.lsb;
+  return q;
+}
+
+QuantizerParams quantizer_from_lsb(double lsb, double range, Rounding rounding) {
+  QuantizerParams q;
+  q.lsb = lsb;
+  q.rounding = rounding;
+  if (range > 0) { q.highest = range; q.lowest = -range; }
+  return q;
+}
+
+StateSpace lowpass(FilterFamily family, int order, double fc) {
+  if (order < 1 || order > 10) throw std::invalid_argument("low-pass order must be 1..10");
+  if (!(fc > 0)) throw std::invalid_argument("low-pass cutoff must be > 0 Hz");
+  const double wc = 2 * M_PI * fc;
+  // Denominator coefficients a_0..a_n (a_n = 1) of the normalised prototype, ω_c = 1.
+  std::vector<double> a;
+  if (family == FilterFamily::butterworth) {
+    // Poles on the unit circle, s_k = exp(jπ(2k + n − 1)/(2n)), k = 1..n.
+    std::vector<std::complex<double>> poly{1.0};
+    for (int k = 1; k <= order; ++k) {
+      const std::complex<double> s = std::polar(1.0, M_PI * (2 * k + order - 1) / (2.0 * order));
+      std::vector<std::complex<double>> next(poly.size() + 1, 0.0);
+      for (std::size_t i = 0; i < poly.size(); ++i) { next[i + 1] += poly[i]; next[i] -= poly[i] * s; }
+      poly = next;
+    }
+    for (auto& c : poly) a.push_back(c.real());
+  } else {
+    // Reverse Bessel polynomial θ_n(s) = Σ (2n−k)! / (2^(n−k) k! (n−k)!) s^k, then scaled in
+    // frequency so that |H(j1)| = 1/√2 (the −3 dB point at ω_c).
+    auto fact = [](int n) { double f = 1; for (int i = 2; i <= n; ++i) f *= i; return f; };
+    std::vector<double> b(order + 1);
+    for (int k = 0; k <= order; ++k) b[k] = fact(2 * order - k) / (std::ldexp(1.0, order - k) * fact(k) * fact(order - k));
+    auto gain = [&](double w) {
+      std::complex<double> d = 0, jw(0, w);
+      for (int k = order; k >= 0; --k) d = d * jw + b[k];
+      return std::abs(b[0] / d);
+    };
+    double lo = 0.01, hi = 100;
+    for (int it = 0; it < 200; ++it) { const double m = std::sqrt(lo * hi); (gain(m) > M_SQRT1_2 ? lo : hi) = m; }
+    const double w3 = std::sqrt(lo * hi);  // θ_n(s/w3) has its −3 dB point at 1
+    for (int k = 0; k <= order; ++k) b[k] /= std::pow(w3, k);
+    for (int k = 0; k <= order; ++k) a.push_back(b[k] / b[order]);
+  }
+  // Scale to ω_c: s → s/ω_c, so a_k → a_k ω_c^(n−k). Controllable canonical form, DC gain 1.
+  const int n = order;
+  StateSpace ss;
+  ss.A = Mat::Zero(n, n);
+  for (int i = 0; i + 1 < n; ++i) ss.A(i, i + 1) = 1;
+  for (int k = 0; k < n; ++k) ss.A(n - 1, k) = -a[k] * std::pow(wc, n - k);
+  ss.B = Vec::Zero(n);
+  ss.B(n - 1) = 1;
+  ss.C = Eigen::RowVectorXd::Zero(n);
+  ss.C(0) = a[0] * std::pow(wc, n);
+  return ss;
+}
+
+double fog_sagnac_scale(const FogParams& p) {
+  return 4 * M_PI * p.fiber_length_m * p.coil_radius_m / (kC * p.wavelength_m);
+}
+
+FogHarmonics fog_harmonics(const FogParams& p, double rate) {
+  // Lock-in on the sampled detector waveform over one modulation period:
+  //   S1 = (2/N) Σ I(t_j) cos(p t_j) = P0 J1(2 m_p) sin Δθ,  S2 = (2/N) Σ I(t_j) cos(2 p t_j) = −P0 J2(2 m_p) cos Δθ.
+  const double dtheta = fog_sagnac_scale(p) * rate;
+  const int N = p.samples_per_period;
+  double s1 = 0, s2 = 0;
+  for (int j = 0; j < N; ++j) {
+    const double ph = 2 * M_PI * j / N;  // p t_j
+    const double I = 0.5 * p.source_power_W * (1 + std::cos(2 * p.modulation_depth_rad * std::cos(ph) - dtheta));
+    s1 += I * std::cos(ph);
+    s2 += I * std::cos(2 * ph);
+  }
+  return {2 * s1 / N, 2 * s2 / N};
+}
+
+double fog_demodulate(const FogParams& p, const FogHarmonics& h) {
+  const double z = 2 * p.modulation_depth_rad;
+  const double sin_part = h.s1 / std::cyl_bessel_j(1.0, z), cos_part = -h.s2 / std::cyl_bessel_j(2.0, z);
+  return std::atan2(sin_part, cos_part) / fog_sagnac_scale(p);
+}
+
+std::unique_ptr<Stage> make_stage(const StageParams& sp, const TickClock& clock, std::uint64_t seed) {
+  return std::visit(
+      [&](const auto& p) -> std::unique_ptr<Stage> {
+        using T = std::decay_t<decltype(p)>;
+        if constexpr (std::is_same_v<T, IdealParams>) return std::make_unique<Ideal>();
+        else if constexpr (std::is_same_v<T, FogParams>) return std::make_unique<Fog>(p, clock, seed);
+        else if constexpr (std::is_same_v<T, ErrorModelParams>) return std::make_unique<ErrorModel>(p, clock, seed);
+        else if constexpr (std::is_same_v<T, OutputParams>) return std::make_unique<Output>(p, clock);
+        else if constexpr (std::is_same_v<T, AnalogParams>) return std::make_unique<Analog>(p, clock, seed);
+        else if constexpr (std::is_same_v<T, SerialParams>) return std::make_unique<Serial>(p, clock);
+        else return std::make_unique<Computer>(p);
+      },
+      sp);
+}
+
+}  // namespace wtsim::models::sensors

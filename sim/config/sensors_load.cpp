@@ -1,0 +1,267 @@
+#include "sim/config/sensors_load.hpp"
+
+#include <cmath>
+
+namespace wtsim::sim {
+
+namespace {
+
+using yamlcfg::Bounds;
+using yamlcfg::Map;
+namespace ss = models::sensors;
+
+struct Unit {
+  std::string suffix;  ///< "deg_s", "g", "deg", "m"
+  double to_si;        ///< SI per config unit
+  long channels;       ///< truth channels entering the chain
+};
+
+Unit unit_of(models::ChainQuantity q) {
+  switch (q) {
+    case models::ChainQuantity::rate: return {"deg_s", M_PI / 180, 3};
+    case models::ChainQuantity::specific_force: return {"g", 9.80665, 3};
+    case models::ChainQuantity::attitude: return {"deg", M_PI / 180, 2};
+    case models::ChainQuantity::position: return {"m", 1.0, 3};
+    case models::ChainQuantity::heading: return {"deg", M_PI / 180, 1};
+  }
+  return {"?", 1, 0};
+}
+
+ss::Vec vec_of(Map& m, const std::string& key, long n, double scale, Bounds b = Bounds::any()) {
+  const std::vector<double> v = m.num_list(key, static_cast<std::size_t>(n), static_cast<std::size_t>(n), b);
+  ss::Vec out(n);
+  for (long i = 0; i < n; ++i) out(i) = v[static_cast<std::size_t>(i)] * scale;
+  return out;
+}
+
+/// Tracks what the signal is as the stages are read: its channel count and whether it is volts.
+struct Flow {
+  long q;
+  bool volts = false;
+  bool compensated = false;
+};
+
+ss::StageParams load_fog(Map& s, const Unit& u, const Flow& f) {
+  if (u.suffix != "deg_s") s.fail("type", "fog_phase_modulated only in a gyro chain", "it in a " + u.suffix + " chain");
+  if (f.volts || f.q != 3) s.fail("type", "fog_phase_modulated as the chain's first stage", "it after other stages");
+  ss::FogParams p;
+  p.fiber_length_m = s.num("fiber_length_m", Bounds::positive());
+  p.coil_radius_m = s.num("coil_radius_m", Bounds::positive());
+  p.wavelength_m = s.num("wavelength_m", Bounds::open(0.0, 1e-4));
+  p.modulation_depth_rad = s.num("modulation_depth_rad", Bounds::open(0.0, 3.0));
+  p.modulation_hz = s.num("modulation_hz", Bounds::positive());
+  p.source_power_W = s.num("source_power_W", Bounds::positive());
+  p.detector_noise_W_rtHz = s.num("detector_noise_W_rtHz", 0.0, Bounds::nonnegative());
+  p.samples_per_period = static_cast<int>(s.integer("samples_per_period", 32, 8, 4096));
+  p.period_s = s.num("period_s", 0.0, Bounds::nonnegative());
+  return p;
+}
+
+ss::StageParams load_error(Map& s, const Unit& u, Flow& f) {
+  if (f.volts) s.fail("type", "error_model before the D/A stage", "it after the D/A");
+  ss::ErrorModelParams p;
+  const long n = f.q;
+  if (s.has("F_V_per_" + u.suffix)) {
+    // Eq. 13's F as calibrated (V per unit), divided by the D/A sensitivity: the scale-factor and
+    // misalignment the sensor applies before its electronics.
+    const double sens = s.num("sensitivity_V_per_" + u.suffix, Bounds::positive());
+    p.M = s.matrix("F_V_per_" + u.suffix, -1, static_cast<int>(n)) / sens;
+  } else {
+    p.M = s.has("matrix") ? s.matrix("matrix", -1, static_cast<int>(n)) : ss::Mat(ss::Mat::Identity(n, n));
+  }
+  const long q = p.M.rows();
+  p.bias = s.has("bias_" + u.suffix) ? vec_of(s, "bias_" + u.suffix, q, u.to_si) : ss::Vec::Zero(q);
+  p.random_walk = s.has("random_walk_" + u.suffix + "_per_rts")
+                      ? vec_of(s, "random_walk_" + u.suffix + "_per_rts", q, u.to_si, Bounds::nonnegative()) : ss::Vec::Zero(q);
+  p.noise_density = s.has("noise_density_" + u.suffix + "_per_rtHz")
+                        ? vec_of(s, "noise_density_" + u.suffix + "_per_rtHz", q, u.to_si, Bounds::nonnegative()) : ss::Vec::Zero(q);
+  p.gm_sigma = ss::Vec::Zero(q);
+  p.gm_tau_s = ss::Vec::Zero(q);
+  if (s.has("gauss_markov")) {
+    Map g = s.map("gauss_markov");
+    p.gm_sigma = vec_of(g, "sigma_" + u.suffix, q, u.to_si, Bounds::nonnegative());
+    p.gm_tau_s = vec_of(g, "tau_s", q, 1.0, Bounds::positive());
+    g.done();
+  }
+  p.nonlinearity = s.num("nonlinearity_pct_fs", 0.0, Bounds::closed(0.0, 50.0)) / 100;
+  p.full_scale = s.num("full_scale_" + u.suffix, 1.0, Bounds::positive()) * u.to_si;
+  if (s.has("g_sensitivity_" + u.suffix + "_per_g"))
+    p.g_sensitivity = s.matrix("g_sensitivity_" + u.suffix + "_per_g", static_cast<int>(q), 3) * (u.to_si / 9.80665);
+  p.period_s = s.num("period_s", 0.0, Bounds::nonnegative());
+  f.q = q;
+  return p;
+}
+
+ss::StageParams load_output(Map& s, const Unit& u, Flow& f) {
+  if (f.volts) s.fail("type", "one output stage per chain, before any line", "a second one after the D/A");
+  ss::OutputParams p;
+  p.period_s = s.num("period_s", 0.0, Bounds::nonnegative());
+  const bool has_bits = s.has("bits"), has_lsb = s.has("lsb_" + u.suffix);
+  if (has_bits && has_lsb) s.fail("lsb_" + u.suffix, "either bits (with range) or an LSB", "both");
+  const std::string coding = s.choice("coding", "twos_complement", {"twos_complement", "sign_magnitude"});
+  const std::string rounding = s.choice("rounding", "nearest", {"nearest", "truncate"});
+  const ss::Rounding r = rounding == "nearest" ? ss::Rounding::nearest : ss::Rounding::truncate;
+  if (has_bits) {
+    const int bits = static_cast<int>(s.integer("bits", 2, 32));
+    const double range = s.num("range_" + u.suffix, Bounds::positive()) * u.to_si;
+    p.quantizer = ss::quantizer_from_bits(bits, range, coding == "sign_magnitude" ? ss::Coding::sign_magnitude
+                                                                                  : ss::Coding::twos_complement, r);
+  } else if (has_lsb) {
+    p.quantizer = ss::quantizer_from_lsb(s.num("lsb_" + u.suffix, Bounds::positive()) * u.to_si, 0, r);
+  }
+  p.saturation = s.num("saturation_" + u.suffix, 0.0, Bounds::nonnegative()) * u.to_si;
+  if (s.has("dac")) {
+    Map d = s.map("dac");
+    p.dac_V_per_unit = d.num("sensitivity_V_per_" + u.suffix, Bounds::positive()) / u.to_si;
+    p.dac_offset_V = d.has("offset_V") ? vec_of(d, "offset_V", f.q, 1.0) : ss::Vec::Zero(f.q);
+    d.done();
+    f.volts = true;
+  }
+  return p;
+}
+
+ss::StageParams load_analog(Map& s, const Flow& f) {
+  if (!f.volts) s.fail("type", "an analog line after a D/A stage (output with dac:)", "no D/A before it");
+  ss::AnalogParams p;
+  p.noise_V_rtHz = s.num("noise_V_rtHz", 0.0, Bounds::nonnegative());
+  p.period_s = s.num("period_s", Bounds::positive());
+  if (s.has("filter")) {
+    Map fl = s.map("filter");
+    const std::string fam = fl.choice("family", {"butterworth", "bessel"});
+    p.family = fam == "butterworth" ? ss::FilterFamily::butterworth : ss::FilterFamily::bessel;
+    p.order = static_cast<int>(fl.integer("order", 1, 10));
+    p.cutoff_hz = fl.num("cutoff_hz", Bounds::positive());
+    if (p.cutoff_hz * p.period_s > 0.25)
+      fl.fail("cutoff_hz", "a cutoff below a quarter of the line's sample rate (1/period_s)", std::to_string(p.cutoff_hz) + " Hz");
+    fl.done();
+  }
+  return p;
+}
+
+ss::StageParams load_serial(Map& s, const Unit& u, const Flow& f) {
+  if (f.volts) s.fail("type", "a serial line on a digital signal (no D/A before it)", "a D/A before it");
+  ss::SerialParams p;
+  p.baud = s.num("baud", Bounds::closed(50.0, 1e9));
+  p.bytes_per_frame = static_cast<int>(s.integer("bytes_per_frame", 1, 4096));
+  p.bits_per_byte = static_cast<int>(s.integer("bits_per_byte", 10, 7, 16));
+  p.lsb = s.num("lsb_" + u.suffix, 0.0, Bounds::nonnegative()) * u.to_si;
+  return p;
+}
+
+ss::StageParams load_computer(Map& s, const Unit& u, Flow& f, const std::string& dir) {
+  ss::ComputerParams p;
+  if (s.has("adc")) {
+    if (!f.volts) s.fail("adc", "an A/D only on an analog (volts) signal", "a digital signal");
+    Map a = s.map("adc");
+    p.adc_bits = static_cast<int>(a.integer("bits", 2, 32));
+    p.adc_range_V = a.num("range_V", Bounds::positive());
+    a.done();
+  }
+  if (s.has("compensation")) {
+    Map c = s.map("compensation");
+    ss::Mat F;
+    ss::Vec bias;
+    if (c.has("calibration_file")) {
+      // The file `wtsim calibrate` writes: compensation.matrix_<u>_per_V and compensation.bias_V.
+      std::string file = c.str("calibration_file");
+      if (!file.empty() && file[0] != '/') file = dir + "/" + file;
+      const yamlcfg::Loaded cal = yamlcfg::load(file);
+      Map root = yamlcfg::root(cal);
+      Map comp = root.map("compensation");
+      const ss::Mat Cm = comp.matrix("matrix_" + u.suffix + "_per_V", 3, static_cast<int>(f.q));
+      p.offset = vec_of(comp, "bias_V", f.q, 1.0);
+      p.C = Cm * u.to_si;
+      comp.done();
+      for (const auto& k : root.keys()) root.consume(k);
+      root.done();
+    } else if (f.volts) {
+      F = c.matrix("F_V_per_" + u.suffix, static_cast<int>(f.q), -1);
+      bias = vec_of(c, "bias_V", f.q, 1.0);
+    } else {
+      F = c.matrix("matrix", static_cast<int>(f.q), -1);
+      bias = c.has("bias_" + u.suffix) ? vec_of(c, "bias_" + u.suffix, f.q, u.to_si) : ss::Vec::Zero(f.q);
+    }
+    if (F.size() && c.boolean("diagonal_only", false)) {
+      // Scale factor and bias per channel only (the diagonal of eq. 13); cross-axis terms left in.
+      if (F.rows() != F.cols()) c.fail("diagonal_only", "a square F for a per-channel compensation", "q != axes");
+      F = ss::Mat(F.diagonal().asDiagonal());
+    }
+    if (F.size()) {
+      if (F.rows() < F.cols())
+        c.fail(f.volts ? "F_V_per_" + u.suffix : "matrix", "at least as many sensors as axes (q >= " + std::to_string(F.cols()) + ")",
+               std::to_string(F.rows()) + " sensors");
+      // Eq. 15: x = F⁻¹ (λ − Δ); least-squares pseudo-inverse (FᵀF)⁻¹Fᵀ for a redundant set (q > 3).
+      Eigen::JacobiSVD<ss::Mat> svd(F);
+      const double cond = svd.singularValues()(0) / svd.singularValues()(svd.singularValues().size() - 1);
+      if (!(cond < 1e8)) c.fail(f.volts ? "F_V_per_" + u.suffix : "matrix", "a well-conditioned F", "condition number " + std::to_string(cond));
+      const ss::Mat pinv = F.completeOrthogonalDecomposition().pseudoInverse();
+      // F maps config units to the signal: in SI, x_SI = to_si · F⁺ (λ − Δ) when λ is volts;
+      // for a digital signal (already SI) F is dimensionless.
+      p.C = f.volts ? ss::Mat(pinv * u.to_si) : pinv;
+      p.offset = bias;
+    }
+    c.done();
+    f.compensated = true;
+    f.q = p.C.size() ? p.C.rows() : f.q;
+  } else if (f.volts) {
+    s.fail("compensation", "a compensation (volts back to " + u.suffix + ") after a D/A", "none");
+  }
+  f.volts = false;
+  return p;
+}
+
+models::ChainParams load_chain(Map m, models::ChainQuantity q, const TickClock& clock,
+                               const models::AirframeParams& af, const std::string& dir) {
+  models::ChainParams c;
+  c.quantity = q;
+  const Unit u = unit_of(q);
+  if (q == models::ChainQuantity::specific_force) c.location_B = af.from_cm(m.vec3("location_m", af.cm_datum_B));
+  Flow f{u.channels};
+  if (m.has("type")) {  // shorthand: {type: ideal}
+    m.choice("type", {"ideal"});
+    m.done();
+    return c;
+  }
+  for (Map s : m.map_list("stages")) {
+    const std::string t = s.choice("type", {"ideal", "fog_phase_modulated", "error_model", "output", "analog", "serial", "computer"});
+    if (t == "ideal") c.stages.push_back(ss::IdealParams{});
+    else if (t == "fog_phase_modulated") c.stages.push_back(load_fog(s, u, f));
+    else if (t == "error_model") c.stages.push_back(load_error(s, u, f));
+    else if (t == "output") c.stages.push_back(load_output(s, u, f));
+    else if (t == "analog") c.stages.push_back(load_analog(s, f));
+    else if (t == "serial") c.stages.push_back(load_serial(s, u, f));
+    else c.stages.push_back(load_computer(s, u, f, dir));
+    // Periods must fit the clock: check here so the error names the key.
+    if (s.has("period_s")) {
+      Tick tk;
+      const double per = s.num("period_s", Bounds::nonnegative());
+      if (per > 0 && !clock.to_ticks(per, tk))
+        s.fail("period_s", "a whole number of clock ticks (tick_s = " + std::to_string(clock.tick_s) + " s)", std::to_string(per) + " s");
+    }
+    s.done();
+  }
+  if (f.volts) m.fail("stages", "a computer stage after the D/A (volts must be read back)", "a chain ending in volts");
+  if (f.q != u.channels)
+    m.fail("stages", std::to_string(u.channels) + " output channels (compensate a redundant set)", std::to_string(f.q));
+  m.done();
+  return c;
+}
+
+}  // namespace
+
+models::SuiteParams load_suite(Map m, const std::string& name, const TickClock& clock,
+                               const models::AirframeParams& af, const std::string& dir) {
+  models::SuiteParams s;
+  s.name = name;
+  s.description = m.str("description", "");
+  using Q = models::ChainQuantity;
+  s.gyro = load_chain(m.map("gyro"), Q::rate, clock, af, dir);
+  s.accel = load_chain(m.map("accel"), Q::specific_force, clock, af, dir);
+  s.vertical_gyro = load_chain(m.map("vertical_gyro"), Q::attitude, clock, af, dir);
+  s.position = load_chain(m.map("position"), Q::position, clock, af, dir);
+  s.heading = load_chain(m.map("heading"), Q::heading, clock, af, dir);
+  m.done();
+  return s;
+}
+
+}  // namespace wtsim::sim
