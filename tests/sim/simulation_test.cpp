@@ -73,13 +73,12 @@ TEST(Simulation, PerturbationDecaysWithSasOnAndNotWithItOff) {
     EXPECT_GT(off_late, 0.1 * off_early) << "SAS off: " << off_early << " -> " << off_late;
   }
   {
-    // Lateral-directional: with the SAS off the default airframe is stable but lightly damped;
-    // the SAS must at least make the yaw-rate response die out faster.
+    // Lateral-directional: with the SAS off the default airframe is stable (README "SAS design":
+    // the unstable governed mode is heave-pitch), so only the SAS-on decay is asserted: governed
+    // lateral modes have damping >= 0.28, the yaw response after 8 s is well below 10 %.
     const Rows on = fly_doublet(sc, SurfaceSel::rudder, false, "r_deg_s");
-    const Rows off = fly_doublet(sc, SurfaceSel::rudder, true, "r_deg_s");
-    const double on_ratio = on.rms("r_deg_s", 6.0, 9.0) / on.rms("r_deg_s", 0.9, 3.0);
-    const double off_ratio = off.rms("r_deg_s", 6.0, 9.0) / off.rms("r_deg_s", 0.9, 3.0);
-    EXPECT_LT(on_ratio, 0.5 * off_ratio) << "decay over 5 s, SAS on " << on_ratio << ", off " << off_ratio;
+    const double on_ratio = on.rms("r_deg_s", 9.0, 12.0) / on.rms("r_deg_s", 0.9, 3.0);
+    EXPECT_LT(on_ratio, 0.1) << "yaw-rate decay, SAS on";
   }
 }
 

@@ -87,7 +87,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"boolean_for_number", {"airframe.mass_kg=yes"}, {"airframe.mass_kg", "yes"}},
         BadCase{"hex", {"airframe.mass_kg=0x1E"}, {"airframe.mass_kg", "0x1E"}},
         BadCase{"inertia_not_pd", {"airframe.inertia_kg_m2.Ixz=-30"}, {"airframe.inertia_kg_m2", "positive-definite"}},
-        BadCase{"pulse_not_ticks", {"clock.tick_s=0.001", "cases[3].pulse_width_s=0.0003"}, {"cases[3].pulse_width_s", "whole number of clock ticks"}},
+        BadCase{"pulse_not_ticks", {"clock.tick_s=0.0001", "cases[3].pulse_width_s=0.00035"}, {"cases[3].pulse_width_s", "whole number of clock ticks"}},
         BadCase{"control_period_not_ticks", {"computer.period_s=0.0050005"}, {"computer.period_s", "whole number of clock ticks"}},
         BadCase{"mseq_zero_bits", {"case_defaults.mseq.register_bits=0"}, {"register_bits", "0"}},
         BadCase{"mseq_100_bits", {"case_defaults.mseq.register_bits=100"}, {"register_bits", "100"}},
