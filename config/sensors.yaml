@@ -38,13 +38,13 @@ rig_instruments:
       - type: error_model
         nonlinearity_pct_fs: 0.01
         full_scale_g: 2.0
-        noise_density_g_per_rtHz: [2.0e-6, 2.0e-6, 2.0e-6]   # assumed: 1 uG resolution class
+        noise_density_g_per_rtHz: [2.0e-7, 2.0e-7, 2.0e-7]   # assumed: 0.6 uG in 10 Hz, the 1 uG class
         period_s: 0.005
-      - {type: output, saturation_g: 2.0, dac: {sensitivity_V_per_g: 5.0}}
+      - {type: output, saturation_g: 2.0, dac: {sensitivities_V_per_g: [10.0, 10.0, 5.0]}}
       - {type: analog, noise_V_rtHz: 3.0e-6, period_s: 0.005}
       - type: computer
         adc: {bits: 12, range_V: 10.0}
-        compensation: {F_V_per_g: [[5.0, 0, 0], [0, 5.0, 0], [0, 0, 5.0]], bias_V: [0, 0, 0]}
+        compensation: {F_V_per_g: [[10.0, 0, 0], [0, 10.0, 0], [0, 0, 5.0]], bias_V: [0, 0, 0]}
 
 imus:
   ideal:
@@ -72,27 +72,27 @@ imus:
           source_power_W: 20.0e-6
           detector_noise_W_rtHz: 4.0e-10
           period_s: 0.005
-        # Table 3: F in V per deg/s over the nominal 0.05 V/(deg/s) D/A gives the scale-factor
-        # and misalignment inside the sensor (the Y gyro is mounted reversed). Zero-point drift
+        # Table 3: F in V per deg/s = D M; the unit-diagonal M is the input-axis misalignment
+        # inside the sensor, the diagonal D the scale factors (the Y gyro reads reversed), given to
+        # the D/A below. Zero-point drift
         # +-10 deg/h (Table 2) as a Gauss-Markov bias, correlation time assumed 300 s;
         # linearity +-1 %FS at 30 C (Table 2).
         - type: error_model
           F_V_per_deg_s: [[0.0527, -0.0005, -0.0001], [-0.0006, -0.0509, -0.0001], [-0.0005, -0.0003, 0.0504]]
-          sensitivity_V_per_deg_s: 0.05
           gauss_markov: {sigma_deg_s: [0.00278, 0.00278, 0.00278], tau_s: [300.0, 300.0, 300.0]}
           nonlinearity_pct_fs: 1.0
           full_scale_deg_s: 100.0
           period_s: 0.005
         # The OFG-3's analog output (sec. 3.3 (1)): 5 ms update, 8-bit D/A with sign and 7 bits of
-        # magnitude over +-100 deg/s (0.78 deg/s), +-5 V per +-100 deg/s (Table 2), Table 3's
-        # offsets Delta in volts.
+        # magnitude over +-100 deg/s (0.78 deg/s), nominally +-5 V per +-100 deg/s (Table 2), as
+        # calibrated Table 3's scale factors and offsets Delta.
         - type: output
           period_s: 0.005
           bits: 8
           range_deg_s: 100.0
           coding: sign_magnitude
           saturation_deg_s: 100.0
-          dac: {sensitivity_V_per_deg_s: 0.05, offset_V: [0.426, 0.177, 0.192]}
+          dac: {sensitivities_V_per_deg_s: [0.0527, -0.0509, 0.0504], offset_V: [0.426, 0.177, 0.192]}
         # Assumed: the analog lines pick up 3 uV/rtHz of environmental noise (sec. 1); no filter on
         # the control path (the memo's 50 Hz filter is on the recorder).
         - {type: analog, noise_V_rtHz: 3.0e-6, period_s: 0.005}
@@ -116,12 +116,11 @@ imus:
         - {type: fog_phase_modulated, fiber_length_m: 200.0, coil_radius_m: 0.04, wavelength_m: 0.83e-6, modulation_depth_rad: 0.9, modulation_hz: 100000.0, source_power_W: 20.0e-6, detector_noise_W_rtHz: 4.0e-10, period_s: 0.005}
         - type: error_model
           F_V_per_deg_s: [[0.0527, -0.0005, -0.0001], [-0.0006, -0.0509, -0.0001], [-0.0005, -0.0003, 0.0504]]
-          sensitivity_V_per_deg_s: 0.05
           gauss_markov: {sigma_deg_s: [0.00278, 0.00278, 0.00278], tau_s: [300.0, 300.0, 300.0]}
           nonlinearity_pct_fs: 1.0
           full_scale_deg_s: 100.0
           period_s: 0.005
-        - {type: output, period_s: 0.005, bits: 8, range_deg_s: 100.0, coding: sign_magnitude, saturation_deg_s: 100.0, dac: {sensitivity_V_per_deg_s: 0.05, offset_V: [0.426, 0.177, 0.192]}}
+        - {type: output, period_s: 0.005, bits: 8, range_deg_s: 100.0, coding: sign_magnitude, saturation_deg_s: 100.0, dac: {sensitivities_V_per_deg_s: [0.0527, -0.0509, 0.0504], offset_V: [0.426, 0.177, 0.192]}}
         - {type: analog, noise_V_rtHz: 3.0e-6, period_s: 0.005}
         - type: computer
           adc: {bits: 12, range_V: 10.0}
@@ -140,7 +139,6 @@ imus:
         - {type: fog_phase_modulated, fiber_length_m: 200.0, coil_radius_m: 0.04, wavelength_m: 0.83e-6, modulation_depth_rad: 0.9, modulation_hz: 100000.0, source_power_W: 20.0e-6, detector_noise_W_rtHz: 4.0e-10, period_s: 0.01}
         - type: error_model
           F_V_per_deg_s: [[0.0527, -0.0005, -0.0001], [-0.0006, -0.0509, -0.0001], [-0.0005, -0.0003, 0.0504]]
-          sensitivity_V_per_deg_s: 0.05
           gauss_markov: {sigma_deg_s: [0.00278, 0.00278, 0.00278], tau_s: [300.0, 300.0, 300.0]}
           nonlinearity_pct_fs: 1.0
           full_scale_deg_s: 100.0
@@ -150,10 +148,9 @@ imus:
         # Assumed frame: 8 bytes (header, three 2-byte rates, checksum) at 9600 baud, 10 bits per
         # byte: 8.3 ms from sample to arrival.
         - {type: serial, baud: 9600, bytes_per_frame: 8, bits_per_byte: 10, lsb_deg_s: 0.05}
-        - type: computer
-          compensation:
-            matrix: [[1.054, -0.010, -0.002], [-0.012, -1.018, -0.002], [-0.010, -0.006, 1.008]]
-            diagonal_only: true
+        # The digital rates need no scale-factor compensation; the misalignment stays (as on the
+        # analog path's per-channel compensation).
+        - {type: computer}
     accel: *ja5
     vertical_gyro: *rig_vg
     position: *rig_position
@@ -190,14 +187,16 @@ imus:
     description: an IMU that just meets every line of Table 1
     gyro:
       stages:
-        # Table 1: accuracy 0.1 %FS (here 0.05 % linearity and 0.02 % cross-axis), resolution
+        # Table 1: accuracy 0.1 %FS (here 0.02 % linearity and 0.02 % cross-axis), resolution
         # 0.01 deg/s (16-bit over +-100 deg/s: 0.003 deg/s), 10 V per 100 deg/s, gain within 0.1 %
         # and phase within 0.001 rad at 10 Hz: a continuous analog output (no update hold), so
         # the only sampling is the computer's own.
         - type: error_model
           matrix: [[1.0, 0.0002, 0.0], [0.0, 1.0, 0.0002], [0.0002, 0.0, 1.0]]
           noise_density_deg_s_per_rtHz: [0.0005, 0.0005, 0.0005]
-          nonlinearity_pct_fs: 0.05
+          # 0.02 %FS: the S-shaped nonlinearity also tilts the small-signal gain by 2.6 times its
+          # size, which must stay inside Table 1's 0.1 % at 10 Hz.
+          nonlinearity_pct_fs: 0.02
           full_scale_deg_s: 100.0
           period_s: 0.005
         - {type: output, saturation_deg_s: 100.0, dac: {sensitivity_V_per_deg_s: 0.1}}
@@ -207,13 +206,13 @@ imus:
     accel:
       location_m: [-1.60, 0.0, 0.0]
       stages:
-        # Table 1: +-1 G (Ax, Ay), +-2 G (Az), 0.1 %FS, 1 uG resolution (24-bit A/D over +-10 V at
-        # 5 V/G: 0.24 uG), 10 V/G and 5 V/G.
+        # Table 1: +-1 G (Ax, Ay), +-2 G (Az), 0.1 %FS, 1 uG resolution (24-bit A/D over +-10 V:
+        # 1.2 uV, 0.12 uG at 10 V/G), 10 V/G (Ax, Ay) and 5 V/G (Az).
         - {type: error_model, nonlinearity_pct_fs: 0.01, full_scale_g: 2.0, noise_density_g_per_rtHz: [1.0e-7, 1.0e-7, 1.0e-7], period_s: 0.005}
-        - {type: output, saturation_g: 2.0, dac: {sensitivity_V_per_g: 5.0}}
+        - {type: output, saturation_g: 2.0, dac: {sensitivities_V_per_g: [10.0, 10.0, 5.0]}}
         - type: computer
           adc: {bits: 24, range_V: 10.0}
-          compensation: {F_V_per_g: [[5.0, 0, 0], [0, 5.0, 0], [0, 0, 5.0]], bias_V: [0, 0, 0]}
+          compensation: {F_V_per_g: [[10.0, 0, 0], [0, 10.0, 0], [0, 0, 5.0]], bias_V: [0, 0, 0]}
     vertical_gyro: *rig_vg
     position: *rig_position
     heading: *rig_heading
@@ -225,12 +224,11 @@ imus:
         - {type: fog_phase_modulated, fiber_length_m: 200.0, coil_radius_m: 0.04, wavelength_m: 0.83e-6, modulation_depth_rad: 0.9, modulation_hz: 100000.0, source_power_W: 20.0e-6, detector_noise_W_rtHz: 4.0e-10, period_s: 0.001}
         - type: error_model
           F_V_per_deg_s: [[0.0527, -0.0005, -0.0001], [-0.0006, -0.0509, -0.0001], [-0.0005, -0.0003, 0.0504]]
-          sensitivity_V_per_deg_s: 0.05
           gauss_markov: {sigma_deg_s: [0.00278, 0.00278, 0.00278], tau_s: [300.0, 300.0, 300.0]}
           nonlinearity_pct_fs: 1.0
           full_scale_deg_s: 100.0
           period_s: 0.001
-        - {type: output, period_s: 0.001, bits: 14, range_deg_s: 100.0, coding: sign_magnitude, saturation_deg_s: 100.0, dac: {sensitivity_V_per_deg_s: 0.05, offset_V: [0.426, 0.177, 0.192]}}
+        - {type: output, period_s: 0.001, bits: 14, range_deg_s: 100.0, coding: sign_magnitude, saturation_deg_s: 100.0, dac: {sensitivities_V_per_deg_s: [0.0527, -0.0509, 0.0504], offset_V: [0.426, 0.177, 0.192]}}
         - {type: analog, noise_V_rtHz: 3.0e-6, period_s: 0.001}
         - type: computer
           adc: {bits: 14, range_V: 10.0}

@@ -156,7 +156,8 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
     Periodic log{to_ticks_or_throw(clk, 1.0 / sc.run.log_rate_hz, "1/log_rate_hz"), 0};
     Turbulence turb(sc.tunnel.turbulence, derive_seed(seed, "turbulence"), cs.wind_mps);
     Periodic gust{turb.active() ? to_ticks_or_throw(clk, sc.tunnel.turbulence.update_s, "turbulence.update_s") : 0, 0};
-    models::SensorSuite suite(imu, clk, derive_seed(seed, "sensors"));
+    // Noise and drift: per run (case seed and variant) and per sensor (the suite derives one per chain).
+    models::SensorSuite suite(imu, clk, derive_seed(seed, "sensors/" + imu.name));
     std::vector<Periodic> sensor_events;
     for (const auto& [p, phase] : suite.event_periods()) sensor_events.push_back({p, phase});
 

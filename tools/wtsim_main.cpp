@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "sim/batch.hpp"
+#include "sim/spec.hpp"
 #include "sim/config/load.hpp"
 #include "sim/trim.hpp"
 #include "wtsim/version.hpp"
@@ -104,6 +105,18 @@ int main(int argc, char** argv) {
   add_common(trim_cmd);
   trim_cmd->add_option("--wind", wind, "tunnel wind speed [m/s]")->required()->check(CLI::Range(0.1, 100.0));
 
+  std::string spec_imus, spec_format = "table";
+  CLI::App* spec_cmd = app.add_subcommand("spec",
+      "Measure each sensor variant against the memo's Table 1 by driving its IMU chains with test\n"
+      "signals (constant rates and accelerations across the range, slow ramps, 10 Hz sines) and print\n"
+      "required, measured, unit and pass for each row: rate range, accuracy (%FS), resolution,\n"
+      "sensitivity, gain variation and phase at 10 Hz, the delay that phase means, and the same for\n"
+      "acceleration.");
+  add_common(spec_cmd);
+  spec_cmd->add_option("--imu", spec_imus, "comma list of variants (default: every variant in the config)");
+  spec_cmd->add_option("--format", spec_format, "table or csv (columns imu,item,required,measured,unit,pass,note)")
+      ->check(CLI::IsMember({"table", "csv"}));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -137,6 +150,34 @@ int main(int argc, char** argv) {
       std::cerr << "wtsim trim: " << e.what() << "\n";
       return 1;
     }
+  }
+
+  if (*spec_cmd) {
+    std::vector<std::string> names = split_list(spec_imus);
+    if (names.empty()) for (const auto& [n, v] : sc.imus) names.push_back(n);
+    for (const auto& n : names)
+      if (!sc.imus.count(n)) { std::cerr << "wtsim spec: --imu: unknown sensor variant \"" << n << "\"\n"; return kExitUsage; }
+    std::vector<wtsim::sim::SpecRow> rows;
+    try {
+      for (const auto& n : names) for (auto& r : wtsim::sim::measure_spec(sc, n)) rows.push_back(r);
+    } catch (const std::exception& e) {
+      std::cerr << "wtsim spec: " << e.what() << "\n";
+      return 1;
+    }
+    auto num = [](double v) { char b[64]; std::snprintf(b, sizeof b, "%.6g", v); return std::string(b); };
+    if (spec_format == "csv") {
+      std::cout << "imu,item,required,measured,unit,pass,note\n";
+      for (const auto& r : rows)
+        std::cout << r.imu << "," << r.item << "," << num(r.required) << "," << (r.measured_valid ? num(r.measured) : "n/a")
+                  << ",\"" << r.unit << "\"," << (r.pass ? "true" : "false") << ",\"" << r.note << "\"\n";
+    } else {
+      std::printf("%-16s %-18s %10s %12s  %-5s %s\n", "imu", "item", "required", "measured", "pass", "unit");
+      for (const auto& r : rows)
+        std::printf("%-16s %-18s %10s %12s  %-5s %s%s\n", r.imu.c_str(), r.item.c_str(), num(r.required).c_str(),
+                    r.measured_valid ? num(r.measured).c_str() : "n/a", r.pass ? "PASS" : "fail", r.unit.c_str(),
+                    r.note.empty() ? "" : ("  (" + r.note + ")").c_str());
+    }
+    return 0;
   }
 
   bo.case_patterns = split_list(cases_arg);

@@ -137,7 +137,7 @@ class Output final : public Stage {
       double v = x(i);
       if (p_.saturation > 0) v = std::clamp(v, -p_.saturation, p_.saturation);
       v = quantize(p_.quantizer, v);
-      if (p_.dac_V_per_unit != 0) v = v * p_.dac_V_per_unit + (p_.dac_offset_V.size() ? p_.dac_offset_V(i) : 0.0);
+      if (p_.dac_V_per_unit.size()) v = v * p_.dac_V_per_unit(i) + (p_.dac_offset_V.size() ? p_.dac_offset_V(i) : 0.0);
       y(i) = v;
     }
     return y;

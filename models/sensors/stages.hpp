@@ -72,7 +72,7 @@ struct OutputParams {
   double period_s = 0;       ///< [s] internal update period (zero-order hold)
   QuantizerParams quantizer;
   double saturation = 0;     ///< [SI] |output| max before the D/A (0: none)
-  double dac_V_per_unit = 0; ///< [V per SI] 0: digital output, no D/A
+  Vec dac_V_per_unit;        ///< [V per SI] per channel; empty: digital output, no D/A
   Vec dac_offset_V;          ///< [V] q offsets (Table 3's Δ)
 };
 

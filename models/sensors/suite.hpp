@@ -47,6 +47,9 @@ class Chain {
   void initialise_raw(const sensors::Vec& in, const sensors::StageContext& ctx);
   void update_raw(Tick k, const sensors::Vec& in, const sensors::StageContext& ctx);
   sensors::Vec input_of(const SensorTruth& t) const;
+  /// Output of stage i after the last update (e.g. the D/A's volts, for `wtsim spec`).
+  const sensors::Vec& stage_out(std::size_t i) const { return stages_.at(i)->out(); }
+  std::size_t stage_count() const { return stages_.size(); }
 
  private:
   ChainParams p_;

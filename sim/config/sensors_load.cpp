@@ -62,10 +62,14 @@ ss::StageParams load_error(Map& s, const Unit& u, Flow& f) {
   ss::ErrorModelParams p;
   const long n = f.q;
   if (s.has("F_V_per_" + u.suffix)) {
-    // Eq. 13's F as calibrated (V per unit), divided by the D/A sensitivity: the scale-factor and
-    // misalignment the sensor applies before its electronics.
-    const double sens = s.num("sensitivity_V_per_" + u.suffix, Bounds::positive());
-    p.M = s.matrix("F_V_per_" + u.suffix, -1, static_cast<int>(n)) / sens;
+    // Eq. 13's F as calibrated (V per unit), split as F = D M with D = diag(F): M (unit diagonal)
+    // is the input-axis misalignment inside the sensor; the scale factors D, signs included, are
+    // the output electronics' (give them to the D/A as its sensitivities).
+    const ss::Mat F = s.matrix("F_V_per_" + u.suffix, -1, static_cast<int>(n));
+    if (F.rows() != n) s.fail("F_V_per_" + u.suffix, std::to_string(n) + " rows (one per axis)", std::to_string(F.rows()));
+    for (long i = 0; i < n; ++i)
+      if (F(i, i) == 0) s.fail("F_V_per_" + u.suffix, "a nonzero scale factor on the diagonal", "0 in row " + std::to_string(i + 1));
+    p.M = F.diagonal().cwiseInverse().asDiagonal() * F;
   } else {
     p.M = s.has("matrix") ? s.matrix("matrix", -1, static_cast<int>(n)) : ss::Mat(ss::Mat::Identity(n, n));
   }
@@ -112,7 +116,15 @@ ss::StageParams load_output(Map& s, const Unit& u, Flow& f) {
   p.saturation = s.num("saturation_" + u.suffix, 0.0, Bounds::nonnegative()) * u.to_si;
   if (s.has("dac")) {
     Map d = s.map("dac");
-    p.dac_V_per_unit = d.num("sensitivity_V_per_" + u.suffix, Bounds::positive()) / u.to_si;
+    // One sensitivity for every channel, or one per channel (Table 1: Ax, Ay 10 V/G, Az 5 V/G).
+    if (d.has("sensitivities_V_per_" + u.suffix))
+      {
+      p.dac_V_per_unit = vec_of(d, "sensitivities_V_per_" + u.suffix, f.q, 1.0 / u.to_si);
+      for (long i = 0; i < f.q; ++i)
+        if (p.dac_V_per_unit(i) == 0) d.fail("sensitivities_V_per_" + u.suffix, "nonzero sensitivities (a sign reverses a channel)", "0");
+    }
+    else
+      p.dac_V_per_unit = ss::Vec::Constant(f.q, d.num("sensitivity_V_per_" + u.suffix, Bounds::positive()) / u.to_si);
     p.dac_offset_V = d.has("offset_V") ? vec_of(d, "offset_V", f.q, 1.0) : ss::Vec::Zero(f.q);
     d.done();
     f.volts = true;

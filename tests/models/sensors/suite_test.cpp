@@ -1,0 +1,130 @@
+// The sensor suite (models/sensors/suite.hpp): ideal chains pass truth through, the accelerometer
+// reads the specific force at its own location (lever arm), and a chain starts in the state its
+// first update would give for the same truth.
+#include "models/sensors/suite.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace wtsim::models {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kG = 9.80665;  // [m/s^2] standard gravity, +z (down) in T
+
+const TickClock kClock{1e-6};
+
+// A body at rest at attitude R_TB reads f = −R_BT g_T.
+SensorTruth at_rest(const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& euler) {
+  SensorTruth t;
+  t.R_TB = R_TB;
+  t.euler = euler;
+  t.f_cm_B = -R_TB.transpose() * Eigen::Vector3d(0, 0, kG);
+  t.p_T = Eigen::Vector3d(1.5, -0.25, 0.75);
+  return t;
+}
+
+TEST(IdealSuite, LevelBodyAtRestReadsMinusOneGOnZ) {
+  SensorSuite suite(SuiteParams{}, kClock, 1);
+  const SensorTruth t = at_rest(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero());
+  suite.initialise(t);
+  suite.update(0, t);
+  const Measurements& m = suite.read();
+  // Level: R_TB = I, f = −(0, 0, g) = (0, 0, −9.80665) m/s².
+  EXPECT_NEAR(m.accel_B.x(), 0.0, 1e-12) << "accel x, level";
+  EXPECT_NEAR(m.accel_B.y(), 0.0, 1e-12) << "accel y, level";
+  EXPECT_NEAR(m.accel_B.z(), -9.80665, 1e-12) << "accel z, level";
+  EXPECT_NEAR(m.rate_B.norm(), 0.0, 1e-15) << "rates at rest";
+  EXPECT_NEAR(m.phi, 0.0, 1e-15) << "vertical gyro phi";
+  EXPECT_NEAR(m.theta, 0.0, 1e-15) << "vertical gyro theta";
+  EXPECT_NEAR((m.p_T - Eigen::Vector3d(1.5, -0.25, 0.75)).norm(), 0.0, 1e-15) << "position";
+}
+
+TEST(IdealSuite, PitchedThirtyDegreesAtRest) {
+  // Nose up θ = 30° about y: R_TB = [[cθ, 0, sθ], [0, 1, 0], [−sθ, 0, cθ]].
+  // R_BT (0, 0, g) = (−g sθ, 0, g cθ), so f = (g sθ, 0, −g cθ) = (4.903325, 0, −8.492808026) m/s²
+  // (g sin 30° = 9.80665/2; g cos 30° = 9.80665·0.8660254038).
+  const double th = 30 * kPi / 180;
+  const Eigen::Matrix3d R_TB = Eigen::AngleAxisd(th, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  SensorSuite suite(SuiteParams{}, kClock, 1);
+  const SensorTruth t = at_rest(R_TB, Eigen::Vector3d(0, th, 0));
+  suite.initialise(t);
+  EXPECT_NEAR(suite.read().accel_B.x(), 4.903325, 1e-9) << "accel x after initialise, 30° pitch";
+  suite.update(0, t);
+  const Measurements& m = suite.read();
+  EXPECT_NEAR(m.accel_B.x(), 4.903325, 1e-9) << "accel x, 30° pitch";
+  EXPECT_NEAR(m.accel_B.y(), 0.0, 1e-12) << "accel y, 30° pitch";
+  EXPECT_NEAR(m.accel_B.z(), -8.492808026, 1e-9) << "accel z, 30° pitch";
+  EXPECT_NEAR(m.theta, th, 1e-15) << "vertical gyro theta, 30° pitch";
+  EXPECT_NEAR(m.phi, 0.0, 1e-15) << "vertical gyro phi, 30° pitch";
+}
+
+SensorTruth spinning() {
+  // ω = (0, 0, 2) rad/s, ω̇ = (0, 0, 3) rad/s², no specific force at the CM.
+  SensorTruth t;
+  t.w_B = Eigen::Vector3d(0, 0, 2);
+  t.w_dot_B = Eigen::Vector3d(0, 0, 3);
+  return t;
+}
+
+TEST(LeverArm, SpecificForceAtAPointOnTheXAxis) {
+  // r = (0.5, 0, 0): ω × r = (0, 1, 0), ω × (ω × r) = (−2, 0, 0) (centripetal −ω² r);
+  // ω̇ × r = (0, 1.5, 0) (tangential). Sum: (−2, 1.5, 0) m/s².
+  const Eigen::Vector3d f = specific_force_at(spinning(), Eigen::Vector3d(0.5, 0, 0));
+  EXPECT_NEAR(f.x(), -2.0, 1e-12) << "centripetal x";
+  EXPECT_NEAR(f.y(), 1.5, 1e-12) << "tangential y";
+  EXPECT_NEAR(f.z(), 0.0, 1e-12) << "z";
+}
+
+TEST(LeverArm, GeneralPointAddsToTheCmForce) {
+  // ω = (1, 0, 0), ω̇ = (0, 2, 0), r = (0, 0.25, 0.5), f_cm = (0.1, 0.2, −9.8):
+  // ω̇ × r = (2·0.5 − 0, 0 − 0, 0 − 0) = (1, 0, 0);
+  // ω × r = (0·0.5 − 0·0.25, 0·0 − 1·0.5, 1·0.25 − 0) = (0, −0.5, 0.25);
+  // ω × (ω × r) = (0, −0.25, −0.5) (= −r projected off the x axis).
+  // f = (0.1 + 1, 0.2 − 0.25, −9.8 − 0.5) = (1.1, −0.05, −10.3).
+  SensorTruth t;
+  t.w_B = Eigen::Vector3d(1, 0, 0);
+  t.w_dot_B = Eigen::Vector3d(0, 2, 0);
+  t.f_cm_B = Eigen::Vector3d(0.1, 0.2, -9.8);
+  const Eigen::Vector3d f = specific_force_at(t, Eigen::Vector3d(0, 0.25, 0.5));
+  EXPECT_NEAR(f.x(), 1.1, 1e-12) << "x";
+  EXPECT_NEAR(f.y(), -0.05, 1e-12) << "y";
+  EXPECT_NEAR(f.z(), -10.3, 1e-12) << "z";
+}
+
+TEST(LeverArm, IdealAccelerometerAwayFromTheCmReadsIt) {
+  // The suite's accelerometer chain at location (0.5, 0, 0) reads the (−2, 1.5, 0) above.
+  SuiteParams sp;
+  sp.accel.location_B = Eigen::Vector3d(0.5, 0, 0);
+  SensorSuite suite(sp, kClock, 1);
+  suite.initialise(spinning());
+  suite.update(0, spinning());
+  EXPECT_NEAR(suite.read().accel_B.x(), -2.0, 1e-12) << "accel x at the lever arm";
+  EXPECT_NEAR(suite.read().accel_B.y(), 1.5, 1e-12) << "accel y at the lever arm";
+  EXPECT_NEAR(suite.read().accel_B.z(), 0.0, 1e-12) << "accel z at the lever arm";
+  EXPECT_NEAR(suite.read().rate_B.z(), 2.0, 1e-15) << "ideal gyro z";
+}
+
+TEST(ChainStart, GSensitivitySeesTheSpecificForceAtTheSensorFromTheStart) {
+  // An accelerometer at r = (0.5, 0, 0) with M = I and g-sensitivity G = 0.01·I (no noise). For the
+  // spinning truth it feels f = (−2, 1.5, 0) (above), so its output is f + G f = 1.01 f =
+  // (−2.02, 1.515, 0), both after initialise (the steady state for this truth) and after update.
+  sensors::ErrorModelParams e;
+  e.M = Eigen::MatrixXd::Identity(3, 3);
+  e.g_sensitivity = 0.01 * Eigen::MatrixXd::Identity(3, 3);
+  ChainParams cp;
+  cp.quantity = ChainQuantity::specific_force;
+  cp.location_B = Eigen::Vector3d(0.5, 0, 0);
+  cp.stages = {e};
+  Chain chain(cp, kClock, 3);
+  chain.initialise(spinning());
+  EXPECT_NEAR(chain.out()(0), -2.02, 1e-12) << "accel x after initialise";
+  EXPECT_NEAR(chain.out()(1), 1.515, 1e-12) << "accel y after initialise";
+  chain.update(0, spinning());
+  EXPECT_NEAR(chain.out()(0), -2.02, 1e-12) << "accel x after update";
+  EXPECT_NEAR(chain.out()(1), 1.515, 1e-12) << "accel y after update";
+}
+
+}  // namespace
+}  // namespace wtsim::models
