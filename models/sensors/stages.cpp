@@ -315,8 +315,9 @@ StateSpace lowpass(FilterFamily family, int order, double fc) {
     };
     double lo = 0.01, hi = 100;
     for (int it = 0; it < 200; ++it) { const double m = std::sqrt(lo * hi); (gain(m) > M_SQRT1_2 ? lo : hi) = m; }
-    const double w3 = std::sqrt(lo * hi);  // θ_n(s/w3) has its −3 dB point at 1
-    for (int k = 0; k <= order; ++k) b[k] /= std::pow(w3, k);
+    // θ_n(s) has its −3 dB point at w3, so θ_n(w3 s), coefficients b_k w3^k, has it at 1.
+    const double w3 = std::sqrt(lo * hi);
+    for (int k = 0; k <= order; ++k) b[k] *= std::pow(w3, k);
     for (int k = 0; k <= order; ++k) a.push_back(b[k] / b[order]);
   }
   // Scale to ω_c: s → s/ω_c, so a_k → a_k ω_c^(n−k). Controllable canonical form, DC gain 1.

@@ -39,7 +39,7 @@ void Chain::update_raw(Tick k, const Vec& in, const sensors::StageContext& ctx) 
   out_ = *x;
 }
 
-void Chain::initialise(const SensorTruth& t) { initialise_raw(input_of(t), {t.f_cm_B}); }
+void Chain::initialise(const SensorTruth& t) { initialise_raw(input_of(t), {specific_force_at(t, p_.location_B)}); }
 void Chain::update(Tick k, const SensorTruth& t) { update_raw(k, input_of(t), {specific_force_at(t, p_.location_B)}); }
 
 std::vector<std::pair<Tick, Tick>> Chain::events() const {
