@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -22,14 +23,36 @@ namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
 
-class CsvSink final : public RowSink {
+/// Writes the time history (when given a file) and keeps the test axis for the metrics.
+class RunSink final : public RowSink {
  public:
-  explicit CsvSink(io::AtomicFile& f) : csv_(f) {}
-  void begin(const std::vector<std::string>& columns) override { csv_.header(columns); }
-  void row(const double* v, std::size_t n) override { csv_.row(v, n); }
+  RunSink(io::AtomicFile* f, const TestAxis& axis, RunTrace& trace) : axis_(axis), trace_(trace) {
+    if (f) csv_.emplace(*f);
+  }
+  void begin(const std::vector<std::string>& columns) override {
+    if (csv_) csv_->header(columns);
+    auto idx = [&](const std::string& n) {
+      const auto it = std::find(columns.begin(), columns.end(), n);
+      if (it == columns.end()) throw std::logic_error("no column " + n);
+      return static_cast<std::size_t>(it - columns.begin());
+    };
+    t_ = idx("t_s"); rate_ = idx(axis_.rate); meas_ = idx(axis_.meas); surf_ = idx(axis_.surface); sas_ = idx("sas_on");
+  }
+  void row(const double* v, std::size_t n) override {
+    if (csv_) csv_->row(v, n);
+    constexpr double kRad = M_PI / 180;
+    trace_.t.push_back(v[t_]);
+    trace_.rate_true.push_back(v[rate_] * kRad);
+    trace_.rate_meas.push_back(v[meas_] * kRad);
+    trace_.surface.push_back(v[surf_] * kRad);
+    trace_.sas_on.push_back(v[sas_] != 0);
+  }
 
  private:
-  io::CsvWriter csv_;
+  std::optional<io::CsvWriter> csv_;
+  TestAxis axis_;
+  RunTrace& trace_;
+  std::size_t t_ = 0, rate_ = 0, meas_ = 0, surf_ = 0, sas_ = 0;
 };
 
 std::string run_file_name(const BatchRun& r) { return "runs/" + r.cs->id + "__" + r.imu + ".csv"; }
@@ -37,17 +60,16 @@ std::string run_file_name(const BatchRun& r) { return "runs/" + r.cs->id + "__" 
 void execute(const Scenario& sc, const std::string& dir, BatchRun& r) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string name = run_file_name(r);
-  try {
-    io::AtomicFile file(dir + "/" + name);
-    CsvSink sink(file);
-    r.result = simulate(sc, *r.cs, sc.imus.at(r.imu), r.seed, &sink);
-    // The record up to the failure is still worth keeping: it shows what went wrong.
-    r.files[name] = file.commit();
-  } catch (const std::exception& e) {  // I/O failure: the run's status says so
-    r.result.status = RunStatus::error;
-    r.result.message = e.what();
-  }
+  std::string sha;
+  r.result = fly(sc, *r.cs, sc.imus.at(r.imu), r.seed, dir + "/" + name, r.trace, &sha);
+  if (!sha.empty()) r.files[name] = sha;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Cell for a metric that may be absent (−1): empty text.
+void metric_cell(io::CsvWriter& csv, double v, double scale) {
+  if (v < 0) csv.cell(std::string_view(""));
+  else csv.cell(v * scale);
 }
 
 std::string summary_csv(const std::vector<BatchRun>& runs) {
@@ -56,7 +78,8 @@ std::string summary_csv(const std::vector<BatchRun>& runs) {
   csv.header({"case", "imu", "surface", "input", "amplitude_deg", "pulse_width_s", "wind_mps",
               "wind_end_mps", "status", "peak_p_deg_s", "peak_q_deg_s", "peak_r_deg_s",
               "max_offset_m", "max_attitude_deg", "slack_samples", "guard_reengaged",
-              "reengage_s", "sim_s", "message"});
+              "reengage_s", "sim_s", "osc_index_deg_s", "time_to_peak_s", "rate_rms_error_deg_s",
+              "surface_rate_rms_deg_s", "diff_vs_ideal_deg_s", "meas_step_deg_s", "message"});
   for (const auto& r : runs) {
     const CaseSpec& c = *r.cs;
     const RunSummary& s = r.result.summary;
@@ -66,13 +89,56 @@ std::string summary_csv(const std::vector<BatchRun>& runs) {
         .cell(s.peak_p * kDeg).cell(s.peak_q * kDeg).cell(s.peak_r * kDeg)
         .cell(s.max_offset_m).cell(s.max_attitude * kDeg)
         .cell(static_cast<long>(s.slack_samples)).cell(s.guard_reengaged ? 1L : 0L)
-        .cell(s.reengage_s).cell(r.result.sim_s).cell(r.result.message);
+        .cell(s.reengage_s).cell(r.result.sim_s);
+    const RunMetrics& m = r.metrics;
+    csv.cell(m.osc_index * kDeg);
+    metric_cell(csv, m.time_to_peak_s, 1.0);
+    csv.cell(m.rate_rms_error * kDeg).cell(m.surface_rate_rms * kDeg);
+    metric_cell(csv, m.diff_vs_ideal, kDeg);
+    csv.cell(m.meas_step * kDeg).cell(r.result.message);
     csv.end_row();
   }
   return out;
 }
 
 }  // namespace
+
+TestAxis test_axis(const CaseSpec& c) {
+  switch (c.surface) {
+    case SurfaceSel::aileron: return {"p_deg_s", "p_meas_deg_s", "da_deg"};
+    case SurfaceSel::rudder: return {"r_deg_s", "r_meas_deg_s", "dr_deg"};
+    default: return {"q_deg_s", "q_meas_deg_s", "de_deg"};
+  }
+}
+
+RunResult fly(const Scenario& sc, const CaseSpec& c, const models::SuiteParams& imu, std::uint64_t seed,
+              const std::string& path, RunTrace& trace, std::string* sha256) {
+  trace = RunTrace{};
+  trace.dt_s = 1.0 / sc.run.log_rate_hz;
+  if (c.input == InputKind::doublet || c.input == InputKind::s3211 || c.input == InputKind::mseq) {
+    const double w = c.pulse_width_s;
+    const double len = c.input == InputKind::doublet ? 2 * w : c.input == InputKind::s3211 ? 7 * w
+                                                      : (std::ldexp(1.0, c.mseq.register_bits) - 1) * w;
+    trace.input_start_s = c.input_start_s;
+    trace.input_end_s = c.input_start_s + len;
+  }
+  RunResult res;
+  try {
+    std::optional<io::AtomicFile> file;
+    if (!path.empty()) file.emplace(path);
+    RunSink sink(file ? &*file : nullptr, test_axis(c), trace);
+    res = simulate(sc, c, imu, seed, &sink);
+    // The record up to a failure is still worth keeping: it shows what went wrong.
+    if (file) {
+      const std::string h = file->commit();
+      if (sha256) *sha256 = h;
+    }
+  } catch (const std::exception& e) {  // I/O failure: the run's status says so
+    res.status = RunStatus::error;
+    res.message = e.what();
+  }
+  return res;
+}
 
 bool glob_match(const std::string& p, const std::string& s) {
   // Iterative wildcard match with backtracking to the last '*'.
@@ -150,6 +216,22 @@ BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
   worker();
   for (auto& t : pool) t.join();
   if (o.progress) std::fprintf(stderr, "\n");
+  // Metrics, with each case's ideal run as the reference (flown here, without a file, when the
+  // batch does not include it).
+  std::map<std::string, const RunTrace*> ideal_of;
+  std::map<std::string, RunTrace> extra_ideal;
+  for (const auto& r : br.runs)
+    if (r.imu == "ideal" && r.result.status == RunStatus::ok) ideal_of[r.cs->id] = &r.trace;
+  if (sc.imus.count("ideal"))
+    for (const auto& r : br.runs)
+      if (!ideal_of.count(r.cs->id)) {
+        RunTrace& t = extra_ideal[r.cs->id];
+        if (fly(sc, *r.cs, sc.imus.at("ideal"), r.seed, "", t).status == RunStatus::ok) ideal_of[r.cs->id] = &t;
+      }
+  for (auto& r : br.runs) {
+    const auto it = ideal_of.find(r.cs->id);
+    r.metrics = compute_metrics(r.trace, it == ideal_of.end() ? nullptr : it->second);
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const std::string summary_sha = io::write_file_atomic(o.out_dir + "/summary.csv", summary_csv(br.runs));

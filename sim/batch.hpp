@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/metrics.hpp"
 #include "sim/scenario.hpp"
 #include "sim/simulation.hpp"
 
@@ -33,7 +34,18 @@ struct BatchRun {
   RunResult result;
   double wall_s = 0;
   std::map<std::string, std::string> files;  ///< file name (relative to DIR) → SHA-256
+  RunTrace trace;       ///< the test axis, for the metrics
+  RunMetrics metrics;
 };
+
+/// The test axis of a case: the rate and surface its input excites (elevator → q, aileron → p,
+/// rudder → r; static cases → q). Column names of the time history.
+struct TestAxis { std::string rate, meas, surface; };
+TestAxis test_axis(const CaseSpec& c);
+
+/// Flies one run, writing its time history to `path` (empty: no file) and capturing its trace.
+RunResult fly(const Scenario& sc, const CaseSpec& c, const models::SuiteParams& imu, std::uint64_t seed,
+              const std::string& path, RunTrace& trace, std::string* sha256 = nullptr);
 
 struct BatchResult {
   std::vector<BatchRun> runs;  ///< sorted by case id, then IMU

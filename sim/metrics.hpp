@@ -1,0 +1,36 @@
+#pragma once
+// Comparison metrics of one run (issue 4; README "Metrics" defines each), computed from the
+// run's own time history at the log rate and, for diff_vs_ideal, the same case flown with the
+// `ideal` variant and the same seed.
+#include <string>
+#include <vector>
+
+namespace wtsim::sim {
+
+/// The test axis of one run, sampled at the log rate (SI: rad/s, rad, s).
+struct RunTrace {
+  double dt_s = 0;
+  std::vector<double> t, rate_true, rate_meas, surface;
+  std::vector<unsigned char> sas_on;
+  double input_start_s = -1, input_end_s = -1;  ///< −1: no test input
+};
+
+struct RunMetrics {
+  double osc_index = 0;          ///< [rad/s] RMS of the band-passed (2-25 Hz) true rate while the SAS is on
+  double time_to_peak_s = -1;    ///< [s] from the input's start to the largest |rate| (−1: no input)
+  double rate_rms_error = 0;     ///< [rad/s] RMS of measured minus true rate
+  double surface_rate_rms = 0;   ///< [rad/s] RMS of the surface's deflection rate
+  double diff_vs_ideal = -1;     ///< [rad/s] RMS of the true-rate difference from the ideal run (−1: none)
+  double meas_step = 0;          ///< [rad/s] median step between distinct measured values
+};
+
+/// Zero-phase band-pass: 2nd-order Butterworth high-pass at f_lo and low-pass at f_hi (bilinear
+/// transform with prewarping), run forward and backward.
+std::vector<double> bandpass(const std::vector<double>& x, double fs_hz, double f_lo_hz, double f_hi_hz);
+
+/// Median of the positive gaps (> 1e-9 of the largest |x|) between distinct sorted values; 0 if none.
+double median_distinct_step(const std::vector<double>& x);
+
+RunMetrics compute_metrics(const RunTrace& tr, const RunTrace* ideal);
+
+}  // namespace wtsim::sim
