@@ -187,16 +187,14 @@ imus:
     description: an IMU that just meets every line of Table 1
     gyro:
       stages:
-        # Table 1: accuracy 0.1 %FS (here 0.02 % linearity and 0.02 % cross-axis), resolution
+        # Table 1: accuracy 0.1 %FS (here 0.05 % linearity and 0.02 % cross-axis), resolution
         # 0.01 deg/s (16-bit over +-100 deg/s: 0.003 deg/s), 10 V per 100 deg/s, gain within 0.1 %
         # and phase within 0.001 rad at 10 Hz: a continuous analog output (no update hold), so
         # the only sampling is the computer's own.
         - type: error_model
           matrix: [[1.0, 0.0002, 0.0], [0.0, 1.0, 0.0002], [0.0002, 0.0, 1.0]]
           noise_density_deg_s_per_rtHz: [0.0005, 0.0005, 0.0005]
-          # 0.02 %FS: the S-shaped nonlinearity also tilts the small-signal gain by 2.6 times its
-          # size, which must stay inside Table 1's 0.1 % at 10 Hz.
-          nonlinearity_pct_fs: 0.02
+          nonlinearity_pct_fs: 0.05
           full_scale_deg_s: 100.0
           period_s: 0.005
         - {type: output, saturation_deg_s: 100.0, dac: {sensitivity_V_per_deg_s: 0.1}}

@@ -105,12 +105,13 @@ class ErrorModel final : public Stage {
     Vec y = p_.M * x;
     if (p_.bias.size()) y += p_.bias;
     if (p_.nonlinearity != 0) {
-      // S-shaped error u³ − u (zero at 0 and ±FS, so it is the deviation from the end-point line),
-      // scaled so its largest magnitude over ±FS is nonlinearity × FS: max|u³−u| = 2/(3√3).
-      const double k = p_.nonlinearity * p_.full_scale * 3 * std::sqrt(3.0) / 2;
+      // Cubic error L·FS·u³, u = x/FS: zero slope at the origin, so the small-signal scale factor
+      // (what a ±10 deg/s rate-table calibration measures, Table 3) is M's, and the deviation from
+      // that straight line grows to L·FS at full scale (the data sheet's ±L %FS linearity).
+      const double k = p_.nonlinearity * p_.full_scale;
       for (long i = 0; i < y.size(); ++i) {
         const double u = (p_.M.row(i) * x)(0) / p_.full_scale;
-        y(i) += k * (u * u * u - u);
+        y(i) += k * u * u * u;
       }
     }
     if (p_.g_sensitivity.size()) y += p_.g_sensitivity * ctx.specific_force_B;

@@ -49,7 +49,7 @@ struct ErrorModelParams {
   Vec gm_sigma;          ///< [SI] q first-order Gauss-Markov bias, stationary σ
   Vec gm_tau_s;          ///< [s] q its correlation time
   Vec noise_density;     ///< [SI/√Hz] q white-noise density (σ = N/√T at sample period T)
-  double nonlinearity = 0;  ///< [-] max deviation from the best straight line, fraction of full scale
+  double nonlinearity = 0;  ///< [-] cubic error's size at full scale, fraction of full scale
   double full_scale = 1;    ///< [SI] the range the nonlinearity and %FS refer to
   Mat g_sensitivity;     ///< [SI per m/s^2] q × 3, error per unit specific force (empty: none)
   double period_s = 0;   ///< [s] sample period of the noise and drift
