@@ -9,6 +9,8 @@
 #include <iostream>
 
 #include "sim/batch.hpp"
+#include "sim/calibration.hpp"
+#include "sim/io/files.hpp"
 #include "sim/spec.hpp"
 #include "sim/config/load.hpp"
 #include "sim/trim.hpp"
@@ -117,6 +119,31 @@ int main(int argc, char** argv) {
   spec_cmd->add_option("--format", spec_format, "table or csv (columns imu,item,required,measured,unit,pass,note)")
       ->check(CLI::IsMember({"table", "csv"}));
 
+  std::string cal_data, cal_out, cal_sim;
+  wtsim::sim::ProcedureParams proc;
+  long long cal_seed = 1;
+  CLI::App* cal_cmd = app.add_subcommand("calibrate",
+      "The memo's rate-table calibration (sec. 2.2, eqs. 1-15).\n"
+      "  wtsim calibrate DATA.csv [--out CAL.yaml]\n"
+      "      least squares for each sensor's f = C e [V per deg/s], bias [V], their standard deviations\n"
+      "      (eq. 9, on the per-setting means), and the compensation of eq. 15 (pseudo-inverse for q > 3).\n"
+      "      DATA.csv: columns x_deg_s, y_deg_s, z_deg_s and one column per sensor ending in _V.\n"
+      "  wtsim calibrate --simulate IMU [--out DATA.csv] [--seed S]\n"
+      "      runs the procedure through the variant's gyro chain: each axis in turn, -10..+10 deg/s in\n"
+      "      2 deg/s steps, table accuracy 0.025 %, 4th-order 10 Hz low-pass, 10 s at 10 Hz per setting.");
+  cal_cmd->add_option("data", cal_data, "rate-table CSV to calibrate from");
+  cal_cmd->add_option("--out", cal_out, "write the result (CAL.yaml, or with --simulate the data CSV) here");
+  cal_cmd->add_option("--simulate", cal_sim, "simulate the procedure with this sensor variant instead");
+  cal_cmd->add_option("--seed", cal_seed, "seed of the simulated procedure (default 1)")->check(CLI::NonNegativeNumber);
+  cal_cmd->add_option("--max-rate", proc.max_rate_deg_s, "largest table rate [deg/s] (default 10)")->check(CLI::PositiveNumber);
+  cal_cmd->add_option("--step", proc.step_deg_s, "table rate step [deg/s] (default 2)")->check(CLI::PositiveNumber);
+  cal_cmd->add_option("--record", proc.record_s, "record per setting [s] (default 10)")->check(CLI::PositiveNumber);
+  cal_cmd->add_option("--sample-rate", proc.sample_hz, "sample rate [Hz] (default 10)")->check(CLI::PositiveNumber);
+  cal_cmd->add_flag("--diagonals", proc.diagonals, "also rotate about the four body diagonals (a skewed orientation)");
+  std::string cal_config;
+  cal_cmd->add_option("--config", cal_config, "config for --simulate (default config/table4.yaml)");
+  cal_cmd->add_option("--set", sets, "override a config value (with --simulate)")->take_all();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -128,6 +155,34 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return kExitUsage;
+  }
+  if (*cal_cmd) {
+    try {
+      if (!cal_sim.empty()) {
+        const auto sc = wtsim::sim::load_scenario(cal_config.empty() ? default_config() : cal_config, sets);
+        if (!sc.imus.count(cal_sim)) { std::cerr << "wtsim calibrate: --simulate: unknown sensor variant \"" << cal_sim << "\"\n"; return kExitUsage; }
+        const std::string csv = wtsim::sim::simulate_rate_table(sc, cal_sim, proc, static_cast<std::uint64_t>(cal_seed));
+        if (cal_out.empty()) std::cout << csv;
+        else { wtsim::io::write_file_atomic(cal_out, csv); std::cerr << "wtsim calibrate: rate-table data in " << cal_out << "\n"; }
+        return 0;
+      }
+      if (cal_data.empty()) { std::cerr << "wtsim calibrate: give DATA.csv or --simulate IMU (see --help)\n"; return kExitUsage; }
+      const auto cal = wtsim::sim::calibrate(wtsim::sim::read_rate_table(cal_data));
+      const std::string yaml = wtsim::sim::calibration_yaml(cal);
+      std::cout << yaml;
+      if (!cal.has_compensation) std::cerr << "wtsim calibrate: no compensation: " << cal.refusal << "\n";
+      if (!cal_out.empty()) wtsim::io::write_file_atomic(cal_out, yaml);
+      return 0;
+    } catch (const wtsim::yamlcfg::ConfigError& e) {
+      std::cerr << "wtsim: config error: " << e.what() << "\n";
+      return kExitUsage;
+    } catch (const wtsim::sim::CalibrationError& e) {
+      std::cerr << "wtsim calibrate: " << e.what() << "\n";
+      return kExitUsage;
+    } catch (const std::exception& e) {
+      std::cerr << "wtsim calibrate: " << e.what() << "\n";
+      return 1;
+    }
   }
   if (config.empty()) config = default_config();
 

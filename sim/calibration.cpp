@@ -1,0 +1,274 @@
+#include "sim/calibration.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "models/common/random.hpp"
+#include "models/sensors/suite.hpp"
+#include "sim/io/csv.hpp"
+
+namespace wtsim::sim {
+
+namespace {
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == ',') { out.push_back(cur); cur.clear(); }
+    else if (c != '\r') cur += c;
+  }
+  out.push_back(cur);
+  return out;
+}
+
+std::string trim(const std::string& s) {
+  const auto a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
+  return a == std::string::npos ? "" : s.substr(a, b - a + 1);
+}
+
+std::string fmt(double v) { return io::format_number(v, 9); }
+
+}  // namespace
+
+RateTableData read_rate_table(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw CalibrationError(path + ": cannot open the rate-table data");
+  std::string line;
+  if (!std::getline(in, line)) throw CalibrationError(path + ":1:1: expected a header row, found an empty file");
+  const auto header = split(line);
+  int ix = -1, iy = -1, iz = -1;
+  std::vector<int> vcols;
+  RateTableData d;
+  std::vector<int> col_of_char(header.size());
+  int pos = 1;
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    col_of_char[i] = pos;
+    pos += static_cast<int>(header[i].size()) + 1;
+    const std::string h = trim(header[i]);
+    const auto loc = path + ":1:" + std::to_string(col_of_char[i]);
+    if (h == "x_deg_s") ix = static_cast<int>(i);
+    else if (h == "y_deg_s") iy = static_cast<int>(i);
+    else if (h == "z_deg_s") iz = static_cast<int>(i);
+    else if (h.size() > 2 && h.compare(h.size() - 2, 2, "_V") == 0) {
+      if (std::find(d.names.begin(), d.names.end(), h.substr(0, h.size() - 2)) != d.names.end())
+        throw CalibrationError(loc + ": column \"" + h + "\" appears twice");
+      vcols.push_back(static_cast<int>(i));
+      d.names.push_back(h.substr(0, h.size() - 2));
+    } else {
+      throw CalibrationError(loc + ": unknown column \"" + h + "\" (expected x_deg_s, y_deg_s, z_deg_s and sensor columns ending in _V)");
+    }
+  }
+  for (auto [idx, name] : {std::pair{ix, "x_deg_s"}, std::pair{iy, "y_deg_s"}, std::pair{iz, "z_deg_s"}})
+    if (idx < 0) throw CalibrationError(path + ":1:1: missing column " + std::string(name));
+  if (vcols.empty()) throw CalibrationError(path + ":1:1: expected at least one sensor column ending in _V, found none");
+  std::vector<std::vector<double>> rows;
+  int lineno = 1;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (trim(line).empty()) continue;
+    const auto cells = split(line);
+    if (cells.size() != header.size())
+      throw CalibrationError(path + ":" + std::to_string(lineno) + ":1: expected " + std::to_string(header.size()) +
+                             " cells, found " + std::to_string(cells.size()));
+    std::vector<double> v(cells.size());
+    int c = 1;
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      const std::string t = trim(cells[i]);
+      char* end = nullptr;
+      const double x = std::strtod(t.c_str(), &end);
+      if (t.empty() || *end != '\0' || !std::isfinite(x) || t.find_first_of("xXpP") != std::string::npos)
+        throw CalibrationError(path + ":" + std::to_string(lineno) + ":" + std::to_string(c) + ": column " +
+                               trim(header[i]) + ": expected a finite decimal number, found \"" + t + "\"");
+      v[i] = x;
+      c += static_cast<int>(cells[i].size()) + 1;
+    }
+    rows.push_back(v);
+  }
+  d.outputs_V.resize(static_cast<long>(rows.size()), static_cast<long>(vcols.size()));
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    d.input_deg_s.emplace_back(rows[r][ix], rows[r][iy], rows[r][iz]);
+    for (std::size_t k = 0; k < vcols.size(); ++k) d.outputs_V(static_cast<long>(r), static_cast<long>(k)) = rows[r][vcols[k]];
+  }
+  return d;
+}
+
+Calibration calibrate(const RateTableData& d) {
+  Calibration c;
+  c.samples = static_cast<int>(d.input_deg_s.size());
+  const long q = d.outputs_V.cols();
+  // One equation per distinct input vector: the mean of its samples (see the header).
+  std::map<std::tuple<double, double, double>, std::pair<Eigen::VectorXd, int>> groups;
+  for (std::size_t r = 0; r < d.input_deg_s.size(); ++r) {
+    const auto& x = d.input_deg_s[r];
+    auto& g = groups[{x(0), x(1), x(2)}];
+    if (g.second == 0) g.first = Eigen::VectorXd::Zero(q);
+    g.first += d.outputs_V.row(static_cast<long>(r)).transpose();
+    ++g.second;
+  }
+  const long m = static_cast<long>(groups.size());
+  c.settings = static_cast<int>(m);
+  if (m < 4)
+    throw CalibrationError("fewer than four independent input vectors: " + std::to_string(m) +
+                           " distinct settings cannot determine f (3) and the bias (1)");
+  Eigen::MatrixXd S(m, 4), L(m, q);  // eqs. 6-7: rows (x_j, y_j, z_j, 1)
+  long i = 0;
+  for (const auto& [k, g] : groups) {
+    S.row(i) << std::get<0>(k), std::get<1>(k), std::get<2>(k), 1.0;
+    L.row(i) = (g.first / g.second).transpose();
+    ++i;
+  }
+  // Least squares by the SVD (eq. 11 solved without forming SᵀS); refuse rank-deficient or
+  // ill-conditioned inputs with the condition number.
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(S, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  c.condition = sv(3) > 0 ? sv(0) / sv(3) : INFINITY;
+  if (!(c.condition < 1e8))
+    throw CalibrationError("the input vectors do not span the rate space and the bias: S has rank " +
+                           std::to_string(svd.rank()) + " of 4 (condition number of S " + fmt(c.condition) +
+                           "); use at least four independent input vectors, e.g. rates on each axis");
+  const Eigen::MatrixXd G = svd.solve(L);  // 4 × q: (fx, fy, fz, Δ) per sensor
+  const Eigen::MatrixXd E = L - S * G;
+  // (SᵀS)⁻¹ = V Σ⁻² Vᵀ.
+  const Eigen::Matrix4d StSinv = svd.matrixV() * sv.cwiseInverse().cwiseAbs2().asDiagonal() * svd.matrixV().transpose();
+  const double dof = static_cast<double>(m - 4);
+  double pooled = 0;
+  for (long j = 0; j < q; ++j) {
+    SensorEstimate s;
+    s.name = d.names[static_cast<std::size_t>(j)];
+    s.f = G.col(j).head<3>();
+    s.bias = G(3, j);
+    s.scale_factor = s.f.norm();
+    s.axis = s.scale_factor > 0 ? Eigen::Vector3d(s.f / s.scale_factor) : Eigen::Vector3d::Zero();
+    // With zero degrees of freedom or exact data σ is 0: reported as such, never divided by.
+    s.sigma_lambda = dof > 0 ? std::sqrt(E.col(j).squaredNorm() / dof) : 0.0;
+    s.covariance = s.sigma_lambda * s.sigma_lambda * StSinv;  // eq. 9
+    for (int k = 0; k < 3; ++k) s.sigma_f(k) = std::sqrt(s.covariance(k, k));
+    s.sigma_bias = std::sqrt(s.covariance(3, 3));
+    int ax;
+    s.axis.cwiseAbs().maxCoeff(&ax);
+    s.nominal_axis = Eigen::Vector3d::Zero();
+    s.nominal_axis(ax) = s.axis(ax) >= 0 ? 1 : -1;
+    s.alignment_error_mrad = std::acos(std::clamp(s.axis.dot(s.nominal_axis), -1.0, 1.0)) * 1000;
+    pooled += s.sigma_lambda * s.sigma_lambda;
+    c.sensors.push_back(s);
+  }
+  c.sigma_lambda = std::sqrt(pooled / static_cast<double>(q));
+  // Compensation: eq. 15 x = F⁻¹ (λ − Δ) for q = 3, the least-squares pseudo-inverse for q > 3.
+  Eigen::MatrixXd F(q, 3);
+  for (long j = 0; j < q; ++j) F.row(j) = G.col(j).head<3>().transpose();
+  if (q < 3) {
+    c.refusal = "compensation needs at least 3 sensors to solve for 3 rates; found " + std::to_string(q);
+  } else {
+    Eigen::JacobiSVD<Eigen::MatrixXd> fs(F);
+    const double cond = fs.singularValues()(0) / fs.singularValues()(2);
+    if (!(cond < 1e8)) {
+      c.refusal = "the sensors' axes do not span three dimensions (condition number of F " + fmt(cond) + ")";
+    } else {
+      c.has_compensation = true;
+      c.compensation = F.completeOrthogonalDecomposition().pseudoInverse();
+      c.comp_bias = G.row(3).transpose();
+    }
+  }
+  return c;
+}
+
+std::string calibration_yaml(const Calibration& c) {
+  std::ostringstream o;
+  auto vec = [&](const Eigen::VectorXd& v) {
+    std::string s = "[";
+    for (long i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt(v(i));
+    return s + "]";
+  };
+  o << "# wtsim calibrate: least squares on " << c.settings << " table settings (" << c.samples
+    << " samples), fitted to the per-setting means\n";
+  o << "sensors:\n";
+  for (const auto& s : c.sensors) {
+    o << "  - name: " << s.name << "\n"
+      << "    f_V_per_deg_s: " << vec(s.f) << "\n"
+      << "    bias_V: " << fmt(s.bias) << "\n"
+      << "    scale_factor_V_per_deg_s: " << fmt(s.scale_factor) << "\n"
+      << "    axis: " << vec(s.axis) << "\n"
+      << "    nominal_axis: " << vec(s.nominal_axis) << "\n"
+      << "    alignment_error_mrad: " << fmt(s.alignment_error_mrad) << "\n"
+      << "    sigma_f: " << vec(s.sigma_f) << "\n"
+      << "    sigma_bias: " << fmt(s.sigma_bias) << "\n"
+      << "    sigma_lambda_V: " << fmt(s.sigma_lambda) << "\n";
+  }
+  o << "sigma_lambda_V: " << fmt(c.sigma_lambda) << "\n";
+  o << "settings: " << c.settings << "\nsamples: " << c.samples << "\n";
+  o << "condition_number: " << fmt(c.condition) << "\n";
+  if (c.has_compensation) {
+    o << "compensation:\n  matrix_deg_s_per_V:\n";
+    for (long i = 0; i < c.compensation.rows(); ++i) o << "    - " << vec(c.compensation.row(i).transpose()) << "\n";
+    o << "  bias_V: " << vec(c.comp_bias) << "\n";
+  } else {
+    o << "compensation: null   # " << c.refusal << "\n";
+  }
+  return o.str();
+}
+
+std::string simulate_rate_table(const Scenario& sc, const std::string& imu, const ProcedureParams& p,
+                                std::uint64_t seed) {
+  namespace ss = models::sensors;
+  const auto& suite = sc.imus.at(imu);
+  // The variant's gyro chain up to its analog output (the computer stage is the rig's own A/D
+  // here), then the calibration rig: NF 4th-order low-pass and the PC-98's A/D.
+  models::ChainParams cp = suite.gyro;
+  while (!cp.stages.empty() && std::holds_alternative<ss::ComputerParams>(cp.stages.back())) cp.stages.pop_back();
+  bool volts = false;
+  for (const auto& s : cp.stages)
+    if (const auto* o = std::get_if<ss::OutputParams>(&s); o && o->dac_V_per_unit.size()) volts = true;
+  if (!volts) throw CalibrationError("variant " + imu + " has no analog (D/A) gyro output to calibrate");
+  ss::AnalogParams nf;
+  nf.family = ss::FilterFamily::butterworth;
+  nf.order = p.filter_order;
+  nf.cutoff_hz = p.filter_hz;
+  nf.period_s = 0.001;
+  cp.stages.push_back(nf);
+  ss::ComputerParams adc;
+  adc.adc_bits = p.adc_bits;
+  adc.adc_range_V = p.adc_range_V;
+  cp.stages.push_back(adc);
+
+  std::vector<Eigen::Vector3d> settings;
+  std::vector<Eigen::Vector3d> dirs = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()};
+  if (p.diagonals)
+    for (Eigen::Vector3d d : {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(1, -1, 1), Eigen::Vector3d(-1, 1, 1), Eigen::Vector3d(1, 1, -1)})
+      dirs.push_back(d.normalized());
+  const int n = static_cast<int>(std::llround(p.max_rate_deg_s / p.step_deg_s));
+  for (const auto& d : dirs)
+    for (int k = -n; k <= n; ++k) settings.push_back(d * (k * p.step_deg_s));
+
+  Rng rng(derive_seed(seed, "rate_table"));
+  std::string out = "x_deg_s,y_deg_s,z_deg_s,gx_V,gy_V,gz_V\n";
+  const TickClock& clk = sc.clock;
+  const Tick step = clk.nearest(0.0005), sample = clk.nearest(1.0 / p.sample_hz);
+  models::Chain chain(cp, clk, derive_seed(seed, "gyro/" + imu));
+  Tick k = 0;
+  bool first = true;
+  for (const auto& nominal : settings) {
+    // The table's true rate differs from its setting by up to ±0.025 % (uniform).
+    const Eigen::Vector3d actual = nominal * (1 + p.table_accuracy * (2 * rng.uniform() - 1));
+    const ss::Vec in = actual * (M_PI / 180);
+    if (first) { chain.initialise_raw(in, {}); first = false; }
+    const Tick settle_end = k + clk.nearest(p.settle_s), end = settle_end + clk.nearest(p.record_s);
+    for (Tick t = k + step; t <= end; t += step) {
+      chain.update_raw(t, in, {});
+      if (t > settle_end && (t - settle_end) % sample == 0) {
+        out += fmt(nominal(0)) + "," + fmt(nominal(1)) + "," + fmt(nominal(2));
+        for (long j = 0; j < chain.out().size(); ++j) out += "," + fmt(chain.out()(j));
+        out += "\n";
+      }
+    }
+    k = end;
+  }
+  return out;
+}
+
+}  // namespace wtsim::sim
