@@ -85,9 +85,12 @@ imus:
           period_s: 0.005
         # The OFG-3's analog output (sec. 3.3 (1)): 5 ms update, 8-bit D/A with sign and 7 bits of
         # magnitude over +-100 deg/s (0.78 deg/s), nominally +-5 V per +-100 deg/s (Table 2), as
-        # calibrated Table 3's scale factors and offsets Delta.
+        # calibrated Table 3's scale factors and offsets Delta. Assumed latency of one update
+        # period: the OFG-3 averages its lock-in over an update and outputs it at the next (the
+        # memo blames "the time delay from its 5 ms output update period", sec. 3.3 (2)).
         - type: output
           period_s: 0.005
+          latency_s: 0.005
           bits: 8
           range_deg_s: 100.0
           coding: sign_magnitude
@@ -120,7 +123,7 @@ imus:
           nonlinearity_pct_fs: 1.0
           full_scale_deg_s: 100.0
           period_s: 0.005
-        - {type: output, period_s: 0.005, bits: 8, range_deg_s: 100.0, coding: sign_magnitude, saturation_deg_s: 100.0, dac: {sensitivities_V_per_deg_s: [0.0527, -0.0509, 0.0504], offset_V: [0.426, 0.177, 0.192]}}
+        - {type: output, period_s: 0.005, latency_s: 0.005, bits: 8, range_deg_s: 100.0, coding: sign_magnitude, saturation_deg_s: 100.0, dac: {sensitivities_V_per_deg_s: [0.0527, -0.0509, 0.0504], offset_V: [0.426, 0.177, 0.192]}}
         - {type: analog, noise_V_rtHz: 3.0e-6, period_s: 0.005}
         - type: computer
           adc: {bits: 12, range_V: 10.0}
@@ -144,7 +147,7 @@ imus:
           full_scale_deg_s: 100.0
           period_s: 0.01
         # Table 2: digital resolution 0.05 deg/s, update 10 ms.
-        - {type: output, period_s: 0.01, lsb_deg_s: 0.05, saturation_deg_s: 100.0}
+        - {type: output, period_s: 0.01, latency_s: 0.01, lsb_deg_s: 0.05, saturation_deg_s: 100.0}
         # Assumed frame: 8 bytes (header, three 2-byte rates, checksum) at 9600 baud, 10 bits per
         # byte: 8.3 ms from sample to arrival.
         - {type: serial, baud: 9600, bytes_per_frame: 8, bits_per_byte: 10, lsb_deg_s: 0.05}
@@ -226,7 +229,7 @@ imus:
           nonlinearity_pct_fs: 1.0
           full_scale_deg_s: 100.0
           period_s: 0.001
-        - {type: output, period_s: 0.001, bits: 14, range_deg_s: 100.0, coding: sign_magnitude, saturation_deg_s: 100.0, dac: {sensitivities_V_per_deg_s: [0.0527, -0.0509, 0.0504], offset_V: [0.426, 0.177, 0.192]}}
+        - {type: output, period_s: 0.001, latency_s: 0.001, bits: 14, range_deg_s: 100.0, coding: sign_magnitude, saturation_deg_s: 100.0, dac: {sensitivities_V_per_deg_s: [0.0527, -0.0509, 0.0504], offset_V: [0.426, 0.177, 0.192]}}
         - {type: analog, noise_V_rtHz: 3.0e-6, period_s: 0.001}
         - type: computer
           adc: {bits: 14, range_V: 10.0}

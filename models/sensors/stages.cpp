@@ -125,10 +125,24 @@ class ErrorModel final : public Stage {
 
 class Output final : public Stage {
  public:
-  Output(const OutputParams& p, const TickClock& c) : p_(p) { period_ = period_ticks(p.period_s, c, "output"); }
-  void initialise(const Vec& in, const StageContext&) override { out_ = map(in); }
+  Output(const OutputParams& p, const TickClock& c) : p_(p) {
+    period_ = period_ticks(p.period_s, c, "output");
+    latency_ = period_ticks(p.latency_s, c, "output latency");
+    if (latency_ > 0 && period_ == 0) throw std::invalid_argument("output: a latency needs an update period");
+  }
+  void initialise(const Vec& in, const StageContext&) override { out_ = map(in); queue_.clear(); }
   void step(Tick k, const Vec& in, const StageContext&) override {
-    if (due(k)) out_ = map(in);
+    if (due(k)) {
+      if (latency_ == 0) out_ = map(in);
+      else queue_.emplace_back(k + latency_, map(in));  // sampled now, on the output later
+    }
+    while (!queue_.empty() && queue_.front().first <= k) { out_ = queue_.front().second; queue_.pop_front(); }
+  }
+  std::vector<std::pair<Tick, Tick>> events() const override {
+    std::vector<std::pair<Tick, Tick>> e;
+    if (period_ > 0) e.emplace_back(period_, 0);
+    if (latency_ % std::max<Tick>(period_, 1) != 0) e.emplace_back(period_, latency_ % period_);
+    return e;
   }
 
  private:
@@ -144,6 +158,8 @@ class Output final : public Stage {
     return y;
   }
   OutputParams p_;
+  Tick latency_ = 0;
+  std::deque<std::pair<Tick, Vec>> queue_;
 };
 
 class Analog final : public Stage {

@@ -70,6 +70,9 @@ struct QuantizerParams {
 /// D/A to volts (sensitivity V per SI unit, offset V per channel).
 struct OutputParams {
   double period_s = 0;       ///< [s] internal update period (zero-order hold)
+  /// [s] from the internal sample to the output showing it: the sensor's processing (the FOG's
+  /// lock-in averages over an update period, then computes). A whole number of ticks.
+  double latency_s = 0;
   QuantizerParams quantizer;
   double saturation = 0;     ///< [SI] |output| max before the D/A (0: none)
   Vec dac_V_per_unit;        ///< [V per SI] per channel; empty: digital output, no D/A

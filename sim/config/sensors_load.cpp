@@ -96,10 +96,16 @@ ss::StageParams load_error(Map& s, const Unit& u, Flow& f) {
   return p;
 }
 
-ss::StageParams load_output(Map& s, const Unit& u, Flow& f) {
+ss::StageParams load_output(Map& s, const Unit& u, Flow& f, const TickClock& clock) {
   if (f.volts) s.fail("type", "one output stage per chain, before any line", "a second one after the D/A");
   ss::OutputParams p;
   p.period_s = s.num("period_s", 0.0, Bounds::nonnegative());
+  p.latency_s = s.num("latency_s", 0.0, Bounds::nonnegative());
+  if (p.latency_s > 0 && p.period_s == 0) s.fail("latency_s", "a latency only with an update period_s", std::to_string(p.latency_s) + " s");
+  {
+    Tick t;
+    if (!clock.to_ticks(p.latency_s, t)) s.fail("latency_s", "a whole number of clock ticks", std::to_string(p.latency_s) + " s");
+  }
   const bool has_bits = s.has("bits"), has_lsb = s.has("lsb_" + u.suffix);
   if (has_bits && has_lsb) s.fail("lsb_" + u.suffix, "either bits (with range) or an LSB", "both");
   const std::string coding = s.choice("coding", "twos_complement", {"twos_complement", "sign_magnitude"});
@@ -239,7 +245,7 @@ models::ChainParams load_chain(Map m, models::ChainQuantity q, const TickClock& 
     if (t == "ideal") c.stages.push_back(ss::IdealParams{});
     else if (t == "fog_phase_modulated") c.stages.push_back(load_fog(s, u, f));
     else if (t == "error_model") c.stages.push_back(load_error(s, u, f));
-    else if (t == "output") c.stages.push_back(load_output(s, u, f));
+    else if (t == "output") c.stages.push_back(load_output(s, u, f, clock));
     else if (t == "analog") c.stages.push_back(load_analog(s, f));
     else if (t == "serial") c.stages.push_back(load_serial(s, u, f));
     else c.stages.push_back(load_computer(s, u, f, dir));
