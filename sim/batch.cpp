@@ -125,7 +125,8 @@ RunResult fly(const Scenario& sc, const CaseSpec& c, const models::SuiteParams& 
   RunResult res;
   try {
     std::optional<io::AtomicFile> file;
-    if (!path.empty()) file.emplace(path);
+    // Run files: atomic under their final names; the summary and manifest are also made durable.
+    if (!path.empty()) file.emplace(path, io::AtomicFile::Durability::atomic);
     RunSink sink(file ? &*file : nullptr, test_axis(c), trace);
     res = simulate(sc, c, imu, seed, &sink);
     // The record up to a failure is still worth keeping: it shows what went wrong.

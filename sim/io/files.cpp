@@ -22,7 +22,8 @@ std::atomic<std::uint64_t> g_temp_counter{0};
 
 }  // namespace
 
-AtomicFile::AtomicFile(std::string final_path) : final_path_(std::move(final_path)) {
+AtomicFile::AtomicFile(std::string final_path, Durability durability)
+    : final_path_(std::move(final_path)), durability_(durability) {
   const std::size_t slash = final_path_.rfind('/');
   const std::string name = slash == std::string::npos ? final_path_ : final_path_.substr(slash + 1);
   if (name.empty() || name == "." || name == "..") {
@@ -54,7 +55,8 @@ AtomicFile::AtomicFile(AtomicFile&& other) noexcept
       hash_(other.hash_),
       bytes_(other.bytes_),
       committed_(other.committed_),
-      failed_(other.failed_) {
+      failed_(other.failed_),
+      durability_(other.durability_) {
   other.temp_path_.clear();
   other.failed_ = true;  // the husk accepts nothing
 }
@@ -121,7 +123,7 @@ std::string AtomicFile::commit() {
   flush_buffer();
   // The data must be on disk before the rename makes it visible under the final name; otherwise a
   // crash could leave a complete-looking name over empty blocks.
-  while (::fsync(fd_) != 0) {
+  while (durability_ == Durability::durable && ::fsync(fd_) != 0) {
     if (errno != EINTR) fail("fsync");
   }
   const int fd = std::exchange(fd_, -1);  // close is never retried (the descriptor is gone on Linux)
@@ -131,6 +133,7 @@ std::string AtomicFile::commit() {
   temp_path_.clear();
 
   // Make the new directory entry durable too; best effort, the rename is already atomic.
+  if (durability_ == Durability::atomic) return hash_.hex_digest();
   int dfd;
   do {
     dfd = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);

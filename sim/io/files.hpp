@@ -25,7 +25,11 @@ class AtomicFile {
 
   /// Creates the temporary file (mode 0666 & ~umask). Throws std::runtime_error when it cannot,
   /// e.g. because the directory does not exist.
-  explicit AtomicFile(std::string final_path);
+  /// What commit() guarantees. `atomic`: the final name shows either nothing or the whole file,
+  /// through a crash or kill of this process (rename(2)). `durable`: also through a power loss
+  /// (fsync of the data and the directory), at the cost of a disk flush per file.
+  enum class Durability { atomic, durable };
+  explicit AtomicFile(std::string final_path, Durability durability = Durability::durable);
   AtomicFile(AtomicFile&& other) noexcept;
   AtomicFile& operator=(AtomicFile&&) = delete;
   AtomicFile(const AtomicFile&) = delete;
@@ -59,6 +63,7 @@ class AtomicFile {
   std::uint64_t bytes_ = 0;
   bool committed_ = false;
   bool failed_ = false;
+  Durability durability_ = Durability::durable;
 };
 
 /// Writes `contents` to `path` atomically (AtomicFile) and returns its SHA-256 in hex.
