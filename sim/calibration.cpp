@@ -52,9 +52,13 @@ RateTableData read_rate_table(const std::string& path) {
     pos += static_cast<int>(header[i].size()) + 1;
     const std::string h = trim(header[i]);
     const auto loc = path + ":1:" + std::to_string(col_of_char[i]);
-    if (h == "x_deg_s") ix = static_cast<int>(i);
-    else if (h == "y_deg_s") iy = static_cast<int>(i);
-    else if (h == "z_deg_s") iz = static_cast<int>(i);
+    auto take = [&](int& slot) {
+      if (slot >= 0) throw CalibrationError(loc + ": column \"" + h + "\" appears twice");
+      slot = static_cast<int>(i);
+    };
+    if (h == "x_deg_s") take(ix);
+    else if (h == "y_deg_s") take(iy);
+    else if (h == "z_deg_s") take(iz);
     else if (h.size() > 2 && h.compare(h.size() - 2, 2, "_V") == 0) {
       if (std::find(d.names.begin(), d.names.end(), h.substr(0, h.size() - 2)) != d.names.end())
         throw CalibrationError(loc + ": column \"" + h + "\" appears twice");
@@ -145,7 +149,8 @@ Calibration calibrate(const RateTableData& d) {
     s.bias = G(3, j);
     s.scale_factor = s.f.norm();
     s.axis = s.scale_factor > 0 ? Eigen::Vector3d(s.f / s.scale_factor) : Eigen::Vector3d::Zero();
-    // With zero degrees of freedom or exact data σ is 0: reported as such, never divided by.
+    // With zero degrees of freedom σ is reported as 0 rather than divided by; exact data gives σ
+    // at the rounding level (about 1e-17 V), never NaN.
     s.sigma_lambda = dof > 0 ? std::sqrt(E.col(j).squaredNorm() / dof) : 0.0;
     s.covariance = s.sigma_lambda * s.sigma_lambda * StSinv;  // eq. 9
     for (int k = 0; k < 3; ++k) s.sigma_f(k) = std::sqrt(s.covariance(k, k));
@@ -189,7 +194,10 @@ std::string calibration_yaml(const Calibration& c) {
     << " samples), fitted to the per-setting means\n";
   o << "sensors:\n";
   for (const auto& s : c.sensors) {
-    o << "  - name: " << s.name << "\n"
+    std::string quoted = "\"";  // names come from CSV headers: quote them for YAML
+    for (char ch : s.name) quoted += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+    quoted += "\"";
+    o << "  - name: " << quoted << "\n"
       << "    f_V_per_deg_s: " << vec(s.f) << "\n"
       << "    bias_V: " << fmt(s.bias) << "\n"
       << "    scale_factor_V_per_deg_s: " << fmt(s.scale_factor) << "\n"

@@ -55,15 +55,15 @@ std::vector<Eigen::Vector3d> axis_settings(bool zero_once, double max = 10, doub
   return out;
 }
 
-/// The axis settings (zero once) and, in addition, positive rates along two diagonals. The
-/// one-sided diagonals make Σx ≠ 0 and Σxy ≠ 0, so (SᵀS)⁻¹ has non-zero off-diagonal terms and
-/// the covariance check of test 3 has something to see.
-std::vector<Eigen::Vector3d> axis_and_diagonal_settings() {
+/// The axis settings (zero once) and, in addition, positive rates first..last (step 2) along the
+/// diagonals (1,1,1)/√3 and (1,1,0)/√2. The one-sided diagonals make Σx, Σxy ≠ 0, so (SᵀS)⁻¹ has
+/// off-diagonal terms: with rates 6..20 the (fx, fy) correlation is −0.63, (fx, Δ) −0.19.
+std::vector<Eigen::Vector3d> axis_and_diagonal_settings(int first = 2, int last = 10) {
   auto out = axis_settings(true);
   const Eigen::Vector3d d1 = Eigen::Vector3d(1, 1, 1).normalized(), d2 = Eigen::Vector3d(1, 1, 0).normalized();
-  for (int k = 1; k <= 5; ++k) {
-    out.push_back(d1 * (2.0 * k));
-    out.push_back(d2 * (2.0 * k));
+  for (int r = first; r <= last; r += 2) {
+    out.push_back(d1 * r);
+    out.push_back(d2 * r);
   }
   return out;
 }
@@ -218,7 +218,8 @@ TEST(Calibration, RedundantDodecahedronSetGetsThePseudoInverse) {
   ASSERT_EQ(c.compensation.cols(), 6);
   Eigen::MatrixXd Fhat(6, 3);
   for (int j = 0; j < 6; ++j) Fhat.row(j) = c.sensors[static_cast<std::size_t>(j)].f.transpose();
-  // C F̂ = I: a left inverse of the estimated F. |C| ~ 1/(0.05·√2) ~ 14, so 1e-9 is ~1e5 ulps.
+  // C F̂ = I: a left inverse of the estimated F. Six half-dodecahedron axes give Σ n nᵀ = 2 I, so
+  // C ≈ Fᵀ / (2 · 0.05²), entries ≤ 10 deg/s per V, and 1e-9 is ~1e5 ulps.
   const Eigen::Matrix3d CF = c.compensation * Fhat;
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k < 3; ++k)
@@ -246,10 +247,10 @@ TEST(Calibration, ReportedSigmaMatchesTheSpreadOverSeeds) {
   // One sample per setting, independent N(0, 1 mV): exactly eq. 9's assumptions. Over n = 300
   // seeds the sample standard deviation of an estimate has a relative standard error
   // 1/√(2(n−1)) = 4.1 %, so 15 % is 3.7 of those. The average reported σ is σ̄_λ √((SᵀS)⁻¹_kk)
-  // with E[s] = c4(dof) σ = 0.994 σ (dof = 41 − 4 = 37) and scatters by ~0.6 % over the average.
+  // with E[s] = c4(dof) σ = 0.994 σ (dof = 47 − 4 = 43) and scatters by ~0.6 % over the average.
   const int n = 300;
   const double sigma = 1e-3;
-  const auto settings = axis_and_diagonal_settings();
+  const auto settings = axis_and_diagonal_settings(6, 20);
   const Eigen::MatrixXd F = dodecahedron_F();
   const Eigen::VectorXd b = six_biases();
   const int q = 6;
@@ -291,13 +292,17 @@ TEST(Calibration, ReportedSigmaMatchesTheSpreadOverSeeds) {
           << "sensor " << j << " " << label[k] << ": reported σ vs eq. 9 with the true σ";
     }
     EXPECT_NEAR(rep_lambda_sum[j] / n / sigma, 1.0, 0.10) << "sensor " << j << " average σ_λ vs 1 mV";
-    // Covariance (fx, Δ) and (fx, fy). For jointly normal a, b the sample covariance over n draws
+    // Covariance (fx, fy) and (fx, Δ). For jointly normal a, b the sample covariance over n draws
     // has standard deviation σ_a σ_b √((1 + ρ²)/(n − 1)) (≤ 8.2 % of σ_a σ_b at n = 300); 4 of
-    // those is the tolerance. The reported average scatters far less (~0.6 %).
-    for (auto [k2, rep_sum] : {std::pair{3, rep_cov03_sum[j]}, std::pair{1, rep_cov01_sum[j]}}) {
+    // those is the tolerance. The reported average scatters far less (~0.6 %). (fx, fy) has
+    // ρ = −0.63, 2.7 tolerances from zero, so a reported covariance of 0 would fail; (fx, Δ) with
+    // ρ = −0.19 checks the sign convention of the bias column only loosely.
+    for (auto [k2, rep_sum] : {std::pair{1, rep_cov01_sum[j]}, std::pair{3, rep_cov03_sum[j]}}) {
       const double rep_cov = rep_sum / n;
       const double rho = rep_cov / (rep(0) * rep(k2));
-      ASSERT_GT(std::abs(rho), 0.2) << "the design gives (fx, " << label[k2] << ") a visible correlation";
+      if (k2 == 1) {
+        ASSERT_LT(rho, -0.5) << "the design gives (fx, fy) a strong correlation";
+      }
       const double tol = 4 * rep(0) * rep(k2) * std::sqrt((1 + rho * rho) / (n - 1));
       EXPECT_NEAR(cov(0, k2), rep_cov, tol) << "sensor " << j << " cov(fx, " << label[k2]
                                             << "): empirical vs reported (ρ = " << rho << ")";
@@ -445,6 +450,15 @@ TEST(CalibrationReader, UnknownColumnNamesItsPosition) {
   EXPECT_THAT(msg, HasSubstr("temp_C")) << "names the column";
 }
 
+// DISABLED: suspected bug (report). read_rate_table accepts a second x_deg_s column silently and
+// uses the later one (sim/calibration.cpp, the `h == "x_deg_s"` branch of the header loop), while a
+// repeated sensor column is an error. Here the row would read x = 5 instead of 1.
+TEST(CalibrationReader, RepeatedRateColumnIsAnError) {
+  const std::string path = write_temp("wtsim_cal_dup.csv", "x_deg_s,y_deg_s,z_deg_s,x_deg_s,gx_V\n1,0,0,5,0.4\n");
+  // "x_deg_s,y_deg_s,z_deg_s," is 24 characters: the second x_deg_s starts at column 25.
+  EXPECT_THAT(error_of([&] { read_rate_table(path); }), HasSubstr(path + ":1:25")) << "repeated x_deg_s";
+}
+
 TEST(CalibrationReader, WrongCellCountNamesTheLine) {
   const std::string path = write_temp("wtsim_cal_cells.csv",
                                       "x_deg_s,y_deg_s,z_deg_s,gx_V\n"
@@ -493,6 +507,17 @@ TEST(CalibrationYaml, NoCompensationIsNull) {
   const Calibration c = calibrate(make_data(axis_settings(false), table3_F().topRows(2), table3_bias().head(2), 1, 0, 0, nullptr));
   const YAML::Node y = YAML::Load(calibration_yaml(c));
   EXPECT_TRUE(y["compensation"].IsNull()) << "q = 2: compensation: null";
+}
+
+// DISABLED: suspected bug (report). calibration_yaml writes sensor names unquoted, so a name the
+// reader accepts (any header text ending in _V, e.g. "a: b_V") makes the file unparseable.
+TEST(CalibrationYaml, NamesAreQuoted) {
+  RateTableData d = make_data(axis_settings(false), table3_F(), table3_bias(), 1, 0, 0, nullptr);
+  d.names = {"a: b", "g #1", "[z]"};
+  YAML::Node y;
+  ASSERT_NO_THROW(y = YAML::Load(calibration_yaml(calibrate(d)))) << "the YAML parses";
+  for (std::size_t j = 0; j < 3; ++j)
+    EXPECT_EQ(y["sensors"][j]["name"].as<std::string>(), d.names[j]) << "name " << j << " survives";
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -551,7 +576,12 @@ TEST(CalibrationProcedure, SimulatedRateTableRecoversTable3) {
   EXPECT_EQ(two_axes, 0) << "rows with a rate on more than one axis";
   const std::string path = write_temp("wtsim_cal_sim.csv", text);
   const Calibration c = calibrate(read_rate_table(path));
+  EXPECT_EQ(c.samples, 3300) << "every row is a sample";
+  EXPECT_EQ(c.settings, 31) << "the zero rate of the three axes is one distinct input vector";
   ASSERT_EQ(c.sensors.size(), 3u);
+  // The chain's F is Table 3's (F = D M, config/sensors.yaml), so the estimate must lie within 3
+  // of its own reported σ of the diagonal and of Δ. (The 8-bit D/A's 0.78 deg/s step, 41 mV,
+  // dominates the residuals: σ_λ comes out ≈ 5 mV and σ_f ≈ 2.5e-4, see the report.)
   const Eigen::Matrix3d F = table3_F();
   const Eigen::Vector3d b = table3_bias();
   for (int j = 0; j < 3; ++j) {
