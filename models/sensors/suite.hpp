@@ -27,8 +27,16 @@ struct ChainParams {
 struct SuiteParams {
   std::string name;        ///< variant name, as given to --imu
   std::string description;
-  ChainParams gyro{ChainQuantity::rate}, accel{ChainQuantity::specific_force},
-      vertical_gyro{ChainQuantity::attitude}, position{ChainQuantity::position}, heading{ChainQuantity::heading};
+  ChainParams gyro = chain(ChainQuantity::rate), accel = chain(ChainQuantity::specific_force),
+              vertical_gyro = chain(ChainQuantity::attitude), position = chain(ChainQuantity::position),
+              heading = chain(ChainQuantity::heading);
+
+ private:
+  static ChainParams chain(ChainQuantity q) {
+    ChainParams c;
+    c.quantity = q;
+    return c;
+  }
 };
 
 /// Specific force at a point r_B fixed in the body: f_cm + ω̇ × r + ω × (ω × r).

@@ -92,9 +92,9 @@ TEST(Simulation, ScheduleSwitchesControlAsConfigured) {
   for (const auto& row : rows.rows) {
     // Control OFF from sas_off_s (0.8 s) until 1 s after the 3211 ends (0.9 + 7 x 0.3 = 3.0 s),
     // unless the guard brought it back earlier.
-    if (row[t] < *c.sas_off_s - 1e-9) EXPECT_EQ(row[s], 1.0) << row[t];
-    if (row[t] >= 4.0 + 1e-9) EXPECT_EQ(row[s], 1.0) << row[t];
-    if (row[t] < c.input_start_s - 1e-9 || row[t] >= 3.0 - 1e-9) EXPECT_EQ(row[u], 0.0) << row[t];
+    if (row[t] < *c.sas_off_s - 1e-9) { EXPECT_EQ(row[s], 1.0) << row[t]; }
+    if (row[t] >= 4.0 + 1e-9) { EXPECT_EQ(row[s], 1.0) << row[t]; }
+    if (row[t] < c.input_start_s - 1e-9 || row[t] >= 3.0 - 1e-9) { EXPECT_EQ(row[u], 0.0) << row[t]; }
   }
 }
 
