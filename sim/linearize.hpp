@@ -22,6 +22,10 @@ struct LinearModel {
 
 LinearModel linearize(const Scenario& sc, const TrimResult& tr);
 
+/// The SAS law as matrices (limits inactive): δcmd − δtrim = K_y y + K_i (∫z, ∫y), with y the
+/// LinearModel outputs; the integrators use the integral including the current error.
+void sas_gain_matrices(const controllers::SasParams& s, Eigen::MatrixXd& Ky, Eigen::MatrixXd& Ki);
+
 /// The continuous SAS closed around the linear model with an ideal sensor suite: states are the
 /// plant's 15 plus the two position-loop integrators (∫z, ∫y).
 Eigen::MatrixXd closed_loop_sas(const Scenario& sc, const LinearModel& lm);

@@ -7,11 +7,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
+
+#include "sim/io/csv.hpp"
 
 #include "sim/batch.hpp"
 #include "sim/calibration.hpp"
 #include "sim/io/files.hpp"
 #include "sim/spec.hpp"
+#include "sim/stability.hpp"
 #include "sim/config/load.hpp"
 #include "sim/trim.hpp"
 #include "wtsim/version.hpp"
@@ -144,6 +148,22 @@ int main(int argc, char** argv) {
   cal_cmd->add_option("--config", cal_config, "config for --simulate (default config/table4.yaml)");
   cal_cmd->add_option("--set", sets, "override a config value (with --simulate)")->take_all();
 
+  double stab_wind = 35;
+  std::string stab_imus = "fog_analog", stab_format = "table", stab_matrices;
+  bool stab_margins = false;
+  CLI::App* stab_cmd = app.add_subcommand("stability",
+      "Linearise about the trim at --wind (central differences, checked against a second step) and\n"
+      "print the modes with the SAS off and on (continuous), and the sampled-data loop per IMU\n"
+      "(computer period, sensor holds, latencies and filters, exactly discretised): real part [1/s],\n"
+      "imaginary part [rad/s], frequency [Hz], damping ratio, mode name. With --margins: gain [dB],\n"
+      "phase [deg] and delay [ms] margins of the pitch, roll and yaw loops broken at the actuator.");
+  add_common(stab_cmd);
+  stab_cmd->add_option("--wind", stab_wind, "tunnel wind speed [m/s] (default 35)")->check(CLI::Range(0.1, 100.0));
+  stab_cmd->add_option("--imu", stab_imus, "comma list of variants for the sampled loop (default fog_analog)");
+  stab_cmd->add_option("--format", stab_format, "table, csv or yaml")->check(CLI::IsMember({"table", "csv", "yaml"}));
+  stab_cmd->add_flag("--margins", stab_margins, "print loop margins instead of modes");
+  stab_cmd->add_option("--matrices", stab_matrices, "also write A, B, C, D with state, input and output names (YAML)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -233,6 +253,76 @@ int main(int argc, char** argv) {
                     r.note.empty() ? "" : ("  (" + r.note + ")").c_str());
     }
     return 0;
+  }
+
+  if (*stab_cmd) {
+    const std::vector<std::string> names = split_list(stab_imus);
+    for (const auto& n : names)
+      if (!sc.imus.count(n)) { std::cerr << "wtsim stability: --imu: unknown sensor variant \"" << n << "\"\n"; return kExitUsage; }
+    try {
+      const auto tr = wtsim::sim::trim(sc, stab_wind);
+      const auto lm = wtsim::sim::linearize(sc, tr);
+      if (!stab_matrices.empty()) {
+        std::ostringstream o;
+        auto mat = [&](const char* name, const Eigen::MatrixXd& M) {
+          o << name << ":\n";
+          for (long i = 0; i < M.rows(); ++i) {
+            o << "  - [";
+            for (long j = 0; j < M.cols(); ++j) o << (j ? ", " : "") << wtsim::io::format_number(M(i, j), 12);
+            o << "]\n";
+          }
+        };
+        auto list = [&](const char* name, const std::vector<std::string>& v) {
+          o << name << ": [";
+          for (std::size_t i = 0; i < v.size(); ++i) o << (i ? ", " : "") << v[i];
+          o << "]\n";
+        };
+        o << "wind_mps: " << stab_wind << "\n# SI units: m, m/s, rad, rad/s; perturbations about the trim\n";
+        list("states", lm.states); list("inputs", lm.inputs); list("outputs", lm.outputs);
+        mat("A", lm.A); mat("B", lm.B); mat("C", lm.C); mat("D", lm.D);
+        o << "step_disagreement: " << lm.max_step_disagreement << "\n";
+        wtsim::io::write_file_atomic(stab_matrices, o.str());
+      }
+      auto num = [](double v) { char b[64]; std::snprintf(b, sizeof b, "%.6g", v); return std::string(b); };
+      if (stab_margins) {
+        std::vector<wtsim::sim::MarginRow> rows = wtsim::sim::margins(sc, lm, "ideal", false);
+        for (auto& r : rows) r.imu = "none";
+        for (const auto& n : names) for (const auto& r : wtsim::sim::margins(sc, lm, n, true)) rows.push_back(r);
+        if (stab_format == "csv") std::cout << "loop,model,imu,gain_margin_db,phase_margin_deg,delay_margin_ms,crossover_hz\n";
+        else if (stab_format == "table") std::printf("%-6s %-11s %-15s %10s %10s %10s %9s\n", "loop", "model", "imu", "GM_dB", "PM_deg", "DM_ms", "fc_Hz");
+        for (const auto& r : rows) {
+          if (stab_format == "csv") std::cout << r.loop << "," << r.model << "," << r.imu << "," << num(r.gain_margin_db) << ","
+                                              << num(r.phase_margin_deg) << "," << num(r.delay_margin_ms) << "," << num(r.crossover_hz) << "\n";
+          else if (stab_format == "yaml") std::cout << "- {loop: " << r.loop << ", model: " << r.model << ", imu: " << r.imu << ", gain_margin_db: "
+                                                    << num(r.gain_margin_db) << ", phase_margin_deg: " << num(r.phase_margin_deg)
+                                                    << ", delay_margin_ms: " << num(r.delay_margin_ms) << ", crossover_hz: " << num(r.crossover_hz) << "}\n";
+          else std::printf("%-6s %-11s %-15s %10s %10s %10s %9s\n", r.loop.c_str(), r.model.c_str(), r.imu.c_str(), num(r.gain_margin_db).c_str(),
+                           num(r.phase_margin_deg).c_str(), num(r.delay_margin_ms).c_str(), num(r.crossover_hz).c_str());
+        }
+        return 0;
+      }
+      std::vector<wtsim::sim::ModeRow> rows = wtsim::sim::continuous_modes(sc, lm, false);
+      for (const auto& r : wtsim::sim::continuous_modes(sc, lm, true)) rows.push_back(r);
+      for (const auto& n : names) for (const auto& r : wtsim::sim::sampled_modes(sc, lm, n)) rows.push_back(r);
+      if (stab_format == "csv") std::cout << "sas,model,imu,real_1_s,imag_rad_s,freq_hz,damping,mode,z_real,z_imag,z_period_s\n";
+      else if (stab_format == "table") std::printf("%-4s %-11s %-14s %10s %10s %8s %8s  %s\n", "sas", "model", "imu", "real_1/s", "imag_rad/s", "f_Hz", "zeta", "mode");
+      for (const auto& r : rows) {
+        if (stab_format == "csv")
+          std::cout << r.sas << "," << r.model << "," << r.imu << "," << num(r.s.real()) << "," << num(r.s.imag()) << "," << num(r.freq_hz) << ","
+                    << num(r.damping) << "," << r.mode << "," << num(r.z.real()) << "," << num(r.z.imag()) << "," << num(r.period_s) << "\n";
+        else if (stab_format == "yaml")
+          std::cout << "- {sas: " << r.sas << ", model: " << r.model << ", imu: \"" << r.imu << "\", real_1_s: " << num(r.s.real())
+                    << ", imag_rad_s: " << num(r.s.imag()) << ", freq_hz: " << num(r.freq_hz) << ", damping: " << num(r.damping)
+                    << ", mode: \"" << r.mode << "\"}\n";
+        else
+          std::printf("%-4s %-11s %-14s %10s %10s %8s %8s  %s\n", r.sas.c_str(), r.model.c_str(), r.imu.c_str(), num(r.s.real()).c_str(),
+                      num(r.s.imag()).c_str(), num(r.freq_hz).c_str(), num(r.damping).c_str(), r.mode.c_str());
+      }
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "wtsim stability: " << e.what() << "\n";
+      return 1;
+    }
   }
 
   bo.case_patterns = split_list(cases_arg);

@@ -1,0 +1,329 @@
+#include "sim/stability.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unsupported/Eigen/MatrixFunctions>
+
+namespace wtsim::sim {
+
+namespace {
+
+namespace ss = models::sensors;
+using cd = std::complex<double>;
+constexpr int kN = 15, kP = 9, kM = 3;
+
+ModeRow make_row(const std::string& sas, const std::string& model, const std::string& imu, cd s,
+                 const Eigen::VectorXcd& v_plant) {
+  ModeRow r;
+  r.sas = sas; r.model = model; r.imu = imu; r.s = s;
+  const double wn = std::abs(s);
+  r.freq_hz = std::fabs(s.imag()) / (2 * M_PI);
+  r.damping = wn > 0 ? -s.real() / wn : 1.0;
+  r.mode = mode_name(v_plant, s);
+  return r;
+}
+
+/// Integer steps of `base` in `t` (the base step divides every period).
+long steps(double t, double base) { return std::lround(t / base); }
+
+double gcd_time(double a, double b, double tick) {
+  long x = std::lround(a / tick), y = std::lround(b / tick);
+  return static_cast<double>(std::gcd(x, y)) * tick;
+}
+
+}  // namespace
+
+std::vector<ChannelDynamics> channel_dynamics(const models::SuiteParams& s) {
+  auto of = [](const models::ChainParams& c) {
+    ChannelDynamics d;
+    double serial = 0;
+    for (const auto& st : c.stages) {
+      if (const auto* f = std::get_if<ss::FogParams>(&st)) d.hold_s = std::max(d.hold_s, f->period_s);
+      if (const auto* o = std::get_if<ss::OutputParams>(&st)) {
+        d.hold_s = std::max(d.hold_s, o->period_s);
+        d.latency_s += o->latency_s;
+      }
+      if (const auto* a = std::get_if<ss::AnalogParams>(&st); a && a->family != ss::FilterFamily::none)
+        d.filters.push_back(ss::lowpass(a->family, a->order, a->cutoff_hz));
+      if (const auto* se = std::get_if<ss::SerialParams>(&st)) serial += se->bytes_per_frame * se->bits_per_byte / se->baud;
+    }
+    d.latency_s += serial;
+    return d;
+  };
+  const ChannelDynamics g = of(s.gyro), vg = of(s.vertical_gyro), h = of(s.heading), p = of(s.position);
+  return {g, g, g, vg, vg, h, p, p, p};
+}
+
+std::string mode_name(const Eigen::VectorXcd& v, const cd& s) {
+  // Participation by group, each state scaled by a typical amplitude (0.1 m, 0.1 m/s, 0.05 rad,
+  // 0.05 rad/s, 0.05 rad of surface), so that translations and rotations compare.
+  const double scale[kN] = {0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05, 0.05};
+  double g[8] = {0};  // surge, sway, heave, roll, pitch, yaw, servo, (other)
+  const int group[kN] = {0, 1, 2, 0, 1, 2, 3, 4, 5, 3, 4, 5, 6, 6, 6};
+  double total = 0;
+  for (int i = 0; i < kN && i < v.size(); ++i) {
+    const double a = std::abs(v(i)) / scale[i];
+    g[group[i]] += a * a;
+    total += a * a;
+  }
+  if (!(total > 1e-30)) return "controller/sensor state";
+  int k = static_cast<int>(std::max_element(g, g + 7) - g);
+  const bool osc = std::fabs(s.imag()) > 1e-6;
+  // A fast real mode with a visible surface share is the servo lag, whatever it moves.
+  if (!osc && s.real() < -30 && g[6] > 0.05 * total) k = 6;
+  switch (k) {
+    case 0: return "cable surge";
+    case 1: return g[3] + g[5] > 0.5 * g[1] ? (osc ? "dutch roll (sway)" : "roll-sway") : "cable sway";
+    case 2: return g[4] > 0.2 * g[2] ? "heave-pitch (plunge)" : "heave (plunge)";
+    case 3: return osc ? "dutch roll (roll)" : (std::fabs(s.real()) < 0.5 ? "spiral" : "roll");
+    case 4: return osc ? "short period (pitch)" : "pitch";
+    case 5: return osc ? "dutch roll (yaw)" : "yaw (heading)";
+    default: return "servo";
+  }
+}
+
+bool governed(const std::string& m) {
+  return m.find("surge") == std::string::npos && m.find("cable") == std::string::npos;
+}
+
+std::vector<ModeRow> continuous_modes(const Scenario& sc, const LinearModel& lm, bool sas_on) {
+  const Eigen::MatrixXd A = sas_on ? closed_loop_sas(sc, lm) : lm.A;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(A);
+  std::vector<ModeRow> rows;
+  for (int i = 0; i < A.rows(); ++i) {
+    const cd l = es.eigenvalues()(i);
+    if (l.imag() < -1e-9) continue;  // one row per complex pair
+    Eigen::VectorXcd v = es.eigenvectors().col(i);
+    if (v.head(kN).norm() < 1e-9 * v.norm()) {  // an integrator's own mode
+      ModeRow r = make_row(sas_on ? "on" : "off", "continuous", "", l, v.head(kN));
+      r.mode = "lift integrator (heave)";
+      rows.push_back(r);
+      continue;
+    }
+    rows.push_back(make_row(sas_on ? "on" : "off", "continuous", "", l, v.head(kN)));
+  }
+  return rows;
+}
+
+std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, const std::string& imu) {
+  const auto ch = channel_dynamics(sc.imus.at(imu));
+  const double tick = sc.clock.tick_s, Tc = sc.computer.period_s;
+  // Base step: divides the computer period, every hold and every latency (0.5 ms at the finest, so
+  // an 8.3 ms serial frame rounds to 8.5 ms: the README says so).
+  double base = Tc;
+  for (const auto& c : ch) {
+    if (c.hold_s > 0) base = gcd_time(base, c.hold_s, tick);
+    if (c.latency_s > 0) base = gcd_time(base, std::max(std::round(c.latency_s / 0.0005) * 0.0005, 0.0005), tick);
+  }
+  base = std::max(base, 0.0005);
+  const long Nc = steps(Tc, base);
+  long Lp = Nc;
+  std::vector<long> Nh(kP), D(kP);
+  for (int i = 0; i < kP; ++i) {
+    Nh[i] = ch[i].hold_s > 0 ? std::max(1L, steps(ch[i].hold_s, base)) : 0;
+    D[i] = steps(ch[i].latency_s, base);
+    if (Nh[i] > 0) Lp = std::lcm(Lp, Nh[i]);
+  }
+  // Layout: [plant 15 | filter states | holds (9) | delay registers | integrators (2) | u (3)]
+  int nf = 0;
+  std::vector<int> f_off(kP, -1);
+  for (int i = 0; i < kP; ++i)
+    if (!ch[i].filters.empty()) {
+      f_off[i] = kN + nf;
+      for (const auto& f : ch[i].filters) nf += static_cast<int>(f.A.rows());
+    }
+  const int nxa = kN + nf, o_h = nxa;
+  int o_r = o_h + kP, nr = 0;
+  std::vector<int> r_off(kP);
+  for (int i = 0; i < kP; ++i) { r_off[i] = o_r + nr; nr += static_cast<int>(D[i]); }
+  const int o_i = o_r + nr, o_u = o_i + 2, N = o_u + kM;
+
+  // Continuous part (plant + filters), exact ZOH discretisation over the base step.
+  Eigen::MatrixXd Aa = Eigen::MatrixXd::Zero(nxa, nxa), Ba = Eigen::MatrixXd::Zero(nxa, kM);
+  Aa.topLeftCorner(kN, kN) = lm.A;
+  Ba.topRows(kN) = lm.B;
+  Eigen::MatrixXd Cy = Eigen::MatrixXd::Zero(kP, nxa);  // what each channel's sampler sees
+  for (int i = 0; i < kP; ++i) {
+    if (f_off[i] < 0) { Cy.row(i).head(kN) = lm.C.row(i); continue; }
+    // Cascade: the first filter takes the plant output, each next one the previous output.
+    int o = f_off[i];
+    Eigen::RowVectorXd in = Eigen::RowVectorXd::Zero(nxa);
+    in.head(kN) = lm.C.row(i);
+    for (const auto& f : ch[i].filters) {
+      const int n = static_cast<int>(f.A.rows());
+      Aa.block(o, o, n, n) = f.A;
+      Aa.block(o, 0, n, nxa) += f.B * in;
+      in = Eigen::RowVectorXd::Zero(nxa);
+      in.segment(o, n) = f.C;
+      o += n;
+    }
+    Cy.row(i) = in;
+  }
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nxa + kM, nxa + kM);
+  E.topLeftCorner(nxa, nxa) = Aa * base;
+  E.topRightCorner(nxa, kM) = Ba * base;
+  const Eigen::MatrixXd Ed = E.exp();
+  const Eigen::MatrixXd Phi = Ed.topLeftCorner(nxa, nxa), Gam = Ed.topRightCorner(nxa, kM);
+
+  Eigen::MatrixXd Ky, Ki;
+  sas_gain_matrices(sc.sas, Ky, Ki);
+  auto step_matrix = [&](long n) {
+    Eigen::MatrixXd M = Eigen::MatrixXd::Identity(N, N);
+    // a) holds due at this step take the channel's current value
+    Eigen::MatrixXd H = Eigen::MatrixXd::Identity(N, N);
+    for (int i = 0; i < kP; ++i)
+      if (Nh[i] > 0 && n % Nh[i] == 0) { H.row(o_h + i).setZero(); H.block(o_h + i, 0, 1, nxa) = Cy.row(i); }
+    // the value each channel passes on (held or direct), as a row over the state after a)
+    auto pass = [&](int i) {
+      Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(N);
+      if (Nh[i] > 0) r(o_h + i) = 1; else r.head(nxa) = Cy.row(i);
+      return r;
+    };
+    auto meas = [&](int i) {
+      if (D[i] == 0) return pass(i);
+      Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(N);
+      r(r_off[i] + D[i] - 1) = 1;
+      return r;
+    };
+    M = H;
+    // b) the computer samples: u = Ky y + Ki (I + e Tc), I += e Tc (controllers/sas.cpp)
+    if (n % Nc == 0) {
+      Eigen::MatrixXd Y(kP, N);
+      for (int i = 0; i < kP; ++i) Y.row(i) = meas(i);
+      Eigen::MatrixXd C = Eigen::MatrixXd::Identity(N, N);
+      Eigen::MatrixXd Ipos(2, N);
+      Ipos.row(0) = Y.row(8);
+      Ipos.row(1) = Y.row(7);
+      Eigen::MatrixXd Inew = Eigen::MatrixXd::Zero(2, N);
+      Inew.block(0, o_i, 2, 2) = Eigen::Matrix2d::Identity();
+      Inew += Tc * Ipos;
+      C.block(o_i, 0, 2, N) = Inew;
+      C.block(o_u, 0, kM, N) = Ky * Y + Ki * Inew;
+      M = C * M;
+    }
+    // c) delay lines shift: r[0] takes the passed value, r[d] the previous r[d-1]
+    Eigen::MatrixXd S = Eigen::MatrixXd::Identity(N, N);
+    for (int i = 0; i < kP; ++i)
+      for (long d = D[i] - 1; d >= 0; --d) {
+        S.row(r_off[i] + d).setZero();
+        if (d == 0) S.row(r_off[i]) = pass(i);
+        else S(r_off[i] + d, r_off[i] + d - 1) = 1;
+      }
+    M = S * M;
+    // d) the plant and filters over the base step with the held command
+    Eigen::MatrixXd P = Eigen::MatrixXd::Identity(N, N);
+    P.topLeftCorner(nxa, nxa) = Phi;
+    P.block(0, o_u, nxa, kM) = Gam;
+    return Eigen::MatrixXd(P * M);
+  };
+  Eigen::MatrixXd Mon = Eigen::MatrixXd::Identity(N, N);
+  for (long n = 0; n < Lp; ++n) Mon = step_matrix(n) * Mon;
+  // States that feed nothing back would be neutral modes: the holds of channels without a hold
+  // and zero-gain integrators. Pin them.
+  for (int i = 0; i < kP; ++i)
+    if (Nh[i] == 0) Mon.row(o_h + i).setZero();
+  if (sc.sas.lift.k_i_rad_m_s == 0) { Mon.row(o_i).setZero(); }
+  if (sc.sas.lateral.k_i_rad_m_s == 0) { Mon.row(o_i + 1).setZero(); }
+
+  const double P = static_cast<double>(Lp) * base;
+  Eigen::EigenSolver<Eigen::MatrixXd> es(Mon);
+  std::vector<ModeRow> rows;
+  for (int i = 0; i < N; ++i) {
+    const cd z = es.eigenvalues()(i);
+    if (std::abs(z) < 1e-8) continue;  // delay registers: deadbeat, nothing to report
+    if (z.imag() < -1e-12) continue;
+    const cd s = std::log(z) / P;
+    Eigen::VectorXcd v = es.eigenvectors().col(i);
+    ModeRow r = make_row("on", "sampled", imu, s, v.head(kN));
+    if (v.head(kN).norm() < 1e-6 * v.norm()) r.mode = "controller/sensor state";
+    r.z = z;
+    r.period_s = P;
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::vector<MarginRow> margins(const Scenario& sc, const LinearModel& lm, const std::string& imu, bool sampled) {
+  // L_j(jω) = −e_jᵀ (I − H P_j)⁻¹ H e_j with H = K(jω) D(jω) G(jω): the loop broken at surface j's
+  // actuator input, the other loops closed. G = C (jωI − A)⁻¹ B; D the measured channels'
+  // dynamics (sampled: filters, latency and the sensor's hold as e^(−jω(τ + T_h/2)), and the
+  // computer's zero-order hold (1 − e^(−jωT))/(jωT)); K = K_y + K_i / (jω) on z and y.
+  Eigen::MatrixXd Ky, Ki;
+  sas_gain_matrices(sc.sas, Ky, Ki);
+  const auto ch = channel_dynamics(sc.imus.at(imu));
+  const double Tc = sc.computer.period_s;
+  const char* names[kM] = {"pitch", "roll", "yaw"};
+  std::vector<MarginRow> out;
+  const int nw = 3000;
+  const double w0 = 0.05, w1 = M_PI / Tc;  // up to the computer's Nyquist frequency
+  for (int j = 0; j < kM; ++j) {
+    MarginRow m;
+    m.loop = names[j]; m.model = sampled ? "sampled" : "continuous"; m.imu = imu;
+    double prev_mag = 0, prev_ph = 0, prev_w = 0;
+    bool have_prev = false;
+    double unwrap = 0, last_raw = 0;
+    for (int k = 0; k < nw; ++k) {
+      const double w = w0 * std::pow(w1 / w0, static_cast<double>(k) / (nw - 1));
+      const cd s(0, w);
+      const Eigen::MatrixXcd G = lm.C.cast<cd>() * (s * Eigen::MatrixXcd::Identity(kN, kN) - lm.A.cast<cd>()).inverse() * lm.B.cast<cd>();
+      Eigen::MatrixXcd Dm = Eigen::MatrixXcd::Identity(kP, kP);
+      if (sampled)
+        for (int i = 0; i < kP; ++i) {
+          cd d = std::exp(-s * (ch[i].latency_s + ch[i].hold_s / 2));
+          for (const auto& f : ch[i].filters)
+            d *= (f.C.cast<cd>() * (s * Eigen::MatrixXcd::Identity(f.A.rows(), f.A.rows()) - f.A.cast<cd>()).inverse() * f.B.cast<cd>())(0, 0);
+          d *= (1.0 - std::exp(-s * Tc)) / (s * Tc);
+          Dm(i, i) = d;
+        }
+      Eigen::MatrixXcd K = Ky.cast<cd>();
+      K.col(8) += Ki.col(0).cast<cd>() / s;
+      K.col(7) += Ki.col(1).cast<cd>() / s;
+      const Eigen::MatrixXcd H = K * Dm * G;
+      Eigen::MatrixXcd Pm = Eigen::MatrixXcd::Identity(kM, kM);
+      Pm(j, j) = 0;
+      const Eigen::MatrixXcd T = (Eigen::MatrixXcd::Identity(kM, kM) - H * Pm).inverse() * H;
+      const cd L = -T(j, j);
+      const double mag = std::abs(L);
+      double raw = std::arg(L);
+      if (have_prev) {
+        while (raw + unwrap - last_raw > M_PI) unwrap -= 2 * M_PI;
+        while (raw + unwrap - last_raw < -M_PI) unwrap += 2 * M_PI;
+      }
+      const double ph = raw + unwrap;
+      last_raw = ph;
+      if (have_prev) {
+        // every gain crossover (|L| through 1, either way; the SAS-off plant is unstable, so the
+        // loop may cross upward too). At each, Δ = the phase lag that would put L on −1:
+        // (φ + 180°) mod 360°. Phase margin: the smallest angular distance min(Δ, 360° − Δ);
+        // delay margin: the smallest Δ/ω (a delay only adds lag).
+        if ((prev_mag - 1) * (mag - 1) < 0) {
+          const double a = (1 - prev_mag) / (mag - prev_mag), wc = prev_w + a * (w - prev_w);
+          const double phc = prev_ph + a * (ph - prev_ph);
+          double lag = std::fmod(phc + M_PI, 2 * M_PI);
+          if (lag < 0) lag += 2 * M_PI;
+          const double pm = std::min(lag, 2 * M_PI - lag) * 180 / M_PI;
+          if (!std::isfinite(m.phase_margin_deg) || pm < m.phase_margin_deg) {
+            m.phase_margin_deg = pm;
+            m.crossover_hz = wc / (2 * M_PI);
+          }
+          m.delay_margin_ms = std::min(m.delay_margin_ms, lag / wc * 1000);
+        }
+        // phase crossover (through −180° + n 360°): gain margin at the lowest such frequency with |L| < 1
+        const double c0 = std::floor((prev_ph + M_PI) / (2 * M_PI)), c1 = std::floor((ph + M_PI) / (2 * M_PI));
+        if (c0 != c1) {
+          const double target = (std::max(c0, c1)) * 2 * M_PI - M_PI;
+          const double a = (target - prev_ph) / (ph - prev_ph), mg = prev_mag + a * (mag - prev_mag);
+          const double gm = -20 * std::log10(mg);
+          if (mg < 1 && (gm < m.gain_margin_db || !std::isfinite(m.gain_margin_db))) m.gain_margin_db = gm;
+        }
+      }
+      prev_mag = mag; prev_ph = ph; prev_w = w; have_prev = true;
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
+}  // namespace wtsim::sim
