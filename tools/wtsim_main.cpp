@@ -163,6 +163,8 @@ int main(int argc, char** argv) {
   stab_cmd->add_option("--format", stab_format, "table, csv or yaml")->check(CLI::IsMember({"table", "csv", "yaml"}));
   stab_cmd->add_flag("--margins", stab_margins, "print loop margins instead of modes");
   stab_cmd->add_option("--matrices", stab_matrices, "also write A, B, C, D with state, input and output names (YAML)");
+  std::string stab_plot;
+  stab_cmd->add_option("--plot", stab_plot, "also draw the eigenvalue map (s-plane, SAS off and on, per IMU) to this PNG");
 
   try {
     app.parse(argc, argv);
@@ -304,6 +306,18 @@ int main(int argc, char** argv) {
       std::vector<wtsim::sim::ModeRow> rows = wtsim::sim::continuous_modes(sc, lm, false);
       for (const auto& r : wtsim::sim::continuous_modes(sc, lm, true)) rows.push_back(r);
       for (const auto& n : names) for (const auto& r : wtsim::sim::sampled_modes(sc, lm, n)) rows.push_back(r);
+      if (!stab_plot.empty()) {
+        std::ostringstream csv;
+        csv << "sas,model,imu,real_1_s,imag_rad_s,mode\n";
+        for (const auto& r : rows) csv << r.sas << "," << r.model << "," << r.imu << "," << num(r.s.real()) << "," << num(r.s.imag()) << "," << r.mode << "\n";
+        const std::string tmp = stab_plot + ".modes.csv";
+        wtsim::io::write_file_atomic(tmp, csv.str());
+        const std::string cmd = "/usr/bin/python3 '" + std::string(WTSIM_SOURCE_DIR) + "/tools/plots/eigen_map.py' '" + tmp + "' '" +
+                                stab_plot + "' 'Eigenvalues at " + num(stab_wind) + " m/s'";
+        const int rc = std::system(cmd.c_str());
+        std::remove(tmp.c_str());
+        if (rc != 0) { std::cerr << "wtsim stability: plotting failed (python3-matplotlib; run tools/setup)\n"; return 1; }
+      }
       if (stab_format == "csv") std::cout << "sas,model,imu,real_1_s,imag_rad_s,freq_hz,damping,mode,z_real,z_imag,z_period_s\n";
       else if (stab_format == "table") std::printf("%-4s %-11s %-14s %10s %10s %8s %8s  %s\n", "sas", "model", "imu", "real_1/s", "imag_rad/s", "f_Hz", "zeta", "mode");
       for (const auto& r : rows) {

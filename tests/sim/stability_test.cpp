@@ -1,0 +1,3 @@
+#include "sim/stability.hpp"
+#include <gtest/gtest.h>
+TEST(Stability, Placeholder) {}
