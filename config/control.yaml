@@ -14,7 +14,7 @@ sas:
   # the closed-loop modes they achieve. The trim schedule (controllers/sas.hpp) carries the
   # quasi-static part, so the lift loop only corrects residual height errors.
   pitch: {k_rate_s: 0.37, k_attitude: 0.29}     # elevator per pitch rate [rad/(rad/s)], per theta error
-  roll:  {k_rate_s: -0.37, k_attitude: -4.0}    # aileron
+  roll:  {k_rate_s: -0.20, k_attitude: -1.5}    # aileron
   yaw:   {k_rate_s: 0.47, k_attitude: 0.17}     # rudder
   lift:                                          # z error -> theta command (floats the model)
     k_p_rad_m: 0.010
