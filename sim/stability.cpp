@@ -45,8 +45,11 @@ std::vector<ChannelDynamics> channel_dynamics(const models::SuiteParams& s) {
         d.hold_s = std::max(d.hold_s, o->period_s);
         d.latency_s += o->latency_s;
       }
-      if (const auto* a = std::get_if<ss::AnalogParams>(&st); a && a->family != ss::FilterFamily::none)
+      if (const auto* a = std::get_if<ss::AnalogParams>(&st); a && a->family != ss::FilterFamily::none) {
         d.filters.push_back(ss::lowpass(a->family, a->order, a->cutoff_hz));
+        // The simulated line advances on its input held over its step: half a step of lag.
+        d.latency_s += a->period_s / 2;
+      }
       if (const auto* se = std::get_if<ss::SerialParams>(&st)) serial += se->bytes_per_frame * se->bits_per_byte / se->baud;
     }
     d.latency_s += serial;
@@ -310,7 +313,7 @@ std::vector<MarginRow> margins(const Scenario& sc, const LinearModel& lm, const 
           }
           m.delay_margin_ms = std::min(m.delay_margin_ms, lag / wc * 1000);
         }
-        // phase crossover (through −180° + n 360°): gain margin at the lowest such frequency with |L| < 1
+        // phase crossover (through −180° + n 360°): the gain margin is the smallest over those with |L| < 1
         const double c0 = std::floor((prev_ph + M_PI) / (2 * M_PI)), c1 = std::floor((ph + M_PI) / (2 * M_PI));
         if (c0 != c1) {
           const double target = (std::max(c0, c1)) * 2 * M_PI - M_PI;

@@ -182,7 +182,8 @@ TEST(Channels, DelaysFromTheSensorChains) {
   EXPECT_NEAR(q("fog_digital").latency_s, 0.010 + 8 * 10 / 9600.0, 1e-12);
   EXPECT_EQ(q("conventional").hold_s, 0.0);
   ASSERT_EQ(q("conventional").filters.size(), 1u);
-  EXPECT_NEAR(equivalent_delay_s(q("conventional")), std::sqrt(2.0) / (2 * M_PI * 60), 1e-9);
+  // plus half of the 2.5 ms line step (the simulated filter advances on its input held over a step)
+  EXPECT_NEAR(equivalent_delay_s(q("conventional")), std::sqrt(2.0) / (2 * M_PI * 60) + 0.00125, 1e-9);
   EXPECT_NEAR(q("fog_14bit_1ms").hold_s, 0.001, 1e-12);
   EXPECT_NEAR(q("fog_14bit_1ms").latency_s, 0.001, 1e-12);
   EXPECT_EQ(equivalent_delay_s(q("ideal")), 0.0);
