@@ -13,3 +13,11 @@ run:
   log_rate_hz: 200.0      # time-history rows per second
   seed: 1
   imus: [conventional, fog_analog, ideal]   # the two IMUs the memo compared, and truth
+sweep:
+  # The trade study of issue 4 / memo sec. 3.3 (2): quantisation bits x update period of the
+  # fog_analog gyro, flown on the elevator 3211 (#19-03) with 3 seeds each.
+  case: "19-03"
+  base: fog_analog
+  bits: [7, 8, 10, 12, 14, 16]
+  update_ms: [10, 5, 2, 1, 0.5]
+  seeds: 3

@@ -69,6 +69,15 @@ struct RunDefaults {
   std::vector<std::string> imus;            ///< variants flown when --imu is not given
 };
 
+/// The default trade study of `wtsim sweep` (quantisation bits × update period of a base variant).
+struct SweepDefaults {
+  std::string case_id = "19-03";
+  std::string base = "fog_analog";
+  std::vector<int> bits = {7, 8, 10, 12, 14, 16};
+  std::vector<double> update_s = {0.010, 0.005, 0.002, 0.001, 0.0005};
+  int seeds = 3;
+};
+
 struct TrimParams {
   double tolerance = 1e-10;   ///< max-norm of the scaled residual
   long max_iterations = 200;
@@ -86,6 +95,7 @@ struct Scenario {
   std::map<std::string, models::SuiteParams> imus;
   std::vector<CaseSpec> cases;
   RunDefaults run;
+  SweepDefaults sweep;
   std::string source;         ///< the root config file
   std::string config_sha256;  ///< digest of every file read and every override
 };

@@ -16,6 +16,7 @@
 #include "sim/io/files.hpp"
 #include "sim/spec.hpp"
 #include "sim/stability.hpp"
+#include "sim/sweep.hpp"
 #include "sim/config/load.hpp"
 #include "sim/trim.hpp"
 #include "wtsim/version.hpp"
@@ -165,6 +166,22 @@ int main(int argc, char** argv) {
   stab_cmd->add_option("--matrices", stab_matrices, "also write A, B, C, D with state, input and output names (YAML)");
   std::string stab_plot;
   stab_cmd->add_option("--plot", stab_plot, "also draw the eigenvalue map (s-plane, SAS off and on, per IMU) to this PNG");
+
+  std::string sw_case, sw_base, sw_bits, sw_update, sw_out = "sweep";
+  int sw_seeds = 0, sw_jobs = 1;
+  CLI::App* sw_cmd = app.add_subcommand("sweep",
+      "Trade study of the memo's remedy (sec. 3.3 (2)): the base variant's gyro output rebuilt for\n"
+      "each word length (bits) and update period, the case flown with seeds 1..N, and\n"
+      "DIR/sweep.csv (bits, update_ms, seeds, osc_index_deg_s_mean, osc_index_deg_s_std, ...) and a\n"
+      "heat map DIR/sweep_osc_index.png written. Defaults from the config's sweep: section.");
+  add_common(sw_cmd);
+  sw_cmd->add_option("--case", sw_case, "case id (default: sweep.case)");
+  sw_cmd->add_option("--base", sw_base, "base sensor variant (default: sweep.base)");
+  sw_cmd->add_option("--bits", sw_bits, "comma list of word lengths (default: sweep.bits)");
+  sw_cmd->add_option("--update-ms", sw_update, "comma list of update periods [ms] (default: sweep.update_ms)");
+  sw_cmd->add_option("--seeds", sw_seeds, "seeds per combination (default: sweep.seeds)")->check(CLI::Range(1, 1000));
+  sw_cmd->add_option("--jobs", sw_jobs, "parallel runs (default 1)")->check(CLI::Range(1, 256));
+  sw_cmd->add_option("--out", sw_out, "output directory (default: sweep)");
 
   try {
     app.parse(argc, argv);
@@ -335,6 +352,44 @@ int main(int argc, char** argv) {
       return 0;
     } catch (const std::exception& e) {
       std::cerr << "wtsim stability: " << e.what() << "\n";
+      return 1;
+    }
+  }
+
+  if (*sw_cmd) {
+    std::vector<int> bits = sc.sweep.bits;
+    std::vector<double> upd = sc.sweep.update_s;
+    try {
+      if (!sw_bits.empty()) { bits.clear(); for (const auto& t : split_list(sw_bits)) { std::size_t p; const int b = std::stoi(t, &p); if (p != t.size() || b < 2 || b > 24) throw std::invalid_argument(t); bits.push_back(b); } }
+      if (!sw_update.empty()) {
+        upd.clear();
+        for (const auto& t : split_list(sw_update)) {
+          std::size_t p; const double u = std::stod(t, &p);
+          wtsim::Tick tk;
+          if (p != t.size() || !(u > 0) || !sc.clock.to_ticks(u / 1000, tk)) throw std::invalid_argument(t);
+          upd.push_back(u / 1000);
+        }
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "wtsim sweep: --bits/--update-ms: bad value \"" << e.what() << "\" (bits 2..24; periods in ms, whole ticks)\n";
+      return kExitUsage;
+    }
+    try {
+      const auto rows = wtsim::sim::run_sweep(sc, sw_case.empty() ? sc.sweep.case_id : sw_case, sw_base.empty() ? sc.sweep.base : sw_base,
+                                              bits, upd, sw_seeds ? sw_seeds : sc.sweep.seeds, sw_jobs);
+      wtsim::io::ensure_directory(sw_out);
+      wtsim::io::write_file_atomic(sw_out + "/sweep.csv", wtsim::sim::sweep_csv(rows));
+      const std::string cmd = "/usr/bin/python3 '" + std::string(WTSIM_SOURCE_DIR) + "/tools/plots/sweep_map.py' '" + sw_out +
+                              "/sweep.csv' '" + sw_out + "/sweep_osc_index.png'";
+      if (std::system(cmd.c_str()) != 0) { std::cerr << "wtsim sweep: plotting failed (python3-matplotlib; run tools/setup)\n"; return 1; }
+      std::cerr << "wtsim sweep: " << rows.size() << " combinations; results in " << sw_out << "/\n";
+      std::cout << sw_out << "\n";
+      return 0;
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "wtsim sweep: " << e.what() << "\n";
+      return kExitUsage;
+    } catch (const std::exception& e) {
+      std::cerr << "wtsim sweep: " << e.what() << "\n";
       return 1;
     }
   }

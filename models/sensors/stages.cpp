@@ -287,6 +287,8 @@ QuantizerParams quantizer_from_bits(int bits, double range, Coding coding, Round
   // Both codings give 2^(bits−1) steps per side of the range: LSB = range / 2^(bits−1) (memo sec.
   // 3.3 (1): 8 bits with 7 of magnitude over ±100 deg/s is about 0.78 deg/s).
   q.lsb = range / std::ldexp(1.0, bits - 1);
+  q.range = range;
+  q.bits = bits;
   q.coding = coding;
   q.rounding = rounding;
   const double top = (std::ldexp(1.0, bits - 1) - 1) * q.lsb;

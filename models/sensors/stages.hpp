@@ -64,6 +64,8 @@ struct QuantizerParams {
   Coding coding = Coding::twos_complement;
   Rounding rounding = Rounding::nearest;
   double lowest = 0, highest = 0;  ///< [signal unit] representable extremes (from bits)
+  double range = 0;     ///< [signal unit] the ± range the bits span (0: given by an LSB)
+  int bits = 0;         ///< word length (0: given by an LSB)
 };
 
 /// The sensor's own output electronics: internal update (hold), quantisation, saturation, and a

@@ -320,6 +320,29 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     if (sc.run.imus.empty()) run.fail("imus", "at least one sensor variant", "an empty list");
     run.done();
   }
+  if (r.has("sweep")) {
+    Map s = r.map("sweep");
+    sc.sweep.case_id = s.str("case", sc.sweep.case_id);
+    sc.sweep.base = s.str("base", sc.sweep.base);
+    if (!sc.imus.count(sc.sweep.base)) s.fail("base", "a variant defined under imus:", "\"" + sc.sweep.base + "\"");
+    if (s.has("bits")) {
+      sc.sweep.bits.clear();
+      for (double b : s.num_list("bits", 1, 64, Bounds::closed(2, 24))) {
+        if (b != std::floor(b)) s.fail("bits", "whole numbers of bits", std::to_string(b));
+        sc.sweep.bits.push_back(static_cast<int>(b));
+      }
+    }
+    if (s.has("update_ms")) {
+      sc.sweep.update_s.clear();
+      for (double u : s.num_list("update_ms", 1, 64, Bounds::positive())) {
+        Tick t;
+        if (!sc.clock.to_ticks(u / 1000, t)) s.fail("update_ms", "periods that are whole numbers of ticks", std::to_string(u) + " ms");
+        sc.sweep.update_s.push_back(u / 1000);
+      }
+    }
+    sc.sweep.seeds = static_cast<int>(s.integer("seeds", sc.sweep.seeds, 1, 1000));
+    s.done();
+  }
   {
     std::optional<Map> defaults;
     if (r.has("case_defaults")) defaults = r.map("case_defaults");

@@ -1,0 +1,106 @@
+#include "sim/sweep.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <stdexcept>
+#include <thread>
+
+#include "sim/batch.hpp"
+#include "sim/io/csv.hpp"
+
+namespace wtsim::sim {
+
+namespace ss = models::sensors;
+
+models::SuiteParams derive_variant(const models::SuiteParams& base, int bits, double update_s, const std::string& name) {
+  models::SuiteParams v = base;
+  v.name = name;
+  v.description = base.name + " with " + std::to_string(bits) + "-bit output every " + std::to_string(update_s * 1000) + " ms";
+  bool found = false;
+  for (auto& st : v.gyro.stages) {
+    if (auto* f = std::get_if<ss::FogParams>(&st); f && f->period_s > 0) f->period_s = update_s;
+    if (auto* e = std::get_if<ss::ErrorModelParams>(&st); e && e->period_s > 0) e->period_s = update_s;
+    if (auto* o = std::get_if<ss::OutputParams>(&st)) {
+      found = true;
+      const double range = o->quantizer.range;
+      if (!(range > 0)) throw std::invalid_argument("sweep: the base variant's gyro output has no bits over a range to change");
+      o->quantizer = ss::quantizer_from_bits(bits, range, o->quantizer.coding, o->quantizer.rounding);
+      if (o->latency_s > 0) o->latency_s = update_s;
+      o->period_s = update_s;
+    }
+    if (auto* a = std::get_if<ss::AnalogParams>(&st); a && a->family == ss::FilterFamily::none) a->period_s = update_s;
+    if (auto* c = std::get_if<ss::ComputerParams>(&st); c && c->adc_bits > 0) c->adc_bits = std::max(c->adc_bits, bits);
+  }
+  if (!found) throw std::invalid_argument("sweep: the base variant's gyro chain has no output stage");
+  return v;
+}
+
+std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, const std::string& base,
+                                const std::vector<int>& bits, const std::vector<double>& update_s, int seeds, int jobs) {
+  const CaseSpec* cs = nullptr;
+  for (const auto& c : sc.cases) if (c.id == case_id) cs = &c;
+  if (!cs) throw std::invalid_argument("--case: no case \"" + case_id + "\" in the config");
+  if (!sc.imus.count(base)) throw std::invalid_argument("--base: unknown sensor variant \"" + base + "\"");
+  struct Job { std::size_t row; models::SuiteParams imu; std::uint64_t seed; RunMetrics m; RunStatus status; };
+  std::vector<SweepRow> rows;
+  std::vector<Job> work;
+  for (int b : bits)
+    for (double u : update_s) {
+      SweepRow r;
+      r.bits = b; r.update_s = u; r.seeds = seeds;
+      const models::SuiteParams v = derive_variant(sc.imus.at(base), b, u, base + "_" + std::to_string(b) + "bit");
+      for (int s = 1; s <= seeds; ++s) work.push_back({rows.size(), v, case_seed(static_cast<std::uint64_t>(s), cs->id), {}, RunStatus::ok});
+      rows.push_back(r);
+    }
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i; (i = next.fetch_add(1)) < work.size();) {
+      RunTrace t;
+      const RunResult res = fly(sc, *cs, work[i].imu, work[i].seed, "", t);
+      work[i].status = res.status;
+      work[i].m = compute_metrics(t, nullptr);
+      double peak = 0;
+      for (double v : t.rate_true) peak = std::max(peak, std::fabs(v));
+      work[i].m.time_to_peak_s = peak;  // carried in an unused field for the mean below
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 1; j < std::max(1, jobs); ++j) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  // Means and sample standard deviations in a fixed order: the same bytes for any --jobs.
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    std::vector<double> o, p;
+    for (const auto& w : work)
+      if (w.row == r) {
+        o.push_back(w.m.osc_index);
+        p.push_back(w.m.time_to_peak_s);
+        if (w.status != RunStatus::ok) ++rows[r].not_ok;
+      }
+    double m = 0, pm = 0;
+    for (std::size_t k = 0; k < o.size(); ++k) { m += o[k]; pm += p[k]; }
+    m /= static_cast<double>(o.size());
+    pm /= static_cast<double>(o.size());
+    double v = 0;
+    for (double x : o) v += (x - m) * (x - m);
+    rows[r].osc_mean = m;
+    rows[r].osc_std = o.size() > 1 ? std::sqrt(v / static_cast<double>(o.size() - 1)) : 0.0;
+    rows[r].peak_mean = pm;
+  }
+  return rows;
+}
+
+std::string sweep_csv(const std::vector<SweepRow>& rows) {
+  constexpr double kDeg = 180 / M_PI;
+  std::string out;
+  io::CsvWriter csv(out);
+  csv.header({"bits", "update_ms", "seeds", "osc_index_deg_s_mean", "osc_index_deg_s_std", "peak_rate_deg_s_mean", "runs_not_ok"});
+  for (const auto& r : rows) {
+    csv.cell(static_cast<long>(r.bits)).cell(r.update_s * 1000).cell(static_cast<long>(r.seeds))
+        .cell(r.osc_mean * kDeg).cell(r.osc_std * kDeg).cell(r.peak_mean * kDeg).cell(static_cast<long>(r.not_ok));
+    csv.end_row();
+  }
+  return out;
+}
+
+}  // namespace wtsim::sim

@@ -1,0 +1,32 @@
+#pragma once
+// `wtsim sweep`: the trade study of the memo's remedy (sec. 3.3 (2)): a base variant's gyro
+// chain rebuilt for each quantisation word length and update period, flown on one case over
+// several seeds; osc_index_deg_s mean and spread per combination.
+#include <string>
+#include <vector>
+
+#include "sim/scenario.hpp"
+
+namespace wtsim::sim {
+
+/// The base variant with its gyro output quantised to `bits` over the same range and coding,
+/// updated (and, where the base has a latency, delayed) every `update_s`; the FOG's and the error
+/// model's sample periods and an unfiltered analog line follow the update; the computer's A/D
+/// gets at least `bits`.
+models::SuiteParams derive_variant(const models::SuiteParams& base, int bits, double update_s, const std::string& name);
+
+struct SweepRow {
+  int bits = 0;
+  double update_s = 0;
+  int seeds = 0;
+  double osc_mean = 0, osc_std = 0;      ///< [rad/s]
+  double peak_mean = 0;                  ///< [rad/s] peak true rate on the test axis
+  int not_ok = 0;                        ///< runs whose status was not ok
+};
+
+std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, const std::string& base,
+                                const std::vector<int>& bits, const std::vector<double>& update_s, int seeds, int jobs);
+
+std::string sweep_csv(const std::vector<SweepRow>& rows);
+
+}  // namespace wtsim::sim

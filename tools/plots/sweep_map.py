@@ -1,0 +1,36 @@
+#!/usr/bin/env python3
+"""Heat map of osc_index_deg_s over bits x update period from `wtsim sweep`'s sweep.csv.
+Usage: sweep_map.py SWEEP.csv OUT.png"""
+import csv
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main():
+    rows = list(csv.DictReader(open(sys.argv[1])))
+    bits = sorted({int(r["bits"]) for r in rows})
+    upd = sorted({float(r["update_ms"]) for r in rows}, reverse=True)
+    grid = [[float("nan")] * len(bits) for _ in upd]
+    for r in rows:
+        grid[upd.index(float(r["update_ms"]))][bits.index(int(r["bits"]))] = float(r["osc_index_deg_s_mean"])
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    im = ax.imshow(grid, cmap="viridis_r", aspect="auto")
+    ax.set_xticks(range(len(bits)), [str(b) for b in bits])
+    ax.set_yticks(range(len(upd)), [f"{u:g}" for u in upd])
+    ax.set_xlabel("gyro output word length [bits]")
+    ax.set_ylabel("gyro update period [ms]")
+    for i in range(len(upd)):
+        for j in range(len(bits)):
+            ax.text(j, i, f"{grid[i][j]:.3f}", ha="center", va="center", color="w", fontsize=8)
+    fig.colorbar(im, ax=ax, label="osc_index [deg/s] (2-25 Hz RMS, SAS on)")
+    ax.set_title("Oscillation index over word length and update period")
+    fig.tight_layout()
+    fig.savefig(sys.argv[2], dpi=110)
+
+
+if __name__ == "__main__":
+    main()
