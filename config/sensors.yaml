@@ -241,3 +241,51 @@ imus:
     vertical_gyro: *rig_vg
     position: *rig_position
     heading: *rig_heading
+
+  fog_14bit_5ms:
+    description: "one half of the remedy alone, 14-bit conversion at the 5 ms update of the OFG-3"
+    gyro:
+      stages:
+        - {type: fog_phase_modulated, fiber_length_m: 200.0, coil_radius_m: 0.04, wavelength_m: 0.83e-6, modulation_depth_rad: 0.9, modulation_hz: 100000.0, source_power_W: 20.0e-6, detector_noise_W_rtHz: 4.0e-10, period_s: 0.005}
+        - type: error_model
+          F_V_per_deg_s: [[0.0527, -0.0005, -0.0001], [-0.0006, -0.0509, -0.0001], [-0.0005, -0.0003, 0.0504]]
+          gauss_markov: {sigma_deg_s: [0.00278, 0.00278, 0.00278], tau_s: [300.0, 300.0, 300.0]}
+          nonlinearity_pct_fs: 1.0
+          full_scale_deg_s: 100.0
+          period_s: 0.005
+        - {type: output, period_s: 0.005, latency_s: 0.005, bits: 14, range_deg_s: 100.0, coding: sign_magnitude, saturation_deg_s: 100.0, dac: {sensitivities_V_per_deg_s: [0.0527, -0.0509, 0.0504], offset_V: [0.426, 0.177, 0.192]}}
+        - {type: analog, noise_V_rtHz: 3.0e-6, period_s: 0.005}
+        - type: computer
+          adc: {bits: 14, range_V: 10.0}
+          compensation:
+            F_V_per_deg_s: [[0.0527, -0.0005, -0.0001], [-0.0006, -0.0509, -0.0001], [-0.0005, -0.0003, 0.0504]]
+            bias_V: [0.426, 0.177, 0.192]
+            diagonal_only: true
+    accel: *ja5
+    vertical_gyro: *rig_vg
+    position: *rig_position
+    heading: *rig_heading
+
+  fog_8bit_1ms:
+    description: "the other half alone, the 8-bit (sign + 7 bits) D/A updated every 1 ms"
+    gyro:
+      stages:
+        - {type: fog_phase_modulated, fiber_length_m: 200.0, coil_radius_m: 0.04, wavelength_m: 0.83e-6, modulation_depth_rad: 0.9, modulation_hz: 100000.0, source_power_W: 20.0e-6, detector_noise_W_rtHz: 4.0e-10, period_s: 0.001}
+        - type: error_model
+          F_V_per_deg_s: [[0.0527, -0.0005, -0.0001], [-0.0006, -0.0509, -0.0001], [-0.0005, -0.0003, 0.0504]]
+          gauss_markov: {sigma_deg_s: [0.00278, 0.00278, 0.00278], tau_s: [300.0, 300.0, 300.0]}
+          nonlinearity_pct_fs: 1.0
+          full_scale_deg_s: 100.0
+          period_s: 0.001
+        - {type: output, period_s: 0.001, latency_s: 0.001, bits: 8, range_deg_s: 100.0, coding: sign_magnitude, saturation_deg_s: 100.0, dac: {sensitivities_V_per_deg_s: [0.0527, -0.0509, 0.0504], offset_V: [0.426, 0.177, 0.192]}}
+        - {type: analog, noise_V_rtHz: 3.0e-6, period_s: 0.001}
+        - type: computer
+          adc: {bits: 8, range_V: 10.0}
+          compensation:
+            F_V_per_deg_s: [[0.0527, -0.0005, -0.0001], [-0.0006, -0.0509, -0.0001], [-0.0005, -0.0003, 0.0504]]
+            bias_V: [0.426, 0.177, 0.192]
+            diagonal_only: true
+    accel: *ja5
+    vertical_gyro: *rig_vg
+    position: *rig_position
+    heading: *rig_heading

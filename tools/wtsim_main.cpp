@@ -183,6 +183,15 @@ int main(int argc, char** argv) {
   sw_cmd->add_option("--jobs", sw_jobs, "parallel runs (default 1)")->check(CLI::Range(1, 256));
   sw_cmd->add_option("--out", sw_out, "output directory (default: sweep)");
 
+  std::string rep_dir;
+  CLI::App* rep_cmd = app.add_subcommand("report",
+      "Write DIR/report.md and DIR/figures/*.png from a `wtsim run` output directory: responses like\n"
+      "figs. 18-19 (true and measured rate, surface, one line per IMU), control OFF->ON transients like\n"
+      "fig. 16, alpha against wind over the quasi-static trim, a metrics table, and the memo's findings\n"
+      "with the measured numbers. Uses python3-matplotlib (tools/setup installs it).");
+  rep_cmd->add_option("dir", rep_dir, "the output directory of wtsim run")->required();
+  rep_cmd->add_option("--config", config, "config for the trim curve (default config/table4.yaml)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -194,6 +203,19 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return kExitUsage;
+  }
+  if (*rep_cmd) {
+    std::error_code ec;
+    const std::string exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+    if (!std::filesystem::is_regular_file(rep_dir + "/summary.csv")) {
+      std::cerr << "wtsim report: " << rep_dir << "/summary.csv: not found (give the directory of a wtsim run)\n";
+      return kExitUsage;
+    }
+    const std::string cmd = "/usr/bin/python3 '" + std::string(WTSIM_SOURCE_DIR) + "/tools/plots/report.py' '" + rep_dir + "' '" + exe +
+                            "' '" + (config.empty() ? default_config() : config) + "'";
+    const int rc = std::system(cmd.c_str());
+    if (rc != 0) { std::cerr << "wtsim report: the report script failed (python3-matplotlib; run tools/setup)\n"; return 1; }
+    return 0;
   }
   if (*cal_cmd) {
     try {

@@ -25,7 +25,7 @@ def main():
     ax.set_ylabel("gyro update period [ms]")
     for i in range(len(upd)):
         for j in range(len(bits)):
-            ax.text(j, i, f"{grid[i][j]:.3f}", ha="center", va="center", color="w", fontsize=8)
+            ax.text(j, i, f"{grid[i][j]:.3f}", ha="center", va="center", color="k", fontsize=8, bbox=dict(facecolor="white", alpha=0.6, lw=0))
     fig.colorbar(im, ax=ax, label="osc_index [deg/s] (2-25 Hz RMS, SAS on)")
     ax.set_title("Oscillation index over word length and update period")
     fig.tight_layout()
