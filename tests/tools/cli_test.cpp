@@ -56,3 +56,47 @@ TEST(Cli, TrimPrintsYaml) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, ReportFromASmallRun) {
+  // The report generator on a two-case run: report.md with the findings and at least three PNGs.
+  const std::string dir = ::testing::TempDir() + "wtsim_report_test";
+  ASSERT_EQ(run("run --cases 20-03,21-2,21-4 --imu fog_analog,conventional --out " + dir).rc, 0);
+  const Result r = run("report " + dir);
+  ASSERT_EQ(r.rc, 0) << r.out;
+  FILE* f = std::fopen((dir + "/report.md").c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  std::string md;
+  char buf[4096];
+  while (std::size_t n = std::fread(buf, 1, sizeof buf, f)) md.append(buf, n);
+  std::fclose(f);
+  EXPECT_NE(md.find("Control ON stabilises"), std::string::npos);
+  EXPECT_NE(md.find("staircase"), std::string::npos);
+  int pngs = 0;
+  for (const char* name : {"response_20-03.png", "off_on_21-2.png", "alpha_sweep.png"}) {
+    FILE* p = std::fopen((dir + "/figures/" + name).c_str(), "rb");
+    if (p) {
+      unsigned char sig[8] = {0};
+      if (std::fread(sig, 1, 8, p) == 8 && sig[0] == 0x89 && sig[1] == 'P') ++pngs;
+      std::fclose(p);
+    }
+  }
+  EXPECT_EQ(pngs, 3);
+}
+
+TEST(Cli, SweepWritesCsvAndHeatMap) {
+  const std::string dir = ::testing::TempDir() + "wtsim_sweep_test";
+  const Result r = run("sweep --case 20-07 --base fog_analog --bits 8,14 --update-ms 5 --seeds 2 --out " + dir);
+  ASSERT_EQ(r.rc, 0) << r.out;
+  FILE* f = std::fopen((dir + "/sweep.csv").c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  int lines = 0;
+  char buf[1024];
+  while (std::fgets(buf, sizeof buf, f)) ++lines;
+  std::fclose(f);
+  EXPECT_EQ(lines, 3) << "header and one row per combination";
+  EXPECT_EQ(run("sweep --bits 1 --out " + dir).rc, 2) << "bad --bits is a usage error";
+}
+
+}  // namespace
