@@ -213,11 +213,35 @@ def main():
             if has("19-03", v):
                 parts.append(f"{what} alone ({v}) {float(by[('19-03', v)]['osc_index_deg_s']):.4f}")
         md.append("4. **The remedy (14-bit conversion, 1 ms update)** — osc_index on 19-03: " + "; ".join(parts) + ".")
+        if has("19-03", "fog_14bit_5ms") and has("19-03", "fog_8bit_1ms"):
+            d_bits = oa - float(by[("19-03", "fog_14bit_5ms")]["osc_index_deg_s"])
+            d_rate = oa - float(by[("19-03", "fog_8bit_1ms")]["osc_index_deg_s"])
+            which = "the update period (delay)" if d_rate > d_bits else "the resolution (bits)"
+            md.append(f"   Against `fog_analog`, 14 bits alone change osc_index by {-d_bits:+.4f} deg/s and the 1 ms update alone by "
+                      f"{-d_rate:+.4f} deg/s: in this run {which} matters more. One seed decides little here (see finding 3); "
+                      "the trade study below averages seeds.")
         if os.path.isfile(os.path.join(d, "sweep", "sweep.csv")):
             sw = read(os.path.join(d, "sweep", "sweep.csv"))
             best = min(sw, key=lambda r: float(r["osc_index_deg_s_mean"]))
             md.append(f"   The trade study (`sweep/sweep.csv`, {sw[0]['seeds']} seeds each) is lowest at {best['bits']} bits, "
                       f"{best['update_ms']} ms ({float(best['osc_index_deg_s_mean']):.4f} deg/s); see the heat map below.")
+            # The knee: per update period, the fewest bits within 2 % of that period's best; per
+            # word length, the longest update period within 2 % of that word length's best.
+            knees = []
+            for u in sorted({float(r["update_ms"]) for r in sw}, reverse=True):
+                rs = sorted((r for r in sw if float(r["update_ms"]) == u), key=lambda r: int(r["bits"]))
+                lo = min(float(r["osc_index_deg_s_mean"]) for r in rs)
+                k = next(r for r in rs if float(r["osc_index_deg_s_mean"]) <= 1.02 * lo)
+                knees.append(f"{u:g} ms: {k['bits']} bits")
+            md.append("   Knee in word length (fewest bits within 2 % of the best at that update period): " + "; ".join(knees) + ".")
+            knees = []
+            for b in sorted({int(r["bits"]) for r in sw}):
+                rs = sorted((r for r in sw if int(r["bits"]) == b), key=lambda r: -float(r["update_ms"]))
+                lo = min(float(r["osc_index_deg_s_mean"]) for r in rs)
+                k = next(r for r in rs if float(r["osc_index_deg_s_mean"]) <= 1.02 * lo)
+                knees.append(f"{b} bits: {float(k['update_ms']):g} ms")
+            md.append("   Knee in update period (longest period within 2 % of the best at that word length): " + "; ".join(knees) + ".")
+            md.append("   Where the seeds' spread (osc_index_deg_s_std in sweep.csv) is as large as the differences, the knee is not resolved.")
         md.append("")
     # α-sweep tracking.
     if sweeps:
