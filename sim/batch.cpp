@@ -115,13 +115,8 @@ RunResult fly(const Scenario& sc, const CaseSpec& c, const models::SuiteParams& 
               const std::string& path, RunTrace& trace, std::string* sha256) {
   trace = RunTrace{};
   trace.dt_s = 1.0 / sc.run.log_rate_hz;
-  if (c.input == InputKind::doublet || c.input == InputKind::s3211 || c.input == InputKind::mseq) {
-    const double w = c.pulse_width_s;
-    const double len = c.input == InputKind::doublet ? 2 * w : c.input == InputKind::s3211 ? 7 * w
-                                                      : (std::ldexp(1.0, c.mseq.register_bits) - 1) * w;
+  if (c.input == InputKind::doublet || c.input == InputKind::s3211 || c.input == InputKind::mseq)
     trace.input_start_s = c.input_start_s;
-    trace.input_end_s = c.input_start_s + len;
-  }
   RunResult res;
   try {
     std::optional<io::AtomicFile> file;

@@ -12,7 +12,7 @@ struct RunTrace {
   double dt_s = 0;
   std::vector<double> t, rate_true, rate_meas, surface;
   std::vector<unsigned char> sas_on;
-  double input_start_s = -1, input_end_s = -1;  ///< −1: no test input
+  double input_start_s = -1;  ///< [s] the test input's first edge (−1: no test input)
 };
 
 struct RunMetrics {

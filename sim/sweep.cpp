@@ -41,7 +41,7 @@ std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, 
   for (const auto& c : sc.cases) if (c.id == case_id) cs = &c;
   if (!cs) throw std::invalid_argument("--case: no case \"" + case_id + "\" in the config");
   if (!sc.imus.count(base)) throw std::invalid_argument("--base: unknown sensor variant \"" + base + "\"");
-  struct Job { std::size_t row; models::SuiteParams imu; std::uint64_t seed; RunMetrics m; RunStatus status; };
+  struct Job { std::size_t row; models::SuiteParams imu; std::uint64_t seed; RunMetrics m; RunStatus status; double peak = 0; };
   std::vector<SweepRow> rows;
   std::vector<Job> work;
   for (int b : bits)
@@ -49,7 +49,7 @@ std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, 
       SweepRow r;
       r.bits = b; r.update_s = u; r.seeds = seeds;
       const models::SuiteParams v = derive_variant(sc.imus.at(base), b, u, base + "_" + std::to_string(b) + "bit");
-      for (int s = 1; s <= seeds; ++s) work.push_back({rows.size(), v, case_seed(static_cast<std::uint64_t>(s), cs->id), {}, RunStatus::ok});
+      for (int s = 1; s <= seeds; ++s) work.push_back({rows.size(), v, case_seed(static_cast<std::uint64_t>(s), cs->id), {}, RunStatus::ok, 0.0});
       rows.push_back(r);
     }
   std::atomic<std::size_t> next{0};
@@ -61,7 +61,7 @@ std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, 
       work[i].m = compute_metrics(t, nullptr);
       double peak = 0;
       for (double v : t.rate_true) peak = std::max(peak, std::fabs(v));
-      work[i].m.time_to_peak_s = peak;  // carried in an unused field for the mean below
+      work[i].peak = peak;
     }
   };
   std::vector<std::thread> pool;
@@ -74,7 +74,7 @@ std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, 
     for (const auto& w : work)
       if (w.row == r) {
         o.push_back(w.m.osc_index);
-        p.push_back(w.m.time_to_peak_s);
+        p.push_back(w.peak);
         if (w.status != RunStatus::ok) ++rows[r].not_ok;
       }
     double m = 0, pm = 0;

@@ -58,7 +58,6 @@ TEST(Metrics, RunMetricsOfAKnownTrace) {
     z.t.push_back(ti); z.rate_true.push_back(0); z.rate_meas.push_back(0); z.surface.push_back(0); z.sas_on.push_back(1);
   }
   t.input_start_s = 1.0;
-  t.input_end_s = 1.2;
   const RunMetrics m = compute_metrics(t, &z);
   EXPECT_NEAR(m.time_to_peak_s, 0.0, 1e-12);
   EXPECT_NEAR(m.rate_rms_error, 0.01, 1e-12);
