@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -152,7 +154,11 @@ bool glob_match(const std::string& p, const std::string& s) {
 std::uint64_t case_seed(std::uint64_t global, const std::string& id) { return derive_seed(global, "case/" + id); }
 
 std::vector<std::pair<const CaseSpec*, std::string>> select_runs(const Scenario& sc, const BatchOptions& o) {
-  const std::vector<std::string>& imus = o.imus.empty() ? sc.run.imus : o.imus;
+  std::vector<std::string> imus = o.imus.empty() ? sc.run.imus : o.imus;
+  if (imus.size() == 1 && imus[0] == "all") {  // --imu all: every variant the config defines
+    imus.clear();
+    for (const auto& [k, v] : sc.imus) imus.push_back(k);
+  }
   for (const auto& n : imus)
     if (!sc.imus.count(n)) {
       std::string known;
@@ -163,7 +169,12 @@ std::vector<std::pair<const CaseSpec*, std::string>> select_runs(const Scenario&
   for (const auto& p : o.case_patterns) {
     bool any = false;
     for (const auto& c : sc.cases) any = any || glob_match(p, c.id);
-    if (!any) throw std::invalid_argument("--cases: \"" + p + "\" matches no case in the config");
+    if (!any) {
+      std::string ids;
+      for (const auto& c : sc.cases) ids += (ids.empty() ? "" : ", ") + c.id;
+      throw std::invalid_argument("--cases: expected ids or globs matching the config's cases (" + ids +
+                                  "), found \"" + p + "\" which matches none");
+    }
   }
   for (const auto& c : sc.cases) {
     bool sel = o.case_patterns.empty();
@@ -180,9 +191,26 @@ std::vector<std::pair<const CaseSpec*, std::string>> select_runs(const Scenario&
   return out;
 }
 
+std::pair<int, int> parse_shard(const std::string& text) {
+  const auto bad = [&] {
+    return std::invalid_argument("--shard: expected K/N with whole numbers 1 <= K <= N (e.g. 2/8), found \"" + text + "\"");
+  };
+  const auto slash = text.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 == text.size() || text.size() > 13) throw bad();
+  for (std::size_t i = 0; i < text.size(); ++i)
+    if (i != slash && (text[i] < '0' || text[i] > '9')) throw bad();
+  const long k = std::stol(text.substr(0, slash)), n = std::stol(text.substr(slash + 1));
+  if (k < 1 || n < 1 || k > n || n > 100000) throw bad();
+  return {static_cast<int>(k), static_cast<int>(n)};
+}
+
 BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
   BatchResult br;
-  for (const auto& [c, imu] : select_runs(sc, o)) {
+  const auto all = select_runs(sc, o);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    // Round-robin over the sorted list: every shard gets a mix of long and short cases.
+    if (static_cast<int>(i % o.shard_count) != o.shard_index - 1) continue;
+    const auto& [c, imu] = all[i];
     BatchRun r;
     r.cs = c;
     r.imu = imu;
@@ -190,6 +218,9 @@ BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
     br.runs.push_back(std::move(r));
   }
   io::ensure_directory(o.out_dir + "/runs");
+  // The manifest marks a finished batch: a previous one goes before the first file is replaced.
+  if (::unlink((o.out_dir + "/manifest.json").c_str()) != 0 && errno != ENOENT)
+    throw std::runtime_error("cannot remove '" + o.out_dir + "/manifest.json': " + std::strerror(errno));
 
   const auto t0 = std::chrono::steady_clock::now();
   std::atomic<std::size_t> next{0}, done{0};
@@ -238,6 +269,9 @@ BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
   man["config_sha256"] = sc.config_sha256;
   man["seed"] = o.seed;
   man["jobs"] = jobs;
+  // What merge needs to check that the shards make up the whole batch.
+  man["shard"] = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
+  man["batch_runs"] = all.size();
   man["wall_s"] = wall;
   man["files"] = {{"summary.csv", summary_sha}};
   std::map<std::string, int> counts;

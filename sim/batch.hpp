@@ -25,6 +25,8 @@ struct BatchOptions {
   int jobs = 1;
   std::uint64_t seed = 1;
   bool progress = false;                   ///< runs done of total, on stderr
+  int shard_index = 1;                     ///< --shard K/N: this is shard K (1-based) ...
+  int shard_count = 1;                     ///< ... of N; runs i with i mod N == K-1 of the sorted list
 };
 
 struct BatchRun {
@@ -58,7 +60,11 @@ bool glob_match(const std::string& pattern, const std::string& text);
 
 /// Selects the runs, checking that every pattern and IMU name matches something; throws
 /// std::invalid_argument naming the unmatched one (a command-line error).
+/// The list is sorted by case id, then IMU name, and holds the whole batch (every shard).
 std::vector<std::pair<const CaseSpec*, std::string>> select_runs(const Scenario& sc, const BatchOptions& o);
+
+/// Parses "K/N" (1 <= K <= N <= 100000); throws std::invalid_argument quoting the text.
+std::pair<int, int> parse_shard(const std::string& text);
 
 /// The seed a case's runs share, so that every IMU variant meets the same turbulence.
 std::uint64_t case_seed(std::uint64_t global_seed, const std::string& case_id);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -34,17 +35,51 @@ std::string trim(const std::string& s) {
 
 std::string fmt(double v) { return io::format_number(v, 9); }
 
+// A rate-table record is a few hundred KB (7 axes x 11 settings x 100 samples); the cap keeps a
+// wrong file (a log, a device) from being read without bound.
+constexpr std::uintmax_t kMaxCsvBytes = 16u << 20;
+
+// The whole file, refused before reading when it is not a regular file or is over the cap.
+std::string read_csv_bytes(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  const std::string cannot = path + ": cannot open \"" + path + "\": ";
+  if (!fs::exists(status)) throw CalibrationError(cannot + "no such file");
+  if (fs::is_directory(status)) throw CalibrationError(cannot + "a directory");
+  if (!fs::is_regular_file(status))
+    throw CalibrationError(path + ": expected a regular file, found a device, socket or pipe");
+  const std::string expected = path + ": expected a rate-table file of at most " +
+                               std::to_string(kMaxCsvBytes >> 20) + " MiB, found ";
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > kMaxCsvBytes) {
+    char mib[32];
+    std::snprintf(mib, sizeof mib, "%.1f MiB", static_cast<double>(size) / (1u << 20));
+    throw CalibrationError(expected + mib);
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CalibrationError(cannot + "not readable");
+  std::string bytes;
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    bytes.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (bytes.size() > kMaxCsvBytes) throw CalibrationError(expected + "a larger file (it grew while being read)");
+  }
+  if (in.bad()) throw CalibrationError(path + ": cannot read \"" + path + "\"");
+  return bytes;
+}
+
 }  // namespace
 
 RateTableData read_rate_table(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw CalibrationError(path + ": cannot open the rate-table data");
+  std::istringstream in(read_csv_bytes(path));
   std::string line;
   if (!std::getline(in, line)) throw CalibrationError(path + ":1:1: expected a header row, found an empty file");
   const auto header = split(line);
   int ix = -1, iy = -1, iz = -1;
   std::vector<int> vcols;
   RateTableData d;
+  d.source = path;
   std::vector<int> col_of_char(header.size());
   int pos = 1;
   for (std::size_t i = 0; i < header.size(); ++i) {
@@ -94,6 +129,9 @@ RateTableData read_rate_table(const std::string& path) {
     }
     rows.push_back(v);
   }
+  if (rows.empty())
+    throw CalibrationError(path + ":" + std::to_string(lineno + 1) +
+                           ":1: expected data rows after the header, found none");
   d.outputs_V.resize(static_cast<long>(rows.size()), static_cast<long>(vcols.size()));
   for (std::size_t r = 0; r < rows.size(); ++r) {
     d.input_deg_s.emplace_back(rows[r][ix], rows[r][iy], rows[r][iz]);
@@ -117,9 +155,11 @@ Calibration calibrate(const RateTableData& d) {
   }
   const long m = static_cast<long>(groups.size());
   c.settings = static_cast<int>(m);
+  // The data's errors name the file it came from, when there is one.
+  const std::string where = d.source.empty() ? "" : d.source + ": ";
   if (m < 4)
-    throw CalibrationError("fewer than four independent input vectors: " + std::to_string(m) +
-                           " distinct settings cannot determine f (3) and the bias (1)");
+    throw CalibrationError(where + "expected at least four distinct input vectors to determine f (3) and the bias (1), "
+                           "found " + std::to_string(m));
   Eigen::MatrixXd S(m, 4), L(m, q);  // eqs. 6-7: rows (x_j, y_j, z_j, 1)
   long i = 0;
   for (const auto& [k, g] : groups) {
@@ -133,9 +173,9 @@ Calibration calibrate(const RateTableData& d) {
   const Eigen::VectorXd sv = svd.singularValues();
   c.condition = sv(3) > 0 ? sv(0) / sv(3) : INFINITY;
   if (!(c.condition < 1e8))
-    throw CalibrationError("the input vectors do not span the rate space and the bias: S has rank " +
-                           std::to_string(svd.rank()) + " of 4 (condition number of S " + fmt(c.condition) +
-                           "); use at least four independent input vectors, e.g. rates on each axis");
+    throw CalibrationError(where + "expected input vectors spanning the rate space and the bias (S of rank 4), "
+                           "found S of rank " + std::to_string(svd.rank()) + " of 4 (condition number of S " +
+                           fmt(c.condition) + "); use at least four independent input vectors, e.g. rates on each axis");
   const Eigen::MatrixXd G = svd.solve(L);  // 4 × q: (fx, fy, fz, Δ) per sensor
   const Eigen::MatrixXd E = L - S * G;
   // (SᵀS)⁻¹ = V Σ⁻² Vᵀ.

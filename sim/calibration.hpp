@@ -24,10 +24,12 @@ struct RateTableData {
   std::vector<Eigen::Vector3d> input_deg_s;  ///< per row
   Eigen::MatrixXd outputs_V;                  ///< rows × q
   std::vector<std::string> names;             ///< sensor names (the CSV columns without "_V")
+  std::string source;                         ///< the file read, named by calibrate()'s errors
 };
 
-/// Strict CSV reader: columns x_deg_s, y_deg_s, z_deg_s and q >= 1 columns ending in _V; errors
-/// name file:line:column. Throws CalibrationError.
+/// Strict CSV reader: columns x_deg_s, y_deg_s, z_deg_s and q >= 1 columns ending in _V, at least
+/// one data row; errors name file:line:column. Refuses, before reading, anything but a regular
+/// file of at most 16 MiB. Throws CalibrationError.
 RateTableData read_rate_table(const std::string& path);
 
 struct SensorEstimate {

@@ -34,6 +34,7 @@ class ArkodeErk final : public Integrator {
     if (!mem_) throw SolverError("ERKStepCreate", "ERKStepCreate failed");
     check(ERKStepSStolerances(mem_, p.rtol, p.atol), "ERKStepSStolerances");
     check(ERKStepSetUserData(mem_, &sys), "ERKStepSetUserData");
+    check(ERKStepSetErrHandlerFn(mem_, keep_solver_message, &message_), "ERKStepSetErrHandlerFn");
     check(ERKStepSetMaxNumSteps(mem_, p.max_steps), "ERKStepSetMaxNumSteps");
     t_ = t0;
   }
@@ -41,6 +42,12 @@ class ArkodeErk final : public Integrator {
 
   void reset(double t, const double* y) override {
     std::memcpy(y_.data(), y, sizeof(double) * y_.size());
+    // Start from the step the controller last accepted instead of ARKODE's initial-step
+    // estimate: a reset at every event would otherwise pay the estimate's extra right-hand sides
+    // each time, and the dynamics do not change scale across an input switch.
+    double h = 0;
+    if (t_ > 0 && ERKStepGetCurrentStep(mem_, &h) == ARK_SUCCESS && h > 0)
+      check(ERKStepSetInitStep(mem_, h), "ERKStepSetInitStep");
     check(ERKStepReset(mem_, t, y_.get()), "ERKStepReset");
     t_ = t;
   }
@@ -68,12 +75,14 @@ class ArkodeErk final : public Integrator {
   void check(int flag, const char* call) const {
     if (flag >= 0) return;
     const std::string name = take_name(ERKStepGetReturnFlagName(flag));
-    throw SolverError(name, std::string(call) + " returned " + name, t_, last_step());
+    throw SolverError(name, std::string(call) + " returned " + name + (message_.empty() ? "" : " (" + message_ + ")"),
+                      t_, last_step());
   }
   Context ctx_;
   Vector y_;
   void* mem_ = nullptr;
   double t_ = 0;
+  std::string message_;  // the solver's last error text
 };
 
 class Cvode final : public Integrator {
@@ -86,6 +95,7 @@ class Cvode final : public Integrator {
     check(CVodeInit(mem_, rhs_callback, t0, y_.get()), "CVodeInit");
     check(CVodeSStolerances(mem_, p.rtol, p.atol), "CVodeSStolerances");
     check(CVodeSetUserData(mem_, &sys), "CVodeSetUserData");
+    check(CVodeSetErrHandlerFn(mem_, keep_solver_message, &message_), "CVodeSetErrHandlerFn");
     check(CVodeSetMaxNumSteps(mem_, p.max_steps), "CVodeSetMaxNumSteps");
     check(CVodeSetLinearSolver(mem_, ls_.get(), A_.get()), "CVodeSetLinearSolver");
     t_ = t0;
@@ -121,7 +131,8 @@ class Cvode final : public Integrator {
   void check(int flag, const char* call) const {
     if (flag >= 0) return;
     const std::string name = take_name(CVodeGetReturnFlagName(flag));
-    throw SolverError(name, std::string(call) + " returned " + name, t_, last_step());
+    throw SolverError(name, std::string(call) + " returned " + name + (message_.empty() ? "" : " (" + message_ + ")"),
+                      t_, last_step());
   }
   Context ctx_;
   Vector y_;
@@ -129,6 +140,7 @@ class Cvode final : public Integrator {
   LinearSolver ls_;
   void* mem_ = nullptr;
   double t_ = 0;
+  std::string message_;  // the solver's last error text
 };
 
 }  // namespace

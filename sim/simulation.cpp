@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <array>
+#include <chrono>
+#include <optional>
+#include <thread>
 #include <deque>
 #include <limits>
 
@@ -35,18 +38,42 @@ const char* const kStateNames[sx::kSize] = {"x_T", "y_T", "z_T", "vx_T", "vy_T",
                                             "delta_e", "delta_a", "delta_r"};
 
 /// The plant as the integrator sees it: parameters, the inputs held since the last event, and a
-/// record of the first non-finite value so the run can say which state and when.
+/// record of the first failure so the run can say which state and when. Nothing may throw from
+/// here into SUNDIALS' C code: every failure becomes a negative (unrecoverable) return.
 class PlantSystem final : public OdeSystem {
  public:
-  explicit PlantSystem(const models::PlantParams& p) : P_(p) {}
+  using Clock = std::chrono::steady_clock;
+  PlantSystem(const models::PlantParams& p, const std::vector<const FaultParams*>& faults,
+              std::optional<Clock::time_point> deadline)
+      : P_(p), deadline_(deadline) {
+    for (const FaultParams* f : faults)
+      if (f->kind == FaultKind::rhs_nan || f->kind == FaultKind::rhs_error || f->kind == FaultKind::slow_rhs)
+        faults_.push_back(f);
+  }
   models::PlantInputs inputs;
   int nonfinite_index = -1;
   double nonfinite_t = 0;
+  bool timed_out = false;
+  std::string error;  ///< an exception caught inside the right-hand side, or an injected error
 
   int rhs(double t, const double* y, double* ydot) noexcept override {
+    // The wall clock is read every 64th call: cheap next to the plant, and a stalled step
+    // sequence still stops within microseconds of the limit.
+    if (deadline_ && (++calls_ & 63) == 0 && Clock::now() > *deadline_) { timed_out = true; return -1; }
     for (int i = 0; i < sx::kSize; ++i)
       if (!std::isfinite(y[i])) return flag_nonfinite(i, t);
-    models::plant_derivatives(P_, t, y, inputs, ydot);
+    try {
+      models::plant_derivatives(P_, t, y, inputs, ydot);
+    } catch (const std::exception& e) {
+      if (error.empty()) error = std::string("right-hand side threw: ") + e.what();
+      return -1;
+    }
+    for (const FaultParams* f : faults_) {
+      if (f->kind == FaultKind::slow_rhs) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      if (t < f->at_s) continue;
+      if (f->kind == FaultKind::rhs_nan) ydot[f->state] = std::numeric_limits<double>::quiet_NaN();
+      if (f->kind == FaultKind::rhs_error) return -1;  // the solver names it: ARK_UNREC_RHSFUNC_ERR
+    }
     for (int i = 0; i < sx::kSize; ++i)
       if (!std::isfinite(ydot[i])) return flag_nonfinite(i, t);
     return 0;
@@ -58,6 +85,14 @@ class PlantSystem final : public OdeSystem {
     return -1;  // unrecoverable: NaN must not stall the integrator into TOO_MUCH_WORK
   }
   const models::PlantParams& P_;
+  std::vector<const FaultParams*> faults_;
+  std::optional<Clock::time_point> deadline_;
+  unsigned calls_ = 0;
+};
+
+/// The wall-clock limit of a run was reached (run.timeout_s).
+struct Timeout : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 /// A periodic event source on the tick clock.
@@ -141,10 +176,38 @@ std::vector<std::string> time_history_columns(const Scenario& sc) {
   return c;
 }
 
-RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuiteParams& imu,
+RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::SuiteParams& imu,
                    std::uint64_t seed, RowSink* sink) {
   RunResult res;
   double t_now = 0;
+  std::optional<PlantSystem::Clock::time_point> deadline;
+  if (sc_in.run.timeout_s > 0)
+    deadline = PlantSystem::Clock::now() + std::chrono::duration_cast<PlantSystem::Clock::duration>(
+                                               std::chrono::duration<double>(sc_in.run.timeout_s));
+  auto timeout_message = [&] {
+    return "wall-clock limit run.timeout_s = " + std::to_string(sc_in.run.timeout_s) + " s reached at t=" +
+           std::to_string(t_now) + " s";
+  };
+  // Injected faults change a copy of the scenario; a run without faults uses the original.
+  std::vector<const FaultParams*> faults;
+  for (const FaultParams& f : sc_in.faults)
+    if (f.case_id == cs.id) faults.push_back(&f);
+  std::optional<Scenario> faulted;
+  const FaultParams* throw_fault = nullptr;
+  if (!faults.empty()) {
+    faulted.emplace(sc_in);
+    for (const FaultParams* f : faults) {
+      switch (f->kind) {
+        case FaultKind::step_limit: faulted->integrator.max_steps = 1; break;
+        case FaultKind::impossible_tolerance: faulted->integrator.rtol = 1e-30; faulted->integrator.atol = 1e-300; break;
+        case FaultKind::trim_fail: faulted->trim.max_iterations = 1; faulted->trim.tolerance = 1e-300; break;
+        case FaultKind::envelope: faulted->envelope.position_limit_m = Eigen::Vector3d::Constant(1e-3); break;
+        case FaultKind::controller_throw: throw_fault = f; break;
+        default: break;
+      }
+    }
+  }
+  const Scenario& sc = faulted ? *faulted : sc_in;
   try {
     const TickClock& clk = sc.clock;
     const TrimResult tr = trim(sc, cs.wind_mps);
@@ -198,7 +261,7 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
 
     // --- initial state: the trim, SAS engaged ---
     PlantState x = tr.x;
-    PlantSystem sys(sc.plant);
+    PlantSystem sys(sc.plant, faults, deadline);
     sys.inputs.surface_cmd = tr.surfaces;
     sys.inputs.wind_mps = cs.wind_mps;
     controllers::SasReference ref;
@@ -310,7 +373,10 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
 
       // 4. Sensors, then 5. the control computer.
       suite.update(k, truth);
+      if (deadline && PlantSystem::Clock::now() > *deadline) throw Timeout(timeout_message());
       if (control.due(k)) {
+        if (throw_fault && t_now >= throw_fault->at_s)
+          throw std::runtime_error("injected fault: the control law threw at t=" + std::to_string(t_now) + " s");
         // With the SAS off the computer holds the trim deflections of the record's start.
         const Eigen::Vector3d cmd = sas_on ? controllers::sas_step(sc.sas, ref, sas_state, suite.read(), wind_at(k), dt_control)
                                            : tr.surfaces;
@@ -380,6 +446,14 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
       try {
         integ->advance(clk.seconds(next), x.data());
       } catch (const SolverError&) {
+        if (sys.timed_out) throw Timeout(timeout_message());
+        if (!sys.error.empty()) {
+          res.status = RunStatus::error;
+          res.message = sys.error;
+          res.sim_s = t_now;
+          res.rhs_evals = integ->rhs_evals();
+          return res;
+        }
         if (sys.nonfinite_index >= 0) {
           res.status = RunStatus::nonfinite;
           res.message = std::string("state derivative or state ") + kStateNames[sys.nonfinite_index] +
@@ -394,6 +468,10 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
     }
     res.sim_s = clk.seconds(end_tick);
     res.rhs_evals = integ->rhs_evals();
+  } catch (const Timeout& e) {
+    res.status = RunStatus::timeout;
+    res.message = e.what();
+    res.sim_s = t_now;
   } catch (const SolverError& e) {
     res.status = RunStatus::solver_failure;
     res.message = e.what();

@@ -28,4 +28,12 @@ LinearSolver make_dense_solver(const Vector& y, const DenseMatrix& A, const Cont
   return s;
 }
 
+void keep_solver_message(int, const char* module, const char* function, char* msg, void* data) noexcept {
+  try {
+    auto& out = *static_cast<std::string*>(data);
+    out = std::string(module ? module : "") + " " + (function ? function : "") + ": " + (msg ? msg : "");
+  } catch (...) {  // out of memory while failing: the flag name alone will have to do
+  }
+}
+
 }  // namespace wtsim::sim

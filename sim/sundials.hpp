@@ -21,6 +21,11 @@ class SolverError : public std::runtime_error {
   double t_s, h_s;   ///< time and last step size when it failed
 };
 
+/// SUNDIALS error handler (the *SetErrHandlerFn signature): keeps the solver's message in the
+/// std::string `data` points to instead of printing it, so a failing run in a batch says why in
+/// its status and nothing else on stderr. Never throws (it is called from C).
+void keep_solver_message(int error_code, const char* module, const char* function, char* msg, void* data) noexcept;
+
 class Context {
  public:
   Context();

@@ -87,12 +87,14 @@ TrimResult trim(const Scenario& sc, double wind) {
   void* mem = KINCreate(ctx.get());
   if (!mem) throw SolverError("KINCreate", "KINCreate failed");
   struct Free { void* m; ~Free() { KINFree(&m); } } guard{mem};
+  std::string message;  // KINSOL's last error text
   auto check = [&](int flag, const char* call) {
     if (flag >= 0) return;
     const std::string name = take_name(KINGetReturnFlagName(flag));
     throw SolverError(name, std::string("trim at ") + std::to_string(wind) + " m/s: " + call +
-                                " returned " + name);
+                                " returned " + name + (message.empty() ? "" : " (" + message + ")"));
   };
+  check(KINSetErrHandlerFn(mem, keep_solver_message, &message), "KINSetErrHandlerFn");
   DenseMatrix J = make_dense_matrix(kUnknowns, ctx);
   LinearSolver ls = make_dense_solver(u, J, ctx);
   check(KINInit(mem, trim_residual, u.get()), "KINInit");

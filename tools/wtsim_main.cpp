@@ -3,16 +3,20 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <sstream>
+#include <tuple>
 
 #include "sim/io/csv.hpp"
 
 #include "sim/batch.hpp"
 #include "sim/calibration.hpp"
+#include "sim/merge.hpp"
 #include "sim/io/files.hpp"
 #include "sim/spec.hpp"
 #include "sim/stability.hpp"
@@ -48,6 +52,21 @@ std::vector<std::string> split_list(const std::string& s) {
   }
   if (!cur.empty()) out.push_back(cur);
   return out;
+}
+
+/// An integer option within [lo, hi], as "expected ..., found ...". CLI11's Range also says "not in
+/// range" for "abc", and its NonNegativeNumber prints the largest double as the bound.
+CLI::Validator integer_in(long long lo, long long hi = std::numeric_limits<long long>::max()) {
+  const bool open = hi == std::numeric_limits<long long>::max();
+  const std::string range = open ? ">= " + std::to_string(lo) : "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        long long v = 0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+        if (ec == std::errc() && end == text.data() + text.size() && v >= lo && v <= hi) return {};
+        return "expected an integer " + range + ", found \"" + text + "\"";
+      },
+      "INT " + range);
 }
 
 void print_trim_yaml(const wtsim::sim::TrimResult& t, const wtsim::sim::Scenario& sc) {
@@ -98,11 +117,26 @@ int main(int argc, char** argv) {
   add_common(run);
   run->add_option("--out", bo.out_dir, "output directory (default: results)");
   run->add_option("--cases", cases_arg, "comma list of case ids, '*' and '?' globs (e.g. 19-*,20-0?); default all");
-  run->add_option("--imu", imu_arg, "comma list of sensor variants (default: the config's run.imus)");
+  run->add_option("--imu", imu_arg, "comma list of sensor variants, or all (default: the config's run.imus)");
   run->add_option("--jobs", bo.jobs, "parallel runs (default 1); output is identical for any value")
-      ->check(CLI::Range(1, 256));
+      ->check(integer_in(1, 256));
   run->add_option("--seed", seed, "global seed (default: the config's run.seed); same seed, same bytes")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integer_in(0));
+  std::string shard_arg;
+  run->add_option("--shard", shard_arg,
+                  "K/N: fly only shard K of N (runs i with i mod N = K-1 of the batch sorted by case, then\n"
+                  "IMU), e.g. one per cluster job; join the N output directories with `wtsim merge`");
+
+  std::vector<std::string> merge_dirs;
+  std::string merge_out;
+  CLI::App* merge_cmd = app.add_subcommand("merge",
+      "Join the output directories of `wtsim run --shard K/N` (every K of one N, same config and seed)\n"
+      "into one: runs/* copied after checking each file's SHA-256 against its shard's manifest,\n"
+      "summary.csv rebuilt in the batch's order (byte-identical to an unsharded run), manifest.json last.\n"
+      "Exit code: 0 merged and every run ok, 1 merged but some run not ok, 2 the directories do not\n"
+      "make up one batch (a shard missing, twice, unfinished, from another config or seed).");
+  merge_cmd->add_option("dirs", merge_dirs, "the shard output directories")->required();
+  merge_cmd->add_option("--out", merge_out, "the merged output directory")->required();
 
   double wind = 0;
   CLI::App* trim_cmd = app.add_subcommand("trim",
@@ -139,7 +173,7 @@ int main(int argc, char** argv) {
   cal_cmd->add_option("data", cal_data, "rate-table CSV to calibrate from");
   cal_cmd->add_option("--out", cal_out, "write the result (CAL.yaml, or with --simulate the data CSV) here");
   cal_cmd->add_option("--simulate", cal_sim, "simulate the procedure with this sensor variant instead");
-  cal_cmd->add_option("--seed", cal_seed, "seed of the simulated procedure (default 1)")->check(CLI::NonNegativeNumber);
+  cal_cmd->add_option("--seed", cal_seed, "seed of the simulated procedure (default 1)")->check(integer_in(0));
   cal_cmd->add_option("--max-rate", proc.max_rate_deg_s, "largest table rate [deg/s] (default 10)")->check(CLI::PositiveNumber);
   cal_cmd->add_option("--step", proc.step_deg_s, "table rate step [deg/s] (default 2)")->check(CLI::PositiveNumber);
   cal_cmd->add_option("--record", proc.record_s, "record per setting [s] (default 10)")->check(CLI::PositiveNumber);
@@ -180,7 +214,7 @@ int main(int argc, char** argv) {
   sw_cmd->add_option("--bits", sw_bits, "comma list of word lengths (default: sweep.bits)");
   sw_cmd->add_option("--update-ms", sw_update, "comma list of update periods [ms] (default: sweep.update_ms)");
   sw_cmd->add_option("--seeds", sw_seeds, "seeds per combination (default: sweep.seeds)")->check(CLI::Range(1, 1000));
-  sw_cmd->add_option("--jobs", sw_jobs, "parallel runs (default 1)")->check(CLI::Range(1, 256));
+  sw_cmd->add_option("--jobs", sw_jobs, "parallel runs (default 1)")->check(integer_in(1, 256));
   sw_cmd->add_option("--out", sw_out, "output directory (default: sweep)");
 
   std::string rep_dir;
@@ -216,6 +250,20 @@ int main(int argc, char** argv) {
     const int rc = std::system(cmd.c_str());
     if (rc != 0) { std::cerr << "wtsim report: the report script failed (python3-matplotlib; run tools/setup)\n"; return 1; }
     return 0;
+  }
+  if (*merge_cmd) {
+    try {
+      const auto r = wtsim::sim::merge_shards(merge_dirs, merge_out);
+      std::cerr << "wtsim merge: " << r.summary_line << "\n";
+      std::cout << merge_out << "\n";
+      return r.not_ok ? 1 : 0;
+    } catch (const wtsim::sim::MergeError& e) {
+      std::cerr << "wtsim merge: " << e.what() << "\n";
+      return kExitUsage;
+    } catch (const std::exception& e) {
+      std::cerr << "wtsim merge: " << e.what() << "\n";
+      return 1;
+    }
   }
   if (*cal_cmd) {
     try {
@@ -421,6 +469,7 @@ int main(int argc, char** argv) {
   bo.seed = seed >= 0 ? static_cast<std::uint64_t>(seed) : sc.run.seed;
   bo.progress = isatty(STDERR_FILENO);
   try {
+    if (!shard_arg.empty()) std::tie(bo.shard_index, bo.shard_count) = wtsim::sim::parse_shard(shard_arg);
     wtsim::sim::select_runs(sc, bo);
   } catch (const std::invalid_argument& e) {
     std::cerr << "wtsim run: " << e.what() << "\n";

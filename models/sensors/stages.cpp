@@ -30,7 +30,7 @@ class Ideal final : public Stage {
 
 class Fog final : public Stage {
  public:
-  Fog(const FogParams& p, const TickClock& c, std::uint64_t seed) : p_(p), rng_(seed) {
+  Fog(const FogParams& p, const TickClock& c, std::uint64_t seed) : p_(p), lockin_(p), rng_(seed) {
     period_ = period_ticks(p.period_s, c, "fog_phase_modulated");
     sigma_ = p.period_s > 0 ? p.detector_noise_W_rtHz / std::sqrt(p.period_s) : 0.0;
   }
@@ -43,13 +43,14 @@ class Fog final : public Stage {
   Vec measure(const Vec& rate, bool noisy) {
     Vec o(rate.size());
     for (int i = 0; i < rate.size(); ++i) {
-      FogHarmonics h = fog_harmonics(p_, rate(i));
+      FogHarmonics h = lockin_.harmonics(rate(i));
       if (noisy && sigma_ > 0) { h.s1 += sigma_ * rng_.normal(); h.s2 += sigma_ * rng_.normal(); }
-      o(i) = fog_demodulate(p_, h);
+      o(i) = lockin_.demodulate(h);
     }
     return o;
   }
   FogParams p_;
+  FogLockIn lockin_;
   Rng rng_;
   double sigma_;
 };
@@ -375,6 +376,32 @@ double fog_demodulate(const FogParams& p, const FogHarmonics& h) {
   const double z = 2 * p.modulation_depth_rad;
   const double sin_part = h.s1 / std::cyl_bessel_j(1.0, z), cos_part = -h.s2 / std::cyl_bessel_j(2.0, z);
   return std::atan2(sin_part, cos_part) / fog_sagnac_scale(p);
+}
+
+FogLockIn::FogLockIn(const FogParams& p) {
+  K_ = fog_sagnac_scale(p);
+  const int N = p.samples_per_period;
+  const double P0 = p.source_power_W;
+  // S1 = (2/N) Σ (P0/2)(1 + cos(a_j − Δθ)) cos ph_j, S2 likewise with cos 2ph_j.
+  for (int j = 0; j < N; ++j) {
+    const double ph = 2 * M_PI * j / N;
+    const double a = 2 * p.modulation_depth_rad * std::cos(ph);
+    const double w1 = P0 * std::cos(ph) / N, w2 = P0 * std::cos(2 * ph) / N;
+    c1_[0] += w1; c1_[1] += w1 * std::cos(a); c1_[2] += w1 * std::sin(a);
+    c2_[0] += w2; c2_[1] += w2 * std::cos(a); c2_[2] += w2 * std::sin(a);
+  }
+  const double z = 2 * p.modulation_depth_rad;
+  J1_ = std::cyl_bessel_j(1.0, z);
+  J2_ = std::cyl_bessel_j(2.0, z);
+}
+
+FogHarmonics FogLockIn::harmonics(double rate) const {
+  const double d = K_ * rate, c = std::cos(d), s = std::sin(d);
+  return {c1_[0] + c1_[1] * c + c1_[2] * s, c2_[0] + c2_[1] * c + c2_[2] * s};
+}
+
+double FogLockIn::demodulate(const FogHarmonics& h) const {
+  return std::atan2(h.s1 / J1_, -h.s2 / J2_) / K_;
 }
 
 std::unique_ptr<Stage> make_stage(const StageParams& sp, const TickClock& clock, std::uint64_t seed) {

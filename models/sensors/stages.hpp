@@ -162,4 +162,20 @@ FogHarmonics fog_harmonics(const FogParams& p, double rate_rad_s);
 double fog_sagnac_scale(const FogParams& p);  ///< K [rad per rad/s] of eq. 1-1
 double fog_demodulate(const FogParams& p, const FogHarmonics& h);
 
+/// The same lock-in, factored for speed: with a_j = 2 m cos(p t_j), cos(a_j − Δθ) = cos a_j cos Δθ
+/// + sin a_j sin Δθ, so each sum over the N samples is a fixed combination of cos Δθ and sin Δθ
+/// whose coefficients depend only on the parameters. Two trigonometric calls per rate instead of
+/// 3N; equal to fog_harmonics up to rounding (tests/models/sensors/fog_test.cpp).
+class FogLockIn {
+ public:
+  explicit FogLockIn(const FogParams& p);
+  FogHarmonics harmonics(double rate_rad_s) const;
+  double demodulate(const FogHarmonics& h) const;  ///< as fog_demodulate, Bessel values cached
+
+ private:
+  double K_ = 0;          // Sagnac scale [rad per rad/s]
+  double c1_[3] = {}, c2_[3] = {};  // S = c[0] + c[1] cos Δθ + c[2] sin Δθ
+  double J1_ = 0, J2_ = 0;
+};
+
 }  // namespace wtsim::models::sensors

@@ -1,9 +1,11 @@
 #include "sim/config/load.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
 #include "sim/config/sensors_load.hpp"
+#include "sim/io/csv.hpp"
 #include "sim/io/sha256.hpp"
 
 namespace wtsim::sim {
@@ -13,6 +15,9 @@ namespace {
 using yamlcfg::Bounds;
 using yamlcfg::Map;
 constexpr double kRad = M_PI / 180.0;
+
+// A number in a message: "0.0050005", "1e-06", "30" (std::to_string would give "0.005000").
+std::string show(double v) { return io::format_number(v, 9); }
 
 models::AirframeParams load_airframe(Map m) {
   models::AirframeParams a;
@@ -34,11 +39,11 @@ models::AirframeParams load_airframe(Map m) {
   const Eigen::Vector3d ev = es.eigenvalues();
   if (!(ev.minCoeff() > 0))
     m.fail("inertia_kg_m2", "a positive-definite inertia tensor",
-           "principal moments " + std::to_string(ev(0)) + ", " + std::to_string(ev(1)) + ", " + std::to_string(ev(2)));
+           "principal moments " + show(ev(0)) + ", " + show(ev(1)) + ", " + show(ev(2)));
   // Triangle inequality of principal moments: a physical body has I1 + I2 >= I3.
   if (ev(0) + ev(1) < ev(2) * (1 - 1e-9))
     m.fail("inertia_kg_m2", "principal moments satisfying I1 + I2 >= I3 (a physical body)",
-           std::to_string(ev(0)) + " + " + std::to_string(ev(1)) + " < " + std::to_string(ev(2)));
+           show(ev(0)) + " + " + show(ev(1)) + " < " + show(ev(2)));
   m.done();
   return a;
 }
@@ -58,7 +63,7 @@ models::AeroParams load_aero(Map m) {
       {"Cn_beta", &x.Cn_beta}, {"Cn_p", &x.Cn_p}, {"Cn_r", &x.Cn_r}, {"Cn_da", &x.Cn_da}, {"Cn_dr", &x.Cn_dr}};
   // Every derivative is required: a missing one must not silently become zero.
   for (const F& f : fields) *f.v = d.num(f.name, Bounds::open(-100.0, 100.0));
-  if (x.CD0 < 0) d.fail("CD0", "a drag coefficient >= 0", std::to_string(x.CD0));
+  if (x.CD0 < 0) d.fail("CD0", "a drag coefficient >= 0", show(x.CD0));
   d.done();
   m.done();
   return a;
@@ -81,8 +86,8 @@ models::CableParams load_cable(Map m, const std::string& name, const models::Air
   for (const char* k : {"anchor1_m", "anchor2_m"}) {
     const Eigen::Vector3d& a = std::string(k) == "anchor1_m" ? c.anchor1_T : c.anchor2_T;
     if (a.norm() <= r_model)
-      m.fail(k, "an anchor outside the model (more than " + std::to_string(r_model) + " m from the tunnel centre)",
-             std::to_string(a.norm()) + " m");
+      m.fail(k, "an anchor outside the model (more than " + show(r_model) + " m from the tunnel centre)",
+             show(a.norm()) + " m from it");
   }
   if (c.kind == models::CableKind::pulley) {
     c.rest_length1_m = m.num("rest_length_m", l1 + l2, Bounds::positive());
@@ -126,11 +131,14 @@ std::string loaded_dir(const std::string& path) {
 }
 
 Tick whole_ticks(Map& m, const std::string& key, double seconds, const TickClock& clk, double min_s = 0) {
+  // The minimum first: a duration shorter than one tick is "too short", not "a fraction of a tick".
+  if (seconds < min_s)
+    m.fail(key, "at least " + show(min_s) + " s" + (min_s == clk.tick_s ? " (one clock tick)" : ""),
+           show(seconds) + " s");
   Tick t;
   if (!clk.to_ticks(seconds, t))
-    m.fail(key, "a whole number of clock ticks (tick_s = " + std::to_string(clk.tick_s) + " s)",
-           std::to_string(seconds) + " s");
-  if (seconds < min_s) m.fail(key, "at least " + std::to_string(min_s) + " s", std::to_string(seconds) + " s");
+    m.fail(key, "a whole number of clock ticks (tick_s = " + show(clk.tick_s) + " s)",
+           show(seconds) + " s (" + show(seconds / clk.tick_s) + " ticks)");
   return t;
 }
 
@@ -186,8 +194,8 @@ CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::strin
     s.sas_off_s = r.num("sas_off_s", Bounds::nonnegative());
     whole_ticks(r.src("sas_off_s"), "sas_off_s", *s.sas_off_s, clk);
     if (response && *s.sas_off_s > s.input_start_s)
-      r.src("sas_off_s").fail("sas_off_s", "control OFF at or before the input starts (" + std::to_string(s.input_start_s) + " s)",
-                              std::to_string(*s.sas_off_s) + " s");
+      r.src("sas_off_s").fail("sas_off_s", "control OFF at or before the input starts (" + show(s.input_start_s) + " s)",
+                              show(*s.sas_off_s) + " s");
   }
   if (c.has("sas_on_s")) {
     s.sas_on_s = c.num("sas_on_s", Bounds::nonnegative());
@@ -200,8 +208,8 @@ CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::strin
     whole_ticks(c, "ramp_start_s", s.ramp_start_s, clk);
     whole_ticks(c, "ramp_duration_s", s.ramp_duration_s, clk);
     if (s.ramp_start_s + s.ramp_duration_s > s.duration_s + 1e-12)
-      c.fail("ramp_duration_s", "a ramp that ends within duration_s (" + std::to_string(s.duration_s) + " s)",
-             "ends at " + std::to_string(s.ramp_start_s + s.ramp_duration_s) + " s");
+      c.fail("ramp_duration_s", "a ramp that ends within duration_s (" + show(s.duration_s) + " s)",
+             "ends at " + show(s.ramp_start_s + s.ramp_duration_s) + " s");
   } else {
     s.wind_end_mps = s.wind_mps;
   }
@@ -262,8 +270,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     const Eigen::Vector3d half(0.5 * sc.tunnel.width_m * 1e9, 0.5 * sc.tunnel.width_m, 0.5 * sc.tunnel.height_m);
     for (int i = 1; i < 3; ++i)
       if (sc.envelope.position_limit_m(i) >= half(i))
-        e.fail("position_limit_m", "limits inside the test section (|y| < " + std::to_string(half(1)) +
-               " m, |z| < " + std::to_string(half(2)) + " m)", std::to_string(sc.envelope.position_limit_m(i)) + " m");
+        e.fail("position_limit_m", "limits inside the test section (|y| < " + show(half(1)) +
+               " m, |z| < " + show(half(2)) + " m)", show(sc.envelope.position_limit_m(i)) + " m");
     e.done();
   }
   {
@@ -318,6 +326,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     for (const auto& n : sc.run.imus)
       if (!sc.imus.count(n)) run.fail("imus", "names of variants defined under imus:", "\"" + n + "\"");
     if (sc.run.imus.empty()) run.fail("imus", "at least one sensor variant", "an empty list");
+    sc.run.timeout_s = run.num("timeout_s", 0.0, Bounds::nonnegative());
     run.done();
   }
   if (r.has("sweep")) {
@@ -328,7 +337,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     if (s.has("bits")) {
       sc.sweep.bits.clear();
       for (double b : s.num_list("bits", 1, 64, Bounds::closed(2, 24))) {
-        if (b != std::floor(b)) s.fail("bits", "whole numbers of bits", std::to_string(b));
+        if (b != std::floor(b)) s.fail("bits", "whole numbers of bits", show(b));
         sc.sweep.bits.push_back(static_cast<int>(b));
       }
     }
@@ -336,7 +345,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
       sc.sweep.update_s.clear();
       for (double u : s.num_list("update_ms", 1, 64, Bounds::positive())) {
         Tick t;
-        if (!sc.clock.to_ticks(u / 1000, t)) s.fail("update_ms", "periods that are whole numbers of ticks", std::to_string(u) + " ms");
+        if (!sc.clock.to_ticks(u / 1000, t)) s.fail("update_ms", "periods that are whole numbers of ticks", show(u) + " ms");
         sc.sweep.update_s.push_back(u / 1000);
       }
     }
@@ -356,8 +365,40 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
       defaults->done();
     }
   }
+  if (r.has("faults")) {
+    // Test-only: deliberate faults in named cases (README "Contained failures").
+    static const std::vector<std::string> kinds = {"rhs_nan", "rhs_error", "step_limit", "impossible_tolerance",
+                                                   "trim_fail", "envelope", "controller_throw", "slow_rhs"};
+    for (Map f : r.map_list("faults")) {
+      FaultParams fp;
+      fp.case_id = f.str("case");
+      bool known = false;
+      for (const auto& c : sc.cases) known = known || c.id == fp.case_id;
+      if (!known) f.fail("case", "the id of a case under cases:", "\"" + fp.case_id + "\"");
+      const std::string k = f.choice("kind", kinds);
+      fp.kind = static_cast<FaultKind>(std::find(kinds.begin(), kinds.end(), k) - kinds.begin());
+      fp.at_s = f.num("at_s", 0.0, Bounds::nonnegative());
+      fp.state = static_cast<int>(f.integer("state", 11, 0, models::sx::kSize - 1));
+      f.done();
+      sc.faults.push_back(fp);
+    }
+  }
   r.done();
   return sc;
+}
+
+const char* to_string(FaultKind k) {
+  switch (k) {
+    case FaultKind::rhs_nan: return "rhs_nan";
+    case FaultKind::rhs_error: return "rhs_error";
+    case FaultKind::step_limit: return "step_limit";
+    case FaultKind::impossible_tolerance: return "impossible_tolerance";
+    case FaultKind::trim_fail: return "trim_fail";
+    case FaultKind::envelope: return "envelope";
+    case FaultKind::controller_throw: return "controller_throw";
+    case FaultKind::slow_rhs: return "slow_rhs";
+  }
+  return "?";
 }
 
 const char* to_string(SurfaceSel s) {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "sim/io/csv.hpp"
+
 namespace wtsim::sim {
 
 namespace {
@@ -9,6 +11,9 @@ namespace {
 using yamlcfg::Bounds;
 using yamlcfg::Map;
 namespace ss = models::sensors;
+
+// A number in a message: "0.0050005", "1e-06" (std::to_string would give "0.005000").
+std::string show(double v) { return io::format_number(v, 9); }
 
 struct Unit {
   std::string suffix;  ///< "deg_s", "g", "deg", "m"
@@ -101,10 +106,10 @@ ss::StageParams load_output(Map& s, const Unit& u, Flow& f, const TickClock& clo
   ss::OutputParams p;
   p.period_s = s.num("period_s", 0.0, Bounds::nonnegative());
   p.latency_s = s.num("latency_s", 0.0, Bounds::nonnegative());
-  if (p.latency_s > 0 && p.period_s == 0) s.fail("latency_s", "a latency only with an update period_s", std::to_string(p.latency_s) + " s");
+  if (p.latency_s > 0 && p.period_s == 0) s.fail("latency_s", "a latency only with an update period_s", show(p.latency_s) + " s");
   {
     Tick t;
-    if (!clock.to_ticks(p.latency_s, t)) s.fail("latency_s", "a whole number of clock ticks", std::to_string(p.latency_s) + " s");
+    if (!clock.to_ticks(p.latency_s, t)) s.fail("latency_s", "a whole number of clock ticks", show(p.latency_s) + " s");
   }
   const bool has_bits = s.has("bits"), has_lsb = s.has("lsb_" + u.suffix);
   if (has_bits && has_lsb) s.fail("lsb_" + u.suffix, "either bits (with range) or an LSB", "both");
@@ -150,7 +155,7 @@ ss::StageParams load_analog(Map& s, const Flow& f) {
     p.order = static_cast<int>(fl.integer("order", 1, 10));
     p.cutoff_hz = fl.num("cutoff_hz", Bounds::positive());
     if (p.cutoff_hz * p.period_s > 0.25)
-      fl.fail("cutoff_hz", "a cutoff below a quarter of the line's sample rate (1/period_s)", std::to_string(p.cutoff_hz) + " Hz");
+      fl.fail("cutoff_hz", "a cutoff below a quarter of the line's sample rate (1/period_s)", show(p.cutoff_hz) + " Hz");
     fl.done();
   }
   return p;
@@ -211,7 +216,7 @@ ss::StageParams load_computer(Map& s, const Unit& u, Flow& f, const std::string&
       // Eq. 15: x = F⁻¹ (λ − Δ); least-squares pseudo-inverse (FᵀF)⁻¹Fᵀ for a redundant set (q > 3).
       Eigen::JacobiSVD<ss::Mat> svd(F);
       const double cond = svd.singularValues()(0) / svd.singularValues()(svd.singularValues().size() - 1);
-      if (!(cond < 1e8)) c.fail(f.volts ? "F_V_per_" + u.suffix : "matrix", "a well-conditioned F", "condition number " + std::to_string(cond));
+      if (!(cond < 1e8)) c.fail(f.volts ? "F_V_per_" + u.suffix : "matrix", "a well-conditioned F", "condition number " + show(cond));
       const ss::Mat pinv = F.completeOrthogonalDecomposition().pseudoInverse();
       // F maps config units to the signal: in SI, x_SI = to_si · F⁺ (λ − Δ) when λ is volts;
       // for a digital signal (already SI) F is dimensionless.
@@ -254,7 +259,7 @@ models::ChainParams load_chain(Map m, models::ChainQuantity q, const TickClock& 
       Tick tk;
       const double per = s.num("period_s", Bounds::nonnegative());
       if (per > 0 && !clock.to_ticks(per, tk))
-        s.fail("period_s", "a whole number of clock ticks (tick_s = " + std::to_string(clock.tick_s) + " s)", std::to_string(per) + " s");
+        s.fail("period_s", "a whole number of clock ticks (tick_s = " + show(clock.tick_s) + " s)", show(per) + " s");
     }
     s.done();
   }

@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
+#include <optional>
 #include <sstream>
 #include <system_error>
 #include <unordered_map>
@@ -25,6 +25,9 @@ namespace {
 
 constexpr int kMaxDepth = 64;                 // the root mapping is level 1
 constexpr std::size_t kMaxNodes = 1'000'000;  // over all files and overrides, aliases expanded
+// The real config files are a few KB. The cap bounds what the parser may allocate, and is
+// checked before anything is read, so a huge or endless file is refused at once.
+constexpr std::uintmax_t kMaxFileBytes = 4u << 20;
 constexpr std::size_t kMaxShown = 60;         // longest scalar text repeated in a message
 
 // ---------------------------------------------------------------------------------------------
@@ -180,6 +183,16 @@ std::string compose(const Mark& mark, const std::string& key_path, const std::st
   return to_string(mark) + ": " + (key_path.empty() ? "" : key_path + ": ") + detail;
 }
 
+std::string too_many_nodes() {
+  const std::string n = std::to_string(kMaxNodes);
+  return "expected at most " + n + " YAML nodes, found more than " + n + " (aliases count at every use)";
+}
+
+std::string too_deep(const std::string& note) {
+  const std::string n = std::to_string(kMaxDepth);
+  return "expected nesting of at most " + n + " levels, found a value nested deeper than " + n + " levels" + note;
+}
+
 [[noreturn]] void fail_value(const Value& v, const std::string& path, const std::string& expected,
                              const std::string& found) {
   throw ConfigError(v.mark, path, "expected " + expected + ", found " + found);
@@ -307,6 +320,7 @@ class Converter {
 
  private:
   std::size_t count(const YAML::Node& y, int depth, std::size_t budget);
+  void note_overflow();
   Value convert(const YAML::Node& y, int depth);
   void check_tag(const YAML::Node& y, const Mark& mark) const;
   void open(const YAML::Node& y, const Mark& mark);
@@ -318,16 +332,38 @@ class Converter {
   // Collections on the current path. yaml-cpp resolves `&x [*x]` into a node that contains
   // itself, so an alias naming an open collection would recurse forever.
   std::vector<YAML::Node> open_;
+  // count()'s walk: the path to the node being counted, and where the budget ran out.
+  struct Level {
+    std::size_t path_len;  // count_path_'s length with this level's "key" or "[i]" appended
+    bool index;
+    YAML::Mark mark;
+  };
+  std::string count_path_;
+  std::vector<Level> count_levels_;
+  std::optional<std::pair<std::string, YAML::Mark>> overflow_;
 };
 
 Value Converter::run(const YAML::Node& node) {
   // Count before copying, so that an alias bomb is refused without first allocating a million
   // nodes. convert() counts again, as a safety net; keys are not counted by either.
   const std::size_t budget = kMaxNodes - node_count_;
-  if (count(node, base_depth_, budget) > budget)
-    throw ConfigError(source_.at(node.Mark()), path_,
-                      "more than " + std::to_string(kMaxNodes) + " YAML nodes (aliases count at every use)");
+  count_path_ = path_;
+  if (count(node, base_depth_, budget) > budget) {
+    if (overflow_) throw ConfigError(source_.at(overflow_->second), overflow_->first, too_many_nodes());
+    throw ConfigError(source_.at(node.Mark()), path_, too_many_nodes());
+  }
   return convert(node, base_depth_);
+}
+
+// Where the count went over: the mapping keys down to the first sequence index, e.g. cases[3] or
+// the anchored entry of an alias bomb that expands past the limit, rather than the long index
+// chain inside it where the count happened to run out.
+void Converter::note_overflow() {
+  if (overflow_ || count_levels_.empty()) return;
+  std::size_t cut = 0;
+  while (cut + 1 < count_levels_.size() && !count_levels_[cut + 1].index) ++cut;
+  if (count_levels_[0].index) cut = 0;
+  overflow_.emplace(count_path_.substr(0, count_levels_[cut].path_len), count_levels_[cut].mark);
 }
 
 // Nodes that `y` expands to, stopping once over `budget`. Too deep or cyclic parts are not
@@ -339,9 +375,20 @@ std::size_t Converter::count(const YAML::Node& y, int depth, std::size_t budget)
     if (o.is(y)) return n;
   open_.push_back(y);
   const bool is_map = y.IsMap();
-  for (auto it = y.begin(); it != y.end() && n <= budget; ++it) {
+  const std::size_t len = count_path_.size();
+  std::size_t i = 0;
+  for (auto it = y.begin(); it != y.end() && n <= budget; ++it, ++i) {
     const auto item = *it;  // a copy: yaml-cpp's iterator hands out temporaries
-    n += count(is_map ? item.second : item, depth + 1, budget - n);
+    const YAML::Node child = is_map ? item.second : item;
+    if (is_map)
+      count_path_ = join_key(count_path_, item.first.IsScalar() ? item.first.Scalar() : std::string("?"));
+    else
+      count_path_ += "[" + std::to_string(i) + "]";
+    count_levels_.push_back(Level{count_path_.size(), !is_map, child.Mark()});
+    n += count(child, depth + 1, budget - n);
+    if (n > budget) note_overflow();
+    count_levels_.pop_back();
+    count_path_.resize(len);
   }
   open_.pop_back();
   return n;
@@ -357,17 +404,19 @@ void Converter::check_tag(const YAML::Node& y, const Mark& mark) const {
 
 void Converter::open(const YAML::Node& y, const Mark& mark) {
   for (const YAML::Node& o : open_)
-    if (o.is(y)) throw ConfigError(mark, path_, "alias cycle (an alias refers to a node that contains it)");
+    if (o.is(y))
+      throw ConfigError(mark, path_,
+                        "expected a value that does not contain itself, found an alias cycle (an alias refers "
+                        "to a node that contains it)");
   open_.push_back(y);
 }
 
 Value Converter::convert(const YAML::Node& y, int depth) {
   const Mark mark = source_.at(y.Mark());
   if (++node_count_ > kMaxNodes)
-    throw ConfigError(mark, path_,
-                      "more than " + std::to_string(kMaxNodes) + " YAML nodes (aliases count at every use)");
+    throw ConfigError(mark, path_, too_many_nodes());
   if (depth > kMaxDepth)
-    throw ConfigError(mark, path_, "nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    throw ConfigError(mark, path_, too_deep(""));
   check_tag(y, mark);
 
   Value v;
@@ -458,7 +507,7 @@ auto with_yaml_errors(const Source& source, const std::string& key_path, F&& f) 
     return f();
   } catch (const YAML::DeepRecursion& e) {
     throw ConfigError(source.at(e.mark), key_path,
-                      "nested deeper than " + std::to_string(kMaxDepth) + " levels (YAML parser gave up)");
+                      too_deep(" (the YAML parser gave up)"));
   } catch (const YAML::ParserException& e) {
     throw ConfigError(source.at(e.mark), key_path, "YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
@@ -466,13 +515,19 @@ auto with_yaml_errors(const Source& source, const std::string& key_path, F&& f) 
   }
 }
 
-// The first document of `text`. It is parsed from memory (the same YAML::Load that
-// YAML::LoadFile runs) so that the digest covers exactly the bytes that were parsed.
+// The first document of a --set value (text from the command line, not a file).
 YAML::Node parse_document(const std::string& text, const Source& source, const std::string& key_path) {
   return with_yaml_errors(source, key_path, [&] {
     std::istringstream in(text);
     return YAML::Load(in);
   });
+}
+
+// The first document of a config file. Files are parsed by YAML::LoadFile only (yaml-cpp 0.7's
+// multi-document loader can exhaust memory on some one-byte inputs), after read_bytes() has
+// checked the size; the digest covers the bytes read there, the same file.
+YAML::Node parse_file(const std::string& name, const Source& source) {
+  return with_yaml_errors(source, "", [&] { return YAML::LoadFile(name); });
 }
 
 // Refuses a second document, which YAML::Load would drop silently. Called after the root's type
@@ -491,6 +546,14 @@ void check_single_document(const std::string& text, const Source& source, const 
                       "expected a single YAML document, found a second one");
 }
 
+std::string mebibytes(std::uintmax_t bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f MiB", static_cast<double>(bytes) / (1u << 20));
+  return buf;
+}
+
+// The file's bytes, refusing anything but a regular file of at most kMaxFileBytes before reading
+// (a device such as /dev/zero or a FIFO would otherwise be read without end).
 std::string read_bytes(const std::string& name, const Mark& site, const std::string& site_path) {
   std::error_code ec;
   const auto status = fs::status(name, ec);
@@ -498,11 +561,38 @@ std::string read_bytes(const std::string& name, const Mark& site, const std::str
     throw ConfigError(site, site_path, "cannot open " + quote_whole(name) + ": no such file");
   if (fs::is_directory(status))
     throw ConfigError(site, site_path, "cannot open " + quote_whole(name) + ": a directory");
+  if (!fs::is_regular_file(status))
+    throw ConfigError(site, site_path,
+                      "expected a regular file, found " + quote_whole(name) + ", a device, socket or pipe");
+  // An included file's error points at its include line, so it names the file too.
+  const std::string which = site.file == name ? "" : " in " + quote_whole(name);
+  const std::string expected = "expected a config file of at most " + std::to_string(kMaxFileBytes >> 20) + " MiB";
+  const std::uintmax_t size = fs::file_size(name, ec);
+  if (!ec && size > kMaxFileBytes) throw ConfigError(site, site_path, expected + ", found " + mebibytes(size) + which);
   std::ifstream in(name, std::ios::binary);
   if (!in) throw ConfigError(site, site_path, "cannot open " + quote_whole(name) + ": not readable");
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Bounded also if the file grows after the size check.
+  std::string bytes;
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    bytes.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (bytes.size() > kMaxFileBytes)
+      throw ConfigError(site, site_path, expected + ", found a larger file (it grew while being read)" + which);
+  }
   if (in.bad()) throw ConfigError(site, site_path, "cannot read " + quote_whole(name));
   return bytes;
+}
+
+// A null root as the user wrote it: "~", "null", or junk such as a lone "," that yaml-cpp
+// reads as an empty value, which "found null" alone would not explain.
+std::string null_text(const std::string& bytes, const YAML::Mark& mark) {
+  if (mark.pos < 0 || static_cast<std::size_t>(mark.pos) >= bytes.size()) return "null";
+  const std::size_t from = static_cast<std::size_t>(mark.pos);
+  std::string text = bytes.substr(from, std::min(bytes.find('\n', from), bytes.size()) - from);
+  if (const std::size_t hash = text.find(" #"); hash != std::string::npos) text.resize(hash);
+  while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) text.pop_back();
+  if (text.empty()) return "null";
+  return quote(text) + " (which YAML reads as null)";
 }
 
 // Same file reached by different spellings must compare equal for the cycle check.
@@ -550,7 +640,8 @@ Value Loader::load_file(const std::string& name, const Mark& site, const std::st
     if (open_files_[i].first != id) continue;
     std::string chain;
     for (std::size_t j = i; j < open_files_.size(); ++j) chain += open_files_[j].second + " -> ";
-    throw ConfigError(site, site_path, "include cycle: " + chain + name);
+    throw ConfigError(site, site_path,
+                      "expected a file that is not already being read, found an include cycle: " + chain + name);
   }
   if (const auto it = done_files_.find(id); it != done_files_.end())
     throw ConfigError(
@@ -563,14 +654,15 @@ Value Loader::load_file(const std::string& name, const Mark& site, const std::st
                           std::to_string(bytes.size()) + ":" + bytes + "\n";
 
   const Source source{name, false};
-  const YAML::Node doc = parse_document(bytes, source, "");
+  const YAML::Node doc = parse_file(name, source);
   if (!doc.IsMap()) {
     const std::string expected = "expected a mapping at the root, found ";
     if (doc.IsNull() && doc.Mark().line < 0)
       throw ConfigError(Mark{name, 1, 1}, "", expected + "an empty document");
-    const char* found = doc.IsNull() ? "null" : doc.IsSequence() ? "a sequence" : nullptr;
+    if (doc.IsNull())
+      throw ConfigError(source.at(doc.Mark()), "", expected + null_text(bytes, doc.Mark()));
     throw ConfigError(source.at(doc.Mark()), "",
-                      expected + (found ? std::string(found) : "the scalar " + quote(doc.Scalar())));
+                      expected + (doc.IsSequence() ? std::string("a sequence") : "the scalar " + quote(doc.Scalar())));
   }
   check_single_document(bytes, source, "");
 
@@ -660,19 +752,26 @@ Value& Loader::step_into(Value& parent, const Step& step, std::string& shown, co
     shown = join_key(shown, step.key);
     if (parent.kind != Value::Kind::mapping)
       throw ConfigError(at, shown,
-                        "unknown key path (" + parent_name + " is " + describe(parent) + ", not a mapping)");
-    for (Entry& e : parent.entries)
+                        "unknown key path: expected " + parent_name + " to be a mapping, found " + describe(parent));
+    std::vector<std::string> keys;  // for the message; a few are enough to spot a typo
+    for (Entry& e : parent.entries) {
       if (e.key == step.key) return e.value;
-    throw ConfigError(at, shown, "unknown key path (" + parent_name + " has no key " + quote(step.key) + ")");
+      if (keys.size() < 20) keys.push_back(shorten(e.key));
+      else if (keys.size() == 20) keys.push_back("...");
+    }
+    throw ConfigError(at, shown,
+                      "unknown key path: expected a key of " + parent_name + " (one of: " + join_list(keys) +
+                          "), found " + quote(step.key));
   }
   shown += "[" + std::to_string(step.index) + "]";
   if (parent.kind != Value::Kind::sequence)
     throw ConfigError(at, shown,
-                      "unknown key path (" + parent_name + " is " + describe(parent) + ", not a sequence)");
+                      "unknown key path: expected " + parent_name + " to be a sequence, found " + describe(parent));
   if (step.index >= parent.items.size())
     throw ConfigError(at, shown,
-                      "unknown key path (" + parent_name + " has " +
-                          count_items(parent.items.size(), "element", "elements") + ")");
+                      "unknown key path: expected an index below " + std::to_string(parent.items.size()) + " (" +
+                          parent_name + " has " + count_items(parent.items.size(), "element", "elements") +
+                          "), found " + std::to_string(step.index));
   return parent.items[step.index];
 }
 
@@ -693,8 +792,8 @@ void Loader::apply_override(Value& root, const std::string& text) {
       leaf.is_index ? shown + "[" + std::to_string(leaf.index) + "]" : join_key(shown, leaf.key);
   if (!leaf.is_index && parent->kind != Value::Kind::mapping)
     throw ConfigError(at, leaf_path,
-                      "unknown key path (" + (shown.empty() ? std::string("the root") : shown) + " is " +
-                          describe(*parent) + ", not a mapping)");
+                      "unknown key path: expected " + (shown.empty() ? std::string("the root") : shown) +
+                          " to be a mapping, found " + describe(*parent));
 
   const std::string value_text = text.substr(eq + 1);
   const YAML::Node y = parse_document(value_text, source, leaf_path);

@@ -126,7 +126,8 @@ struct Loaded {
 /// parsed as a YAML scalar or flow node (`x=[1, 2, 3]`), the parent a.b (which may index into
 /// sequences: `cases[2].amplitude_deg=3`) must exist and be a mapping, and the leaf key may be
 /// new (so that done() reports a misspelt one, located at the --set text).
-/// Rejected, as ConfigError: unreadable files, YAML syntax errors, more than one document, a
+/// Rejected, as ConfigError: unreadable files, anything but a regular file, a file over 4 MiB
+/// (checked before it is read), YAML syntax errors, more than one document, a
 /// root that is not a mapping, duplicate keys at any depth, non-scalar keys, YAML tags, nesting
 /// deeper than 64 levels, more than 1,000,000 nodes (aliases counted at every use), alias cycles.
 Loaded load(const std::string& path, const std::vector<std::string>& overrides = {});

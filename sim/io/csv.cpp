@@ -124,4 +124,43 @@ void CsvWriter::emit() {
   cells_ = 0;
 }
 
+std::vector<std::string> csv_records(std::string_view text) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (ch == '"') quoted = !quoted;  // a doubled quote toggles twice: still inside
+    if (!quoted && (ch == '\n' || ch == '\r')) {
+      if (ch == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+      out.push_back(std::move(cur));
+      cur.clear();
+      continue;
+    }
+    cur += ch;
+  }
+  if (!cur.empty()) out.push_back(std::move(cur));
+  return out;
+}
+
+std::vector<std::string> csv_fields(std::string_view rec) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < rec.size(); ++i) {
+    const char ch = rec[i];
+    if (quoted) {
+      if (ch == '"' && i + 1 < rec.size() && rec[i + 1] == '"') { out.back() += '"'; ++i; }
+      else if (ch == '"') quoted = false;
+      else out.back() += ch;
+    } else if (ch == '"') {
+      quoted = true;
+    } else if (ch == ',') {
+      out.emplace_back();
+    } else {
+      out.back() += ch;
+    }
+  }
+  return out;
+}
+
 }  // namespace wtsim::io

@@ -90,4 +90,11 @@ class CsvWriter {
   bool header_done_ = false;
 };
 
+/// Splits CSV text into records, each without its line end; a line end inside a quoted field
+/// belongs to the field (RFC 4180). The reading side of CsvWriter, for merging summaries.
+std::vector<std::string> csv_records(std::string_view text);
+
+/// The fields of one record, unquoted ("a ""b""" -> a "b").
+std::vector<std::string> csv_fields(std::string_view record);
+
 }  // namespace wtsim::io

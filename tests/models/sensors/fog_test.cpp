@@ -139,5 +139,19 @@ TEST(FogStage, NoiseFreeStageIsTheInverseFunction) {
   EXPECT_NEAR(s->out()(2), 1.7, 1e-9) << "channel 2 rate";
 }
 
+// The factored lock-in is an algebraic identity of the direct sum (cos(a − d) expanded), so the
+// two agree to rounding: 1e-12 of the harmonic's scale P0 over ±full Sagnac range.
+TEST(FogHarmonicsTest, FactoredLockInEqualsTheDirectSum) {
+  const FogParams p = fog();
+  const FogLockIn L(p);
+  const double K = fog_sagnac_scale(p);
+  for (double dtheta = -3.0; dtheta <= 3.0; dtheta += 0.0137) {
+    const FogHarmonics a = fog_harmonics(p, dtheta / K), b = L.harmonics(dtheta / K);
+    EXPECT_NEAR(b.s1, a.s1, 1e-12 * p.source_power_W) << dtheta;
+    EXPECT_NEAR(b.s2, a.s2, 1e-12 * p.source_power_W) << dtheta;
+    EXPECT_NEAR(L.demodulate(b), fog_demodulate(p, a), 1e-12) << dtheta;
+  }
+}
+
 }  // namespace
 }  // namespace wtsim::models::sensors

@@ -386,6 +386,27 @@ TEST_F(YamlReaderTest, MissingFile) {
   EXPECT_EQ(error_of([&] { load(f); }), f + ": cannot open \"" + f + "\": no such file");
 }
 
+TEST_F(YamlReaderTest, FileOverTheSizeCapIsRefusedUnread) {
+  // 5 MiB of comments: valid YAML, refused by its size alone (the cap is 4 MiB per file).
+  const std::string big = write("big.yaml", std::string(5u << 20, '#'));
+  EXPECT_EQ(error_of([&] { load(big); }), big + ": expected a config file of at most 4 MiB, found 5.0 MiB");
+  // An included file's error points at its include line and names the file.
+  const std::string top = write("top.yaml", "a: 1\ninclude: big.yaml\n");
+  EXPECT_EQ(error_of([&] { load(top); }),
+            top + ":2:10: include: expected a config file of at most 4 MiB, found 5.0 MiB in \"" + big + "\"");
+}
+
+TEST_F(YamlReaderTest, DeviceIsNotReadAsAFile) {
+  // /dev/zero would never end; it is refused before reading.
+  EXPECT_EQ(error_of([&] { load("/dev/zero"); }),
+            "/dev/zero: expected a regular file, found \"/dev/zero\", a device, socket or pipe");
+}
+
+TEST_F(YamlReaderTest, NullRootShowsWhatWasWritten) {
+  const std::string f = write("comma.yaml", ",\n");
+  EXPECT_EQ(error_of([&] { load(f); }), f + ":1:1: expected a mapping at the root, found \",\" (which YAML reads as null)");
+}
+
 TEST_F(YamlReaderTest, SecondDocumentIsAnError) {
   const std::string f = write("two.yaml", "a: 1\n---\nb: 2\n");
   EXPECT_TRUE(HasParts(error_of([&] { load(f); }),
@@ -409,7 +430,8 @@ TEST_F(YamlReaderTest, DeepNestingIsAConfigError) {
   const std::string f = write("deep.yaml", "a: " + std::string(200, '[') + std::string(200, ']') + "\n");
   std::string path = "a";
   for (int i = 0; i < 63; ++i) path += "[0]";
-  EXPECT_EQ(error_of([&] { load(f); }), f + ":1:67: " + path + ": nested deeper than 64 levels");
+  EXPECT_EQ(error_of([&] { load(f); }),
+            f + ":1:67: " + path + ": expected nesting of at most 64 levels, found a value nested deeper than 64 levels");
 
   // Deeper than yaml-cpp's own guard (2000): refused by the parser, still a ConfigError.
   const std::string g = write("deeper.yaml", "a: " + std::string(5000, '[') + std::string(5000, ']') + "\n");
@@ -420,10 +442,12 @@ TEST_F(YamlReaderTest, SelfReferencingAliasIsAConfigError) {
   // yaml-cpp registers the anchor before the sequence content, so *x is the sequence itself.
   const std::string f = write("alias.yaml", "a: &x [*x]\n");
   EXPECT_EQ(error_of([&] { load(f); }),
-            f + ":1:4: a[0]: alias cycle (an alias refers to a node that contains it)");
+            f + ":1:4: a[0]: expected a value that does not contain itself, found an alias cycle (an alias refers to a "
+                "node that contains it)");
   const std::string g = write("alias_map.yaml", "b: &y {c: *y}\n");
   EXPECT_EQ(error_of([&] { load(g); }),
-            g + ":1:4: b.c: alias cycle (an alias refers to a node that contains it)");
+            g + ":1:4: b.c: expected a value that does not contain itself, found an alias cycle (an alias refers to a "
+                "node that contains it)");
 }
 
 TEST_F(YamlReaderTest, HarmlessAliasIsExpanded) {
@@ -443,7 +467,9 @@ TEST_F(YamlReaderTest, ExponentialAliasExpansionHitsTheNodeLimit) {
     text += "]\n";
   }
   const std::string f = write("laughs.yaml", text);
-  EXPECT_TRUE(HasParts(error_of([&] { load(f); }), {f + ":", "more than 1000000 YAML nodes"}));
+  // Reported at the first key whose value expands past the limit: f (10^6 nodes and more).
+  EXPECT_EQ(error_of([&] { load(f); }),
+            f + ":6:4: f: expected at most 1000000 YAML nodes, found more than 1000000 (aliases count at every use)");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -488,7 +514,8 @@ TEST_F(YamlReaderTest, IncludeCycle) {
   const std::string b = write("b.yaml", "include: [a.yaml]\nb: 2\n");
   // "a.yaml" starts at column 11 of "include: [a.yaml]".
   EXPECT_EQ(error_of([&] { load(a); }),
-            b + ":1:11: include[0]: include cycle: " + a + " -> " + b + " -> " + a);
+            b + ":1:11: include[0]: expected a file that is not already being read, found an include cycle: " + a +
+                " -> " + b + " -> " + a);
 }
 
 TEST_F(YamlReaderTest, FileIncludedTwice) {
@@ -544,11 +571,13 @@ TEST_F(YamlOverrideTest, IndexesIntoSequencesAndTakesFlowValues) {
 
 TEST_F(YamlOverrideTest, UnknownParentPathNamesTheOverride) {
   EXPECT_EQ(error_of([&] { load(file_, {"cables.rear.stiffness_N_m=1"}); }),
-            "--set cables.rear.stiffness_N_m=1: cables.rear: unknown key path (cables has no key \"rear\")");
+            "--set cables.rear.stiffness_N_m=1: cables.rear: unknown key path: expected a key of cables (one of: "
+            "front), found \"rear\"");
   EXPECT_EQ(error_of([&] { load(file_, {"cases[5].amplitude_deg=1"}); }),
-            "--set cases[5].amplitude_deg=1: cases[5]: unknown key path (cases has 2 elements)");
+            "--set cases[5].amplitude_deg=1: cases[5]: unknown key path: expected an index below 2 (cases has 2 "
+            "elements), found 5");
   EXPECT_EQ(error_of([&] { load(file_, {"gains.k=1"}); }),
-            "--set gains.k=1: gains.k: unknown key path (gains is a sequence, not a mapping)");
+            "--set gains.k=1: gains.k: unknown key path: expected gains to be a mapping, found a sequence");
   EXPECT_EQ(error_of([&] { load(file_, {"gains"}); }), "--set gains: expected key.path=value, found no '='");
   EXPECT_TRUE(HasParts(error_of([&] { load(file_, {"cases[x]=1"}); }),
                        {"--set cases[x]=1: expected key.path=value"}));

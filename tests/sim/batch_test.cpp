@@ -1,0 +1,198 @@
+// The batch contains its failures and is deterministic (issue 7): each injected fault ends its
+// own run with the right status while every other run writes the same bytes as a fault-free
+// batch; the output does not depend on the thread count, the case order in the config, or on
+// which other runs share the batch; shards merge back into the unsharded output.
+#include "sim/batch.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "sim/config/load.hpp"
+#include "sim/merge.hpp"
+
+namespace wtsim::sim {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kDefault = WTSIM_SOURCE_DIR "/config/table4.yaml";
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Every file of a result directory but the manifest (which holds timings), name → bytes.
+std::map<std::string, std::string> tree(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file() && e.path().filename() != "manifest.json")
+      out[fs::relative(e.path(), dir).string()] = slurp(e.path());
+  return out;
+}
+
+class Scratch {
+ public:
+  Scratch() {
+    char tmpl[] = "/tmp/wtsim-batch-test-XXXXXX";
+    dir_ = mkdtemp(tmpl);
+  }
+  ~Scratch() { fs::remove_all(dir_); }
+  std::string sub(const std::string& name) const { return (fs::path(dir_) / name).string(); }
+
+ private:
+  std::string dir_;
+};
+
+const Scenario& base() {
+  static const Scenario sc = load_scenario(kDefault);
+  return sc;
+}
+
+BatchOptions opts(const std::string& out, int jobs = 2) {
+  BatchOptions o;
+  o.out_dir = out;
+  o.case_patterns = {"19-03", "19-05", "20-01", "20-07"};
+  o.imus = {"ideal", "fog_analog"};
+  o.jobs = jobs;
+  return o;
+}
+
+struct FaultCase {
+  FaultKind kind;
+  RunStatus expect;
+  const char* text;  ///< a word the status message must contain
+};
+
+class Faults : public ::testing::TestWithParam<FaultCase> {};
+
+TEST_P(Faults, FailingRunIsContainedAndTheOthersAreUntouched) {
+  static Scratch scratch;
+  static const BatchResult clean = run_batch(base(), opts(scratch.sub("clean")));
+  static const auto clean_tree = tree(scratch.sub("clean"));
+  const FaultCase fc = GetParam();
+
+  Scenario sc = base();
+  FaultParams f;
+  f.case_id = "19-05";
+  f.kind = fc.kind;
+  f.at_s = 2.0;  // after the input has started, with the SAS off
+  sc.faults.push_back(f);
+  if (fc.kind == FaultKind::slow_rhs) sc.run.timeout_s = 0.2;  // [s] wall; a clean run takes ~0.02 s
+  const std::string out = scratch.sub(std::string("fault-") + to_string(fc.kind));
+  const BatchResult br = run_batch(sc, opts(out));
+
+  ASSERT_EQ(br.runs.size(), clean.runs.size());
+  EXPECT_EQ(br.exit_code, 1);
+  const auto faulty_tree = tree(out);
+  for (std::size_t i = 0; i < br.runs.size(); ++i) {
+    const BatchRun& r = br.runs[i];
+    SCOPED_TRACE(r.cs->id + " " + r.imu);
+    if (r.cs->id == "19-05") {
+      EXPECT_EQ(r.result.status, fc.expect) << r.result.message;
+      EXPECT_NE(r.result.message.find(fc.text), std::string::npos) << r.result.message;
+      continue;
+    }
+    EXPECT_EQ(r.result.status, RunStatus::ok);
+    for (const auto& [name, sha] : clean.runs[i].files) {
+      ASSERT_TRUE(faulty_tree.count(name)) << name;
+      EXPECT_EQ(faulty_tree.at(name), clean_tree.at(name)) << name;
+    }
+  }
+}
+
+// The expected statuses follow from what each fault does (README "Contained failures").
+INSTANTIATE_TEST_SUITE_P(
+    Batch, Faults,
+    ::testing::Values(FaultCase{FaultKind::rhs_nan, RunStatus::nonfinite, "non-finite at t=2"},
+                      FaultCase{FaultKind::rhs_error, RunStatus::solver_failure, "RHSFUNC"},
+                      FaultCase{FaultKind::step_limit, RunStatus::solver_failure, "TOO_MUCH_WORK"},
+                      FaultCase{FaultKind::impossible_tolerance, RunStatus::solver_failure, "ARK_"},
+                      FaultCase{FaultKind::trim_fail, RunStatus::solver_failure, "KIN"},
+                      FaultCase{FaultKind::envelope, RunStatus::envelope, "beyond 0.001"},
+                      FaultCase{FaultKind::controller_throw, RunStatus::error, "control law threw"},
+                      FaultCase{FaultKind::slow_rhs, RunStatus::timeout, "timeout_s"}),
+    [](const auto& info) { return std::string(to_string(info.param.kind)); });
+
+TEST(Batch, SolverFailureNamesFlagTimeAndStep) {
+  Scenario sc = base();
+  sc.faults.push_back({"19-03", FaultKind::step_limit, 0, 11});
+  Scratch s;
+  BatchOptions o = opts(s.sub("o"), 1);
+  o.case_patterns = {"19-03"};
+  o.imus = {"ideal"};
+  const BatchResult br = run_batch(sc, o);
+  const std::string& m = br.runs.at(0).result.message;
+  EXPECT_NE(m.find("flag ARK_TOO_MUCH_WORK"), std::string::npos) << m;
+  EXPECT_NE(m.find("t="), std::string::npos) << m;
+  EXPECT_NE(m.find("h="), std::string::npos) << m;
+}
+
+TEST(Batch, SameBytesForAnyJobCountCaseOrderAndCompany) {
+  Scratch s;
+  const BatchResult a = run_batch(base(), opts(s.sub("j1"), 1));
+  run_batch(base(), opts(s.sub("j2"), 2));
+  run_batch(base(), opts(s.sub("j4"), 4));
+  const auto t1 = tree(s.sub("j1"));
+  EXPECT_EQ(t1, tree(s.sub("j2")));
+  EXPECT_EQ(t1, tree(s.sub("j4")));
+  for (const auto& r : a.runs) EXPECT_EQ(r.result.status, RunStatus::ok) << r.cs->id << " " << r.imu;
+
+  // The cases listed in reverse order in the config: the batch sorts them by id.
+  Scenario rev = base();
+  std::reverse(rev.cases.begin(), rev.cases.end());
+  run_batch(rev, opts(s.sub("rev"), 2));
+  EXPECT_EQ(t1, tree(s.sub("rev")));
+
+  // One case alone: its seed is derived from its id, not from its place in the batch, and its
+  // metrics' ideal reference is flown when the batch lacks it.
+  BatchOptions alone = opts(s.sub("alone"), 1);
+  alone.case_patterns = {"20-01"};
+  alone.imus = {"fog_analog"};
+  run_batch(base(), alone);
+  const auto ta = tree(s.sub("alone"));
+  const std::string name = "runs/20-01__fog_analog.csv";
+  ASSERT_TRUE(ta.count(name));
+  EXPECT_EQ(ta.at(name), t1.at(name));
+  // Its summary row is the same row as in the full batch.
+  const std::string row_alone = slurp(s.sub("alone") + "/summary.csv");
+  const std::string row = row_alone.substr(row_alone.find('\n') + 1);
+  EXPECT_NE(t1.at("summary.csv").find(row), std::string::npos) << row;
+}
+
+TEST(Batch, ShardsPartitionTheBatchAndMergeBack) {
+  Scratch s;
+  run_batch(base(), opts(s.sub("all")));
+  const auto all = tree(s.sub("all"));
+  std::vector<std::string> dirs;
+  std::size_t total = 0;
+  for (int k = 1; k <= 3; ++k) {
+    BatchOptions o = opts(s.sub("s" + std::to_string(k)));
+    o.shard_index = k;
+    o.shard_count = 3;
+    total += run_batch(base(), o).runs.size();
+    dirs.push_back(o.out_dir);
+  }
+  EXPECT_EQ(total, 8u);  // 4 cases × 2 IMUs, each run in exactly one shard (merge checks it too)
+  const MergeResult m = merge_shards(dirs, s.sub("merged"));
+  EXPECT_EQ(m.runs, 8u);
+  EXPECT_EQ(tree(s.sub("merged")), all);
+  // Two of three shards are not a batch.
+  EXPECT_THROW(merge_shards({dirs[0], dirs[1]}, s.sub("m2")), MergeError);
+  EXPECT_THROW(merge_shards({dirs[0], dirs[0], dirs[1]}, s.sub("m3")), MergeError);
+}
+
+TEST(Batch, ShardTextIsChecked) {
+  EXPECT_EQ(parse_shard("2/8"), std::make_pair(2, 8));
+  for (const char* bad : {"0/2", "3/2", "x", "1/", "/2", "1/2/3", "-1/2", "1/0", "1 /2"})
+    EXPECT_THROW(parse_shard(bad), std::invalid_argument) << bad;
+}
+
+}  // namespace
+}  // namespace wtsim::sim
