@@ -4,6 +4,7 @@
 #include <cvode/cvode.h>
 #include <cvode/cvode_ls.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 
@@ -36,6 +37,20 @@ class ArkodeErk final : public Integrator {
     check(ERKStepSetUserData(mem_, &sys), "ERKStepSetUserData");
     check(ERKStepSetErrHandlerFn(mem_, keep_solver_message, &message_), "ERKStepSetErrHandlerFn");
     check(ERKStepSetMaxNumSteps(mem_, p.max_steps), "ERKStepSetMaxNumSteps");
+    if (p.kind == IntegratorKind::arkode_rk4) {
+      // Classical RK4 (Butcher 1964 tableau; Hairer, Nørsett & Wanner, Table 1.2): ERKStep copies it.
+      const double c[4] = {0, 0.5, 0.5, 1};
+      const double A[16] = {0, 0, 0, 0, 0.5, 0, 0, 0, 0, 0.5, 0, 0, 0, 0, 1, 0};
+      const double b[4] = {1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
+      struct Table {
+        ARKodeButcherTable t;
+        ~Table() { ARKodeButcherTable_Free(t); }
+      } table{ARKodeButcherTable_Create(4, 4, 0, const_cast<double*>(c), const_cast<double*>(A),
+                                        const_cast<double*>(b), nullptr)};
+      if (!table.t) throw SolverError("ARKodeButcherTable_Create", "ARKodeButcherTable_Create failed");
+      check(ERKStepSetTable(mem_, table.t), "ERKStepSetTable");
+      fixed_max_ = p.max_step_s;
+    }
     t_ = t0;
   }
   ~ArkodeErk() override { ERKStepFree(&mem_); }
@@ -46,13 +61,19 @@ class ArkodeErk final : public Integrator {
     // estimate: a reset at every event would otherwise pay the estimate's extra right-hand sides
     // each time, and the dynamics do not change scale across an input switch.
     double h = 0;
-    if (t_ > 0 && ERKStepGetCurrentStep(mem_, &h) == ARK_SUCCESS && h > 0)
+    if (fixed_max_ == 0 && t_ > 0 && ERKStepGetCurrentStep(mem_, &h) == ARK_SUCCESS && h > 0)
       check(ERKStepSetInitStep(mem_, h), "ERKStepSetInitStep");
     check(ERKStepReset(mem_, t, y_.get()), "ERKStepReset");
     t_ = t;
   }
   void advance(double t_out, double* y) override {
     if (t_out > t_) {
+      if (fixed_max_ > 0) {
+        // Equal steps that end on the event: n = ceil(interval / max_step).
+        const double span = t_out - t_;
+        const double n = std::ceil(span / fixed_max_ * (1 - 1e-12));
+        check(ERKStepSetFixedStep(mem_, span / n), "ERKStepSetFixedStep");
+      }
       check(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime");
       double tret = t_;
       check(ERKStepEvolve(mem_, t_out, y_.get(), &tret, ARK_NORMAL), "ERKStepEvolve");
@@ -82,6 +103,7 @@ class ArkodeErk final : public Integrator {
   Vector y_;
   void* mem_ = nullptr;
   double t_ = 0;
+  double fixed_max_ = 0;  // [s] > 0: fixed steps of at most this (arkode_rk4)
   std::string message_;  // the solver's last error text
 };
 
@@ -147,12 +169,14 @@ class Cvode final : public Integrator {
 
 std::unique_ptr<Integrator> make_integrator(const IntegratorParams& p, OdeSystem& sys, long n,
                                             double t0, const double* y0) {
-  if (p.kind == IntegratorKind::arkode_erk) return std::make_unique<ArkodeErk>(p, sys, n, t0, y0);
+  if (p.kind == IntegratorKind::arkode_erk || p.kind == IntegratorKind::arkode_rk4)
+    return std::make_unique<ArkodeErk>(p, sys, n, t0, y0);
   return std::make_unique<Cvode>(p, sys, n, t0, y0);
 }
 
 const char* to_string(IntegratorKind k) {
   switch (k) {
+    case IntegratorKind::arkode_rk4: return "arkode_rk4";
     case IntegratorKind::arkode_erk: return "arkode_erk";
     case IntegratorKind::cvode_bdf: return "cvode_bdf";
     case IntegratorKind::cvode_adams: return "cvode_adams";

@@ -198,8 +198,16 @@ RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::Suit
     faulted.emplace(sc_in);
     for (const FaultParams* f : faults) {
       switch (f->kind) {
-        case FaultKind::step_limit: faulted->integrator.max_steps = 1; break;
-        case FaultKind::impossible_tolerance: faulted->integrator.rtol = 1e-30; faulted->integrator.atol = 1e-300; break;
+        // The step-count and tolerance faults act on the adaptive integrator, the only one that has them.
+        case FaultKind::step_limit:
+          faulted->integrator.kind = IntegratorKind::arkode_erk;
+          faulted->integrator.max_steps = 1;
+          break;
+        case FaultKind::impossible_tolerance:
+          faulted->integrator.kind = IntegratorKind::arkode_erk;
+          faulted->integrator.rtol = 1e-30;
+          faulted->integrator.atol = 1e-300;
+          break;
         case FaultKind::trim_fail: faulted->trim.max_iterations = 1; faulted->trim.tolerance = 1e-300; break;
         case FaultKind::envelope: faulted->envelope.position_limit_m = Eigen::Vector3d::Constant(1e-3); break;
         case FaultKind::controller_throw: throw_fault = f; break;

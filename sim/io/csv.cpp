@@ -16,6 +16,52 @@ char* put(char* first, const char* text) {
   return first + n;
 }
 
+constexpr double kPow10[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12};
+
+// The fast path of %.9g for the fixed-notation range (decimal exponent −4..8), which nearly every
+// number of a time history is in: the value scaled by an exact power of ten to a 9-digit integer,
+// rounded, its digits written with the point placed and trailing zeros cut, as %g does. The
+// scaling rounds once, so a value whose 10th digit is within 1e-6 of a tie could round the other
+// way than the exact decimal expansion: those, and every other case, return nullptr for
+// std::to_chars to do. The two agree byte for byte (tests/sim/io/csv_test.cpp compares them).
+char* format9_fixed(char* first, double v) {
+  const double a = std::fabs(v);
+  if (!(a >= 1e-4 && a < 999999999.5)) return nullptr;
+  int e = static_cast<int>(std::floor(std::log10(a)));
+  if (e < -4 || e > 8) return nullptr;
+  double scaled = a * kPow10[8 - e];          // exact power; one rounding
+  if (scaled < 1e8) { if (--e < -4) return nullptr; scaled = a * kPow10[8 - e]; }
+  else if (scaled >= 1e9) { if (++e > 8) return nullptr; scaled = a * kPow10[8 - e]; }
+  if (!(scaled >= 1e8 && scaled < 1e9)) return nullptr;
+  const double fl = std::floor(scaled);
+  const double frac = scaled - fl;
+  if (std::fabs(frac - 0.5) < 1e-6) return nullptr;  // near a tie: let the exact algorithm decide
+  std::uint64_t m = static_cast<std::uint64_t>(fl) + (frac > 0.5 ? 1 : 0);
+  if (m == 1000000000ULL) {  // rounded up to the next decade
+    m = 100000000ULL;
+    if (++e > 8) return nullptr;
+  }
+  char digits[9];
+  for (int i = 8; i >= 0; --i) { digits[i] = static_cast<char>('0' + m % 10); m /= 10; }
+  int last = 8;  // last significant digit after trailing zeros are cut
+  while (last > 0 && digits[last] == '0') --last;
+  char* p = first;
+  if (v < 0) *p++ = '-';
+  if (e >= 0) {
+    for (int i = 0; i <= e; ++i) *p++ = digits[i];
+    if (last > e) {
+      *p++ = '.';
+      for (int i = e + 1; i <= last; ++i) *p++ = digits[i];
+    }
+  } else {
+    *p++ = '0';
+    *p++ = '.';
+    for (int i = 0; i < -e - 1; ++i) *p++ = '0';
+    for (int i = 0; i <= last; ++i) *p++ = digits[i];
+  }
+  return p;
+}
+
 }  // namespace
 
 char* format_number_to(char* first, double v, int significant) {
@@ -28,6 +74,9 @@ char* format_number_to(char* first, double v, int significant) {
   if (std::isnan(v)) return put(first, "nan");
   if (std::isinf(v)) return put(first, v > 0 ? "inf" : "-inf");
   if (v == 0.0) return put(first, "0");
+  if (significant == 9) {
+    if (char* fast = format9_fixed(first, v)) return fast;
+  }
   const auto r = std::to_chars(first, first + kMaxNumberChars, v, std::chars_format::general, significant);
   return r.ptr;  // cannot fail: 17 digits, sign, point and a 3-digit exponent fit in 32 chars
 }

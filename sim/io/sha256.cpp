@@ -3,6 +3,11 @@
 #include <algorithm>
 #include <cstring>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <cpuid.h>
+#include <immintrin.h>
+#endif
+
 namespace wtsim::io {
 
 namespace {
@@ -30,7 +35,68 @@ constexpr std::uint32_t big_sigma1(std::uint32_t x) { return rotr(x, 6) ^ rotr(x
 constexpr std::uint32_t small_sigma0(std::uint32_t x) { return rotr(x, 7) ^ rotr(x, 18) ^ (x >> 3); }
 constexpr std::uint32_t small_sigma1(std::uint32_t x) { return rotr(x, 17) ^ rotr(x, 19) ^ (x >> 10); }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+// The same compression with the x86 SHA extensions (Intel, "New Instructions Supporting the
+// Secure Hash Algorithm on Intel Architecture Processors", 2013): sha256rnds2 does two rounds on
+// the state held as ABEF/CDGH, sha256msg1/msg2 extend the message schedule four words at a time.
+// About 15x fewer instructions than the portable rounds; picked at run time by CPUID, so the
+// program still runs (and gives the same digests) on processors without them.
+__attribute__((target("sha,sse4.1,ssse3"))) void compress_shani(std::uint32_t* h, const std::uint8_t* block) {
+  const __m128i bswap = _mm_set_epi64x(0x0c0d0e0f08090a0bULL, 0x0405060700010203ULL);
+  __m128i tmp = _mm_loadu_si128(reinterpret_cast<const __m128i*>(h));          // D C B A
+  __m128i st1 = _mm_loadu_si128(reinterpret_cast<const __m128i*>(h + 4));      // H G F E
+  tmp = _mm_shuffle_epi32(tmp, 0xB1);                                          // C D A B
+  st1 = _mm_shuffle_epi32(st1, 0x1B);                                          // E F G H
+  __m128i st0 = _mm_alignr_epi8(tmp, st1, 8);                                  // A B E F
+  st1 = _mm_blend_epi16(st1, tmp, 0xF0);                                       // C D G H
+  const __m128i save0 = st0, save1 = st1;
+  __m128i w[4];
+  for (int i = 0; i < 4; ++i)
+    w[i] = _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(block + 16 * i)), bswap);
+  for (int g = 0; g < 16; ++g) {  // 16 groups of 4 rounds
+    const __m128i cur = w[g & 3];
+    __m128i msg = _mm_add_epi32(cur, _mm_loadu_si128(reinterpret_cast<const __m128i*>(kK + 4 * g)));
+    st1 = _mm_sha256rnds2_epu32(st1, st0, msg);
+    msg = _mm_shuffle_epi32(msg, 0x0E);
+    st0 = _mm_sha256rnds2_epu32(st0, st1, msg);
+    // The schedule (sec. 6.2.2 step 1), four words at a time: the next group's words get their
+    // W[t-7] and sigma1 terms (msg2) before the previous group's words get their sigma0 (msg1).
+    if (g >= 3 && g <= 14) {
+      __m128i& next = w[(g + 1) & 3];
+      next = _mm_sha256msg2_epu32(_mm_add_epi32(next, _mm_alignr_epi8(cur, w[(g - 1) & 3], 4)), cur);
+    }
+    if (g >= 1 && g <= 12) w[(g - 1) & 3] = _mm_sha256msg1_epu32(w[(g - 1) & 3], cur);
+  }
+  st0 = _mm_add_epi32(st0, save0);
+  st1 = _mm_add_epi32(st1, save1);
+  tmp = _mm_shuffle_epi32(st0, 0x1B);                                          // F E B A
+  st1 = _mm_shuffle_epi32(st1, 0xB1);                                          // D C H G
+  st0 = _mm_blend_epi16(tmp, st1, 0xF0);                                       // D C B A
+  st1 = _mm_alignr_epi8(st1, tmp, 8);                                          // H G F E
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(h), st0);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(h + 4), st1);
+}
+
+bool cpu_has_sha() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  if (!__get_cpuid_count(7, 0, &a, &b, &c, &d)) return false;
+  const bool sha = (b >> 29) & 1;  // CPUID.(EAX=7,ECX=0):EBX.SHA[bit 29]
+  unsigned a1 = 0, b1 = 0, c1 = 0, d1 = 0;
+  if (!__get_cpuid(1, &a1, &b1, &c1, &d1)) return false;
+  return sha && ((c1 >> 19) & 1) && ((c1 >> 9) & 1);  // SSE4.1, SSSE3
+}
+const bool kHasSha = cpu_has_sha();
+#endif
+
 }  // namespace
+
+bool Sha256::hardware_accelerated() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  return kHasSha;
+#else
+  return false;
+#endif
+}
 
 void Sha256::reset() {
   // Sec. 5.3.3: the first 32 bits of the fractional parts of the square roots of the first 8 primes.
@@ -40,6 +106,16 @@ void Sha256::reset() {
 }
 
 void Sha256::compress(const std::uint8_t* block) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (kHasSha) {
+    compress_shani(h_.data(), block);
+    return;
+  }
+#endif
+  compress_portable(block);
+}
+
+void Sha256::compress_portable(const std::uint8_t* block) {
   // Step 1: message schedule W_t (words are big-endian, sec. 3.1).
   std::uint32_t w[64];
   for (int t = 0; t < 16; ++t) {

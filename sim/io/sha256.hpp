@@ -23,6 +23,11 @@ class Sha256 {
 
  private:
   void compress(const std::uint8_t* block);  // one 512-bit block, sec. 6.2.2 steps 1-4
+  void compress_portable(const std::uint8_t* block);  // the same in plain C++ (no SHA extensions)
+ public:
+  /// Whether compress() uses the processor's SHA extensions (x86 SHA-NI), for the benchmarks.
+  static bool hardware_accelerated();
+ private:
 
   std::array<std::uint32_t, 8> h_;     // H^(i), sec. 5.3.3 initial value
   std::array<std::uint8_t, 64> buf_;   // partial block

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <charconv>
+
+#include <random>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -188,6 +192,37 @@ TEST(CsvWriter, StreamsIntoAnAtomicFile) {
   EXPECT_EQ(got.str(), expected);
   EXPECT_EQ(hash, sha256_hex(expected));
   std::filesystem::remove_all(dir);
+}
+
+// format_number's fast path for 9 digits must give exactly what the general algorithm gives
+// (std::to_chars, general, precision 9, which is correctly rounded): compared on 2 million values
+// log-uniform over 1e-7..1e10 of both signs, plus decades, ties and their neighbours.
+TEST(FormatNumber, FastPathEqualsTheCorrectlyRoundedAlgorithm) {
+  auto reference = [](double v) {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9);
+    return std::string(buf, r.ptr);
+  };
+  std::mt19937_64 gen(12345);
+  std::uniform_real_distribution<double> expo(-7.0, 10.0);
+  std::vector<double> values;
+  for (int i = 0; i < 2000000; ++i) {
+    const double v = std::pow(10.0, expo(gen));
+    values.push_back(i % 2 ? v : -v);
+  }
+  for (int e = -6; e <= 10; ++e) {
+    const double d = std::pow(10.0, e);
+    for (double v : {d, std::nextafter(d, 0.0), std::nextafter(d, 1e300), 0.5 * d, 1.0000000005 * d, 9.999999995 * d,
+                     9.9999999949999 * d, 1.23456789 * d, 0.123456785 * d})
+      values.push_back(v);
+  }
+  long mismatches = 0;
+  for (double v : values) {
+    if (v == 0) continue;
+    const std::string got = format_number(v), want = reference(v);
+    if (got != want && ++mismatches <= 10) ADD_FAILURE() << v << ": " << got << " vs " << want;
+  }
+  EXPECT_EQ(mismatches, 0);
 }
 
 }  // namespace
