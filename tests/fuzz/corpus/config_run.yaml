@@ -1,0 +1,23 @@
+# Clock, integrator, trim and record defaults.
+clock:
+  tick_s: 1.0e-6          # every event time is a whole number of microseconds
+integrator:
+  type: arkode_erk        # arkode_erk | cvode_bdf | cvode_adams (README "Integrator" says why)
+  rtol: 1.0e-6
+  atol: 1.0e-8
+  max_steps: 100000
+trim:
+  tolerance: 1.0e-10      # max-norm of the residual [m/s^2, rad/s^2, m, rad]
+  max_iterations: 200
+run:
+  log_rate_hz: 200.0      # time-history rows per second
+  seed: 1
+  imus: [conventional, fog_analog, ideal]   # the two IMUs the memo compared, and truth
+sweep:
+  # The trade study of issue 4 / memo sec. 3.3 (2): quantisation bits x update period of the
+  # fog_analog gyro, flown on the elevator 3211 (#19-03) with 3 seeds each.
+  case: "19-03"
+  base: fog_analog
+  bits: [7, 8, 10, 12, 14, 16]
+  update_ms: [10, 5, 2, 1, 0.5]
+  seeds: 3

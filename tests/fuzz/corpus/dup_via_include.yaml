@@ -1,0 +1,2 @@
+include: airframe.yaml
+airframe: {}

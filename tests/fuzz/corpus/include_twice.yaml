@@ -1,0 +1,1 @@
+include: [airframe.yaml, airframe.yaml]

@@ -1,0 +1,49 @@
+# The tunnel, the cable mount and the envelope guard.
+tunnel:
+  # NAL large low-speed wind tunnel test section, 6.5 m wide by 5.5 m high.
+  width_m: 6.5
+  height_m: 5.5
+  turbulence:
+    # Assumed: free-stream turbulence of a large closed-circuit low-speed tunnel, about 0.3 %
+    # per component, with a 0.5 m integral scale (a fraction of the honeycomb-to-model distance).
+    intensity_pct: 0.3
+    length_scale_m: 0.5
+    update_s: 0.01       # gust samples, interpolated linearly between
+cables: {}
+unused_cables:
+  # Memo sec. 1, fig. 2: a front cable through the front fuselage stretched in the horizontal
+  # plane between the side walls, a rear cable through the rear fuselage stretched vertically
+  # between floor and ceiling. Anchors in the tunnel frame (x upstream, y right, z down, origin at
+  # the tunnel centre); attachments from the nose tip in body axes (the CM is at x = -1.90 m).
+  # Assumed geometry, chosen after linear analysis (README "Default rig"): the front cable is
+  # clamped to the model (kind: fixed, each side its own spring) at the CM station in the front
+  # fuselage; the rear cable runs through an eyelet (kind: pulley), so the tail may slide up and
+  # down it. A front cable far ahead of the CM with a sliding eyelet couples heave and pitch
+  # through the lift slope into a flutter-like divergence of 2.5 1/s, which the memo's rig, flown
+  # with the control OFF during every response test, clearly did not have.
+  front:
+    kind: fixed
+    anchor1_m: [0.0, -3.25, 0.0]
+    anchor2_m: [0.0, 3.25, 0.0]
+    attach_m: [-1.90, 0.0, 0.0]
+    # Assumed: the memo says pre-tension sets the motion range but gives no value. 1000 N gives
+    # a transverse (heave) stiffness 2 T0 / (W/2) of about 615 N/m at the model, enough to keep
+    # the 4 deg elevator doublets inside the envelope with the control OFF.
+    pretension_N: 1000.0
+    # Assumed: a steel cable with an in-line spring, stiffness set by the spring.
+    stiffness_N_m: 2000.0
+    damping_N_s_m: 20.0   # assumed: the spring's hysteresis
+  rear:
+    kind: pulley
+    anchor1_m: [-0.80, 0.0, -2.75]
+    anchor2_m: [-0.80, 0.0, 2.75]
+    attach_m: [-2.70, 0.0, 0.0]
+    pretension_N: 300.0
+    stiffness_N_m: 2000.0
+    damping_N_s_m: 20.0
+envelope:
+  # Assumed: the model must stay well clear of the walls and the cable anchors; the guard
+  # re-engages a disengaged SAS at 60 % of any limit, as the rig operator would.
+  position_limit_m: [0.6, 1.2, 1.2]
+  attitude_limit_deg: [35.0, 25.0, 35.0]   # |phi|, |theta - theta_trim|, |psi|
+  guard_fraction: 0.6

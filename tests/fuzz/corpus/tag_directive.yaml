@@ -1,0 +1,3 @@
+%TAG !e! tag:example.com,2000:
+---
+a: !e!x 1

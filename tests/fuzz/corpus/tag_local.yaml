@@ -1,0 +1,1 @@
+a: !include other.yaml
