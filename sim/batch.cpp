@@ -59,11 +59,11 @@ class RunSink final : public RowSink {
 
 std::string run_file_name(const BatchRun& r) { return "runs/" + r.cs->id + "__" + r.imu + ".csv"; }
 
-void execute(const Scenario& sc, const std::string& dir, BatchRun& r) {
+void execute(const Scenario& sc, const std::string& dir, bool history, BatchRun& r) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string name = run_file_name(r);
   std::string sha;
-  r.result = fly(sc, *r.cs, sc.imus.at(r.imu), r.seed, dir + "/" + name, r.trace, &sha);
+  r.result = fly(sc, *r.cs, sc.imus.at(r.imu), r.seed, history ? dir + "/" + name : "", r.trace, &sha);
   if (!sha.empty()) r.files[name] = sha;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -228,7 +228,7 @@ BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
   const std::size_t n = br.runs.size();
   auto worker = [&] {
     for (std::size_t i; (i = next.fetch_add(1)) < n;) {
-      execute(sc, o.out_dir, br.runs[i]);
+      execute(sc, o.out_dir, o.write_history, br.runs[i]);
       const std::size_t d = ++done;
       if (o.progress) {
         std::lock_guard<std::mutex> lock(progress_mutex);

@@ -25,6 +25,7 @@ struct BatchOptions {
   int jobs = 1;
   std::uint64_t seed = 1;
   bool progress = false;                   ///< runs done of total, on stderr
+  bool write_history = true;               ///< false: no DIR/runs/*.csv (summary and manifest only)
   int shard_index = 1;                     ///< --shard K/N: this is shard K (1-based) ...
   int shard_count = 1;                     ///< ... of N; runs i with i mod N == K-1 of the sorted list
 };

@@ -122,6 +122,8 @@ int main(int argc, char** argv) {
       ->check(integer_in(1, 256));
   run->add_option("--seed", seed, "global seed (default: the config's run.seed); same seed, same bytes")
       ->check(integer_in(0));
+  bool no_history = false;
+  run->add_flag("--no-history", no_history, "write summary.csv and manifest.json only, no time histories (for timing)");
   std::string shard_arg;
   run->add_option("--shard", shard_arg,
                   "K/N: fly only shard K of N (runs i with i mod N = K-1 of the batch sorted by case, then\n"
@@ -468,6 +470,7 @@ int main(int argc, char** argv) {
   bo.imus = split_list(imu_arg);
   bo.seed = seed >= 0 ? static_cast<std::uint64_t>(seed) : sc.run.seed;
   bo.progress = isatty(STDERR_FILENO);
+  bo.write_history = !no_history;
   try {
     if (!shard_arg.empty()) std::tie(bo.shard_index, bo.shard_count) = wtsim::sim::parse_shard(shard_arg);
     wtsim::sim::select_runs(sc, bo);
