@@ -16,6 +16,7 @@
 
 #include "sim/batch.hpp"
 #include "sim/calibration.hpp"
+#include "sim/identify.hpp"
 #include "sim/merge.hpp"
 #include "sim/io/files.hpp"
 #include "sim/spec.hpp"
@@ -228,6 +229,31 @@ int main(int argc, char** argv) {
   rep_cmd->add_option("dir", rep_dir, "the output directory of wtsim run")->required();
   rep_cmd->add_option("--config", config, "config for the trim curve (default config/table4.yaml)");
 
+  wtsim::sim::IdentifyOptions id_opt;
+  std::string id_method = "both", id_cases, id_imus;
+  bool id_no_ranking = false;
+  CLI::App* id_cmd = app.add_subcommand("identify",
+      "Identify the aerodynamic derivatives from the records of a `wtsim run` directory, per IMU variant,\n"
+      "from what each variant measured (rates, specific force, attitude, position, surface positions, cable\n"
+      "tensions; never the truth columns), and compare them with the config's true values. Writes\n"
+      "OUT/identify.csv (imu, method, derivative, estimate, std_error, true_value, error_pct [%], identifiable,\n"
+      "meets_1pct, reason, ...; no estimate where the data cannot identify a derivative), OUT/input_ranking.csv\n"
+      "(which input identifies which derivative best) and OUT/identify_errors.png.\n"
+      "  equation-error: least squares (instrumental variables) on the force and moment coefficients with the\n"
+      "                  cable loads removed; standard errors corrected for residual autocorrelation.\n"
+      "  output-error:   Gauss-Newton on the equations of motion driven by the measured surfaces, from the\n"
+      "                  equation-error estimates; Fisher-information standard errors, same correction.\n"
+      "Exit code: 0 done, 1 a failure while identifying, 2 bad command line, directory or config.");
+  id_cmd->add_option("dir", id_opt.run_dir, "the output directory of wtsim run")->required();
+  id_cmd->add_option("--out", id_opt.out_dir, "output directory (default: DIR/identify)");
+  id_cmd->add_option("--cases", id_cases, "comma list of case ids, '*' and '?' globs (default: every response case in DIR)");
+  id_cmd->add_option("--imu", id_imus, "comma list of sensor variants (default: every variant in DIR)");
+  id_cmd->add_option("--method", id_method, "equation-error, output-error or both (default both)")
+      ->check(CLI::IsMember({"equation-error", "output-error", "both"}));
+  id_cmd->add_option("--config", id_opt.config, "config for the true values and the rig data (default: the one DIR/manifest.json names)");
+  id_cmd->add_option("--set", id_opt.overrides, "override a config value as the run did: key.path=value (repeatable)")->take_all();
+  id_cmd->add_flag("--no-ranking", id_no_ranking, "skip the per-input fits (input_ranking.csv)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -264,6 +290,29 @@ int main(int argc, char** argv) {
       return kExitUsage;
     } catch (const std::exception& e) {
       std::cerr << "wtsim merge: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  if (*id_cmd) {
+    id_opt.case_patterns = split_list(id_cases);
+    id_opt.imus = split_list(id_imus);
+    id_opt.input_ranking = !id_no_ranking;
+    id_opt.method = id_method == "equation-error" ? wtsim::sim::IdentifyMethod::equation_error
+                  : id_method == "output-error"   ? wtsim::sim::IdentifyMethod::output_error
+                                                  : wtsim::sim::IdentifyMethod::both;
+    try {
+      const auto r = wtsim::sim::identify(id_opt);
+      for (const auto& w : r.warnings) std::cerr << "wtsim identify: warning: " << w << "\n";
+      const std::string out = id_opt.out_dir.empty() ? id_opt.run_dir + "/identify" : id_opt.out_dir;
+      const std::string cmd = "/usr/bin/python3 '" + std::string(WTSIM_SOURCE_DIR) + "/tools/plots/identify.py' '" + out +
+                              "/identify.csv' '" + out + "/identify_errors.png'";
+      if (std::system(cmd.c_str()) != 0) { std::cerr << "wtsim identify: plotting failed (python3-matplotlib; run tools/setup)\n"; return 1; }
+      return 0;
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "wtsim identify: " << e.what() << "\n";
+      return kExitUsage;
+    } catch (const std::exception& e) {
+      std::cerr << "wtsim identify: " << e.what() << "\n";
       return 1;
     }
   }

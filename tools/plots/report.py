@@ -39,6 +39,101 @@ def num(x, fmt="{:.3g}"):
         return "n/a"
 
 
+def identification_section(d, figdir, figs):
+    """Issue 9: the derivative identification of `wtsim identify DIR` (DIR/identify/identify.csv,
+    or DIR/identify.csv), with its error plot and which input identifies which derivative best."""
+    src = next((p for p in (os.path.join(d, "identify", "identify.csv"), os.path.join(d, "identify.csv"))
+                if os.path.isfile(p)), None)
+    if src is None:
+        return []
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import identify as ident  # tools/plots/identify.py
+    rows = read(src)
+    if not rows:
+        return []
+    f = os.path.join(figdir, "identify_errors.png")
+    ident.plot(rows, f)
+    figs.append(("Identification error per variant", f))
+    summ = ident.summary(rows)
+    md = ["## Aerodynamic derivative identification", "",
+          f"From `{os.path.relpath(src, d)}` (`wtsim identify`): per variant, the derivatives identified from what that "
+          "variant recorded (measured rates, specific force, attitude, position, surfaces, tensions), against the config's "
+          "true values. A derivative is identifiable when its correlation with the others is at most 0.98 and its "
+          "standard error (corrected for residual autocorrelation) at most 5 % of it; the others have no number.", "",
+          "| IMU | method | identifiable | mean abs. error | worst | within 1 % |", "|---|---|---|---|---|---|"]
+    for (imu, m), s in sorted(summ.items()):
+        md.append(f"| {imu} | {m.replace('_', ' ')} | {s['n']}/{s['total']} | {s['mean']:.2f} % | "
+                  f"{s['worst']:.2f} % ({s['worst_name']}) | {s['within_1pct']} |")
+    md.append("")
+    for (imu, m), s in sorted(summ.items()):
+        if s["not_identifiable"]:
+            md.append(f"- {imu}, {m.replace('_', ' ')}: not identifiable: {', '.join(s['not_identifiable'])}.")
+    md.append("")
+    keys = ["Cm_alpha", "Cm_q", "Cm_de", "Cl_p", "Cn_beta", "Cn_r"]
+    imus = sorted({r["imu"] for r in rows})
+    by = {(r["imu"], r["method"], r["derivative"]): r for r in rows}
+    methods = [m for m in ("equation_error", "output_error") if any(r["method"] == m for r in rows)]
+    md += ["Key derivatives (estimate ± standard error, error against the true value):", "",
+           "| derivative | true | method | " + " | ".join(imus) + " |", "|---|---|---|" + "---|" * len(imus)]
+    for k in keys:
+        for m in methods:
+            cells = []
+            for imu in imus:
+                r = by.get((imu, m, k))
+                if r is None:
+                    cells.append("")
+                elif ident.identified(r):
+                    cells.append(f"{float(r['estimate']):.4g} ± {float(r['std_error']):.2g} ({float(r['error_pct']):+.2f} %)")
+                else:
+                    cells.append(f"not identifiable: {r.get('reason') or 'ρ = ' + r['max_correlation']}")
+            t = next((by[(i, m, k)]["true_value"] for i in imus if (i, m, k) in by), "")
+            md.append(f"| {k} | {t} | {m.replace('_', ' ')} | " + " | ".join(cells) + " |")
+    md.append("")
+    if ("ideal", "equation_error") in summ:
+        s = summ[("ideal", "equation_error")]
+        if s["worst"] > 1.0 or "Cn_r" in s["not_identifiable"]:
+            md.append("With the ideal IMU every record is exact, so what keeps it from 1 % is the tunnel turbulence: the gusts "
+                      "change α and β (about 0.17 deg rms at 0.3 %) where attitude and position do not see it, process noise "
+                      "that no IMU removes. It weighs most on the lateral axis, whose inputs move β by only about 1 deg. "
+                      "Flown without turbulence (`wtsim run --set tunnel.turbulence.intensity_pct=0`, then `wtsim identify "
+                      "--set` the same), the ideal IMU's records give every derivative to better than 1 % (README).")
+            md.append("")
+    fog, t1 = summ.get(("fog_analog", "equation_error")), summ.get(("table1", "equation_error"))
+    if fog and t1:
+        md.append(f"`fog_analog` against `table1` (equation error): mean error {fog['mean']:.2f} % against {t1['mean']:.2f} %, "
+                  f"{fog['n']} against {t1['n']} derivatives identifiable: the 8-bit staircase (0.78 deg/s) and 7.5 ms of "
+                  "hold and latency of the FOG's analog path bias the rate derivatives (the regressors and ω̇ lag the "
+                  "surfaces) — the reason for Table 1's resolution and phase lines.")
+        md.append("")
+    rk_path = os.path.join(os.path.dirname(src), "input_ranking.csv")
+    if os.path.isfile(rk_path):
+        rk = read(rk_path)
+        ref = "ideal" if any(r["imu"] == "ideal" for r in rk) else rk[0]["imu"]
+        best = {}
+        for r in rk:
+            if r["imu"] == ref and r["best"] == "1":
+                best.setdefault(r["input"], []).append(r["derivative"])
+        md.append(f"**Which input identifies which derivative best** ({ref}; the equation-error fit repeated on the records "
+                  "of one surface and input shape, compared by standard error × √(seconds of record), i.e. per second of "
+                  "test; the amplitudes are Table 4's, 4 deg doublets against 3 deg 3211s and 2 deg M-sequences):")
+        md.append("")
+        for inp, ds in sorted(best.items()):
+            md.append(f"- {inp}: {', '.join(ds)}")
+        ref_best = {r["derivative"]: r["input"] for r in rk if r["imu"] == ref and r["best"] == "1"}
+        agree = []
+        for imu in sorted({r["imu"] for r in rk} - {ref}):
+            other = {r["derivative"]: r["input"] for r in rk if r["imu"] == imu and r["best"] == "1"}
+            agree.append(f"{imu} {sum(1 for k, v in ref_best.items() if other.get(k) == v)}/{len(ref_best)}")
+        if agree:
+            md.append(f"- the same best input with the other variants: {', '.join(agree)} derivatives.")
+        md.append("")
+        md.append("The aileron has only doublets in Table 4, so the roll derivatives have no comparison; the rudder "
+                  "M-sequence (8 s with the control OFF) carries the most information per second for the rudder "
+                  "derivatives. `input_ranking.csv` has every fit's standard error.")
+        md.append("")
+    return md
+
+
 def main():
     d, wtsim, config = sys.argv[1], sys.argv[2], sys.argv[3]
     summ = read(os.path.join(d, "summary.csv"))
@@ -247,6 +342,8 @@ def main():
     if sweeps:
         md.append("5. **α-sweep** — α against wind speed follows the quasi-static trim (figure below).")
         md.append("")
+
+    md += identification_section(d, figdir, figs)
 
     md += ["## Metrics", "", "Definitions in the README (\"Metrics\"). Units deg/s unless named.", ""]
     keys = [("peak", "peak_q_deg_s"), ("osc", "osc_index_deg_s"), ("t_peak s", "time_to_peak_s"),

@@ -1,0 +1,1175 @@
+#include "sim/identify.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "models/aero.hpp"
+#include "models/cable.hpp"
+#include "models/plant.hpp"
+#include "models/sensors/stages.hpp"
+#include "sim/batch.hpp"
+#include "sim/config/load.hpp"
+#include "sim/io/csv.hpp"
+#include "sim/io/files.hpp"
+
+namespace wtsim::sim {
+
+const char* to_string(IdentifyMethod m) {
+  switch (m) {
+    case IdentifyMethod::equation_error: return "equation_error";
+    case IdentifyMethod::output_error: return "output_error";
+    case IdentifyMethod::both: return "both";
+  }
+  return "?";
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+using Eigen::MatrixXd;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+constexpr double kRad = M_PI / 180.0;  // [rad per deg]
+constexpr double kG = 9.80665;         // [m/s^2] the records give specific force in g
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// ---------------------------------------------------------------------------------------------
+// Reading a run directory.
+
+/// One time history, columns by name (the record's own units).
+struct Record {
+  std::string case_id, imu, path;
+  const CaseSpec* cs = nullptr;
+  std::map<std::string, std::vector<double>> col;
+  std::size_t n = 0;
+  const std::vector<double>& at(const std::string& name) const {
+    const auto it = col.find(name);
+    if (it == col.end()) throw std::invalid_argument(path + ": no column " + name);
+    return it->second;
+  }
+  bool has(const std::string& name) const { return col.count(name) > 0; }
+};
+
+Record read_record(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::invalid_argument(path + ": cannot be read");
+  Record r;
+  r.path = path;
+  std::string line;
+  if (!std::getline(f, line)) throw std::invalid_argument(path + ": empty file");
+  std::vector<std::string> names;
+  {
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
+  }
+  std::vector<std::vector<double>*> cols;
+  for (const auto& nm : names) cols.push_back(&r.col[nm]);
+  long ln = 1;
+  while (std::getline(f, line)) {
+    ++ln;
+    if (line.empty()) continue;
+    const char* p = line.c_str();
+    std::size_t j = 0;
+    for (; j < names.size(); ++j) {
+      char* end = nullptr;
+      const double v = std::strtod(p, &end);
+      if (end == p) throw std::invalid_argument(path + ":" + std::to_string(ln) + ": column " + names[j] + ": not a number");
+      cols[j]->push_back(v);
+      p = end;
+      if (*p == ',') ++p;
+      else break;
+    }
+    if (j + 1 != names.size())
+      throw std::invalid_argument(path + ":" + std::to_string(ln) + ": expected " + std::to_string(names.size()) + " cells");
+  }
+  r.n = cols.empty() ? 0 : cols[0]->size();
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Signal conditioning.
+
+/// Zero-phase low-pass: 4th-order Butterworth as two biquads (bilinear transform with prewarping,
+/// section damping cos(π/8) and cos(3π/8)), run forward and then backward. Each pass starts from
+/// the steady state at its first sample, so a record that begins and ends at rest has no start-up
+/// transient.
+std::vector<double> lowpass(const std::vector<double>& x, double fs_hz, double fc_hz) {
+  if (x.size() < 3 || !(fc_hz > 0) || fc_hz >= 0.5 * fs_hz) return x;
+  const double K = std::tan(M_PI * fc_hz / fs_hz);
+  struct Bq { double b0, b1, b2, a1, a2; };
+  Bq s[2];
+  const double zeta[2] = {std::cos(M_PI / 8), std::cos(3 * M_PI / 8)};
+  for (int i = 0; i < 2; ++i) {
+    const double norm = 1.0 / (1 + 2 * zeta[i] * K + K * K);
+    s[i].b0 = K * K * norm;
+    s[i].b1 = 2 * s[i].b0;
+    s[i].b2 = s[i].b0;
+    s[i].a1 = 2 * (K * K - 1) * norm;
+    s[i].a2 = (1 - 2 * zeta[i] * K + K * K) * norm;
+  }
+  auto pass = [&](std::vector<double>& y) {
+    const double y0 = y.front();  // unit DC gain: the deviation from y0 starts at rest
+    for (const Bq& b : s) {
+      double z1 = 0, z2 = 0;  // direct form II transposed
+      for (double& v : y) {
+        const double in = v - y0;
+        const double out = b.b0 * in + z1;
+        z1 = b.b1 * in - b.a1 * out + z2;
+        z2 = b.b2 * in - b.a2 * out;
+        v = out + y0;
+      }
+    }
+  };
+  std::vector<double> y = x;
+  pass(y);
+  std::reverse(y.begin(), y.end());
+  pass(y);
+  std::reverse(y.begin(), y.end());
+  return y;
+}
+
+/// Central difference (one-sided at the ends) at step h.
+std::vector<double> derivative(const std::vector<double>& y, double h) {
+  const std::size_t n = y.size();
+  std::vector<double> d(n, 0.0);
+  if (n < 3) return d;
+  for (std::size_t k = 1; k + 1 < n; ++k) d[k] = (y[k + 1] - y[k - 1]) / (2 * h);
+  d[0] = (y[1] - y[0]) / h;
+  d[n - 1] = (y[n - 1] - y[n - 2]) / h;
+  return d;
+}
+
+/// Cable loads from the measured pose and the load cells. Pulley: one tension along both
+/// segments, the measured one. Fixed: the load cell reads the mean of the two segments' tensions;
+/// their difference comes from the cable model, T1 − T2 = k (l1 − l2 − L01 + L02) + c (l̇1 − l̇2)
+/// (models/cable.hpp). Without a tension column the cable model gives everything.
+models::CableLoad cable_from_measurements(const models::CableParams& c, const Vector3d& p_T, const Vector3d& v_T,
+                                          const Eigen::Matrix3d& R_TB, const Vector3d& w_B, double T_meas) {
+  if (!std::isfinite(T_meas)) return models::cable_load(c, p_T, v_T, R_TB, w_B);
+  const Vector3d P = p_T + R_TB * c.attach_B;
+  const Vector3d Pdot = v_T + R_TB * w_B.cross(c.attach_B);
+  const Vector3d d1 = c.anchor1_T - P, d2 = c.anchor2_T - P;
+  const double l1 = d1.norm(), l2 = d2.norm();
+  const Vector3d e1 = d1 / l1, e2 = d2 / l2;
+  models::CableLoad out;
+  out.tension_N = T_meas;
+  if (c.kind == models::CableKind::pulley) {
+    out.F_T = T_meas * (e1 + e2);
+  } else {
+    const double l1dot = -e1.dot(Pdot), l2dot = -e2.dot(Pdot);
+    const double diff = c.stiffness_N_m * (l1 - l2 - c.rest_length1_m + c.rest_length2_m) +
+                        c.damping_N_s_m * (l1dot - l2dot);
+    out.F_T = (T_meas + 0.5 * diff) * e1 + (T_meas - 0.5 * diff) * e2;
+  }
+  out.M_B = c.attach_B.cross(R_TB.transpose() * out.F_T);
+  return out;
+}
+
+/// The smallest output saturation [SI] of a sensor chain's stages (0: none).
+double chain_saturation(const models::ChainParams& ch) {
+  double sat = 0;
+  for (const auto& st : ch.stages)
+    if (const auto* op = std::get_if<models::sensors::OutputParams>(&st); op && op->saturation > 0)
+      sat = sat > 0 ? std::min(sat, op->saturation) : op->saturation;
+  return sat;
+}
+
+enum class Group { longitudinal, lateral };
+
+/// A record conditioned for identification: smoothed measured signals in SI units, the air data
+/// and the aerodynamic coefficients they imply, and the sample windows used.
+struct Conditioned {
+  const Record* rec = nullptr;
+  Group group = Group::longitudinal;
+  std::string input;  ///< surface and input shape, e.g. "rudder 3211"
+  double dt = 0;
+  std::size_t n = 0;
+  // Raw measurements (SI) for the output-error residuals, and the surfaces and wind that drive it.
+  std::vector<double> t, p_m, q_m, r_m, ay_m, az_m, phi_m, theta_m, psi_m, y_m, z_m;
+  std::vector<double> de, da, dr, wind;
+  // Smoothed states (SI) for the output-error model's other axis and initial conditions.
+  std::vector<double> xs, ys, zs, vx, vy, vz, phis, thetas, psis, ps, qs, rs;
+  // Equation-error quantities.
+  std::vector<double> alpha, beta, alphadot, airspeed, phat, qhat, rhat, adhat, des, das, drs;
+  std::vector<double> CL, CD, CY, Cl, Cm, Cn;
+  std::vector<unsigned char> usable;  ///< not near a slack cable or a saturated sensor
+  std::size_t ee0 = 0, ee1 = 0, oe0 = 0, oe1 = 0;  ///< windows [k0, k1)
+};
+
+Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptions& o) {
+  const models::PlantParams& P = sc.plant;
+  const models::AirframeParams& af = P.airframe;
+  Conditioned c;
+  c.rec = &rec;
+  c.group = rec.cs->surface == SurfaceSel::elevator ? Group::longitudinal : Group::lateral;
+  c.input = std::string(to_string(rec.cs->surface)) + " " + to_string(rec.cs->input);  // e.g. "rudder 3211"
+  c.n = rec.n;
+  const std::size_t n = rec.n;
+  if (n < 50) throw std::invalid_argument(rec.path + ": too short for identification (" + std::to_string(n) + " rows)");
+  c.t = rec.at("t_s");
+  c.dt = (c.t.back() - c.t.front()) / double(n - 1);
+  const double fs = 1.0 / c.dt, fc = o.lowpass_hz;
+  auto scaled = [&](const char* name, double k) {
+    std::vector<double> v = rec.at(name);
+    for (double& x : v) x *= k;
+    return v;
+  };
+  c.p_m = scaled("p_meas_deg_s", kRad); c.q_m = scaled("q_meas_deg_s", kRad); c.r_m = scaled("r_meas_deg_s", kRad);
+  const std::vector<double> ax_m = scaled("ax_meas_g", kG);
+  c.ay_m = scaled("ay_meas_g", kG); c.az_m = scaled("az_meas_g", kG);
+  c.phi_m = scaled("phi_meas_deg", kRad); c.theta_m = scaled("theta_meas_deg", kRad); c.psi_m = scaled("psi_meas_deg", kRad);
+  const std::vector<double> x_m = rec.at("x_meas_m");
+  c.y_m = rec.at("y_meas_m"); c.z_m = rec.at("z_meas_m");
+  c.de = scaled("de_deg", kRad); c.da = scaled("da_deg", kRad); c.dr = scaled("dr_deg", kRad);
+  c.wind = rec.at("wind_mps");
+  const std::vector<double>& sas = rec.at("sas_on");
+
+  auto lp = [&](const std::vector<double>& v) { return lowpass(v, fs, fc); };
+  c.ps = lp(c.p_m); c.qs = lp(c.q_m); c.rs = lp(c.r_m);
+  const std::vector<double> axs = lp(ax_m), ays = lp(c.ay_m), azs = lp(c.az_m);
+  c.phis = lp(c.phi_m); c.thetas = lp(c.theta_m); c.psis = lp(c.psi_m);
+  c.xs = lp(x_m); c.ys = lp(c.y_m); c.zs = lp(c.z_m);
+  c.des = lp(c.de); c.das = lp(c.da); c.drs = lp(c.dr);
+  const std::vector<double> Vs = lp(c.wind);
+  std::vector<std::vector<double>> Ts;
+  for (const auto& cab : P.cables) {
+    const std::string name = "T_" + cab.name + "_N";
+    Ts.push_back(rec.has(name) ? lp(rec.at(name)) : std::vector<double>(n, kNaN));
+  }
+  c.vx = derivative(c.xs, c.dt); c.vy = derivative(c.ys, c.dt); c.vz = derivative(c.zs, c.dt);
+  const std::vector<double> pd = derivative(c.ps, c.dt), qd = derivative(c.qs, c.dt), rd = derivative(c.rs, c.dt);
+
+  const models::SuiteParams& suite = sc.imus.at(rec.imu);
+  const Vector3d r_acc = suite.accel.location_B;
+  const Vector3d r_ref = af.from_cm(af.moment_ref_datum_B);
+  const Eigen::Matrix3d& I = af.inertia_B;
+  const double m = af.mass_kg, rho = P.aero.air_density_kg_m3;
+  // Specific force at the CM from the accelerometers at r_acc: f_acc = f_cm + ω̇ × r + ω × (ω × r).
+  std::vector<Vector3d> f_cm(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vector3d w(c.ps[k], c.qs[k], c.rs[k]), wdot(pd[k], qd[k], rd[k]);
+    f_cm[k] = Vector3d(axs[k], ays[k], azs[k]) - wdot.cross(r_acc) - w.cross(w.cross(r_acc));
+  }
+  auto rotation = [&](std::size_t k) {
+    const Eigen::Vector4d qv = models::quaternion_from_euler(c.phis[k], c.thetas[k], c.psis[k]);
+    return models::rotation_TB(qv.data());
+  };
+  // Flight-path reconstruction by complementary blending (data compatibility): the rig's instruments (VG,
+  // heading, tracker) below blend_hz, the IMU's integrated rates and specific force above it,
+  //   x̂ = x_int + LP(x_meas − x_int),
+  // LP the zero-phase Butterworth at blend_hz. Attitude from the 3-2-1 kinematics
+  //   φ̇ = p + tan θ (q sin φ + r cos φ), θ̇ = q cos φ − r sin φ, ψ̇ = (q sin φ + r cos φ) / cos θ;
+  // velocity from v̇_T = R_TB f_cm + g_T. The position stays the tracker's (smoothed): blending it
+  // too moved the fixed front cable's 4000 N/m along-cable spring more than it helped.
+  if (o.blend_hz > 0) {
+    auto blend = [&](std::vector<double>& meas, const std::vector<double>& rate) {
+      // Trapezoidal rule with its end correction (Euler-Maclaurin), h²/12 (ẋ'_k−1 − ẋ'_k), fourth
+      // order: the plain rule would smooth x by about h² ẍ/4 against the tracker.
+      std::vector<double> integ(n), diff(n);
+      const std::vector<double> rate_dot = derivative(rate, c.dt);
+      integ[0] = meas[0];
+      for (std::size_t k = 1; k < n; ++k)
+        integ[k] = integ[k - 1] + 0.5 * c.dt * (rate[k - 1] + rate[k]) + c.dt * c.dt / 12 * (rate_dot[k - 1] - rate_dot[k]);
+      for (std::size_t k = 0; k < n; ++k) diff[k] = meas[k] - integ[k];
+      diff = lowpass(diff, fs, o.blend_hz);
+      for (std::size_t k = 0; k < n; ++k) meas[k] = integ[k] + diff[k];
+    };
+    std::vector<double> phid(n), thd(n), psid(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const double sp = std::sin(c.phis[k]), cp = std::cos(c.phis[k]);
+      const double qs = c.qs[k] * sp + c.rs[k] * cp;
+      phid[k] = c.ps[k] + std::tan(c.thetas[k]) * qs;
+      thd[k] = c.qs[k] * cp - c.rs[k] * sp;
+      psid[k] = qs / std::cos(c.thetas[k]);
+    }
+    blend(c.phis, phid); blend(c.thetas, thd); blend(c.psis, psid);
+    std::vector<double> axT(n), ayT(n), azT(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Vector3d a = rotation(k) * f_cm[k] + P.gravity_T;
+      axT[k] = a(0); ayT[k] = a(1); azT[k] = a(2);
+    }
+    blend(c.vx, axT); blend(c.vy, ayT); blend(c.vz, azT);
+  }
+  for (auto* v : {&c.alpha, &c.beta, &c.airspeed, &c.phat, &c.qhat, &c.rhat, &c.CL, &c.CD, &c.CY, &c.Cl, &c.Cm, &c.Cn})
+    v->assign(n, 0.0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Matrix3d R = rotation(k);
+    const Vector3d p_T(c.xs[k], c.ys[k], c.zs[k]), v_T(c.vx[k], c.vy[k], c.vz[k]);
+    const Vector3d w(c.ps[k], c.qs[k], c.rs[k]), wdot(pd[k], qd[k], rd[k]);
+    // Air-relative velocity: the air moves along −x_T at the tunnel speed (plant.cpp).
+    const Vector3d v_air_B = R.transpose() * (v_T + Vector3d(Vs[k], 0, 0));
+    const models::AirData air = models::air_data(v_air_B);
+    c.alpha[k] = air.alpha; c.beta[k] = air.beta; c.airspeed[k] = air.airspeed;
+    const double V = std::max(air.airspeed, 1e-3);
+    c.phat[k] = w(0) * af.span_m / (2 * V);
+    c.qhat[k] = w(1) * af.chord_m / (2 * V);
+    c.rhat[k] = w(2) * af.span_m / (2 * V);
+    Vector3d F_cable_T = Vector3d::Zero(), M_cable_B = Vector3d::Zero();
+    for (std::size_t i = 0; i < P.cables.size(); ++i) {
+      const models::CableLoad L = cable_from_measurements(P.cables[i], p_T, v_T, R, w, Ts[i][k]);
+      F_cable_T += L.F_T;
+      M_cable_B += L.M_B;
+    }
+    // Newton: m f_cm = F_aero + F_cable (gravity is not a specific force). Euler about the CM.
+    const Vector3d F_aero = m * f_cm[k] - R.transpose() * F_cable_T;
+    const Vector3d M_aero = I * wdot + w.cross(I * w) - M_cable_B;
+    const Vector3d M_ref = M_aero - r_ref.cross(F_aero);  // about the moment reference point
+    const double qS = 0.5 * rho * V * V * af.area_m2;
+    const double ca = std::cos(air.alpha), sa = std::sin(air.alpha);
+    // Body → stability axes (aero.cpp): X = −D cos α + L sin α, Z = −D sin α − L cos α.
+    c.CL[k] = (F_aero(0) * sa - F_aero(2) * ca) / qS;
+    c.CD[k] = (-F_aero(0) * ca - F_aero(2) * sa) / qS;
+    c.CY[k] = F_aero(1) / qS;
+    c.Cl[k] = M_ref(0) / (qS * af.span_m);
+    c.Cm[k] = M_ref(1) / (qS * af.chord_m);
+    c.Cn[k] = M_ref(2) / (qS * af.span_m);
+  }
+  c.alphadot = derivative(c.alpha, c.dt);
+  c.adhat.assign(n, 0.0);
+  for (std::size_t k = 0; k < n; ++k) c.adhat[k] = c.alphadot[k] * af.chord_m / (2 * std::max(c.airspeed[k], 1e-3));
+
+  // Samples near a slack cable (the load model does not hold there) or a saturated gyro or
+  // accelerometer (its output no longer follows the motion) are not used; the guard covers the
+  // low-pass filter's spread of the defect.
+  c.usable.assign(n, 1);
+  const long guard = std::lround(0.15 / c.dt);
+  auto exclude_near = [&](std::size_t k) {
+    for (long j = std::max(0L, long(k) - guard); j <= std::min(long(n) - 1, long(k) + guard); ++j) c.usable[j] = 0;
+  };
+  if (rec.has("slack")) {
+    const std::vector<double>& sl = rec.at("slack");
+    for (std::size_t k = 0; k < n; ++k)
+      if (sl[k] != 0) exclude_near(k);
+  }
+  const double sat_gyro = chain_saturation(suite.gyro), sat_acc = chain_saturation(suite.accel);
+  auto at_limit = [](double v, double sat) { return sat > 0 && std::fabs(v) >= 0.999 * sat; };
+  for (std::size_t k = 0; k < n; ++k)
+    if (at_limit(c.p_m[k], sat_gyro) || at_limit(c.q_m[k], sat_gyro) || at_limit(c.r_m[k], sat_gyro) ||
+        at_limit(ax_m[k], sat_acc) || at_limit(c.ay_m[k], sat_acc) || at_limit(c.az_m[k], sat_acc))
+      exclude_near(k);
+  // Windows: from before the SAS goes OFF to after it is back ON.
+  std::size_t k_off = n, k_on = n;
+  for (std::size_t k = 1; k < n; ++k)
+    if (sas[k] == 0 && sas[k - 1] != 0) { k_off = k; break; }
+  for (std::size_t k = k_off; k < n; ++k)
+    if (sas[k] != 0) { k_on = k; break; }
+  if (k_off == n) { k_off = 0; k_on = n; }  // never switched: the whole record
+  const long edge = 2;  // derivative stencils stay inside the record
+  auto clip = [&](long k) { return static_cast<std::size_t>(std::clamp(k, edge, long(n) - edge)); };
+  c.ee0 = clip(long(k_off) - std::lround(o.before_off_s / c.dt));
+  c.ee1 = clip(long(k_on) + std::lround(o.after_on_s / c.dt));
+  c.oe0 = c.ee0;
+  c.oe1 = clip(long(k_on) + std::lround(o.oe_after_on_s / c.dt));
+  return c;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parameters by name.
+
+struct ParamRef { const char* name; double models::AeroDerivatives::*member; };
+const ParamRef kParams[] = {
+    {"CL0", &models::AeroDerivatives::CL0}, {"CL_alpha", &models::AeroDerivatives::CL_alpha},
+    {"CL_q", &models::AeroDerivatives::CL_q}, {"CL_alphadot", &models::AeroDerivatives::CL_alphadot},
+    {"CL_de", &models::AeroDerivatives::CL_de}, {"CD0", &models::AeroDerivatives::CD0},
+    {"CD_alpha", &models::AeroDerivatives::CD_alpha}, {"CD_alpha2", &models::AeroDerivatives::CD_alpha2},
+    {"Cm0", &models::AeroDerivatives::Cm0}, {"Cm_alpha", &models::AeroDerivatives::Cm_alpha},
+    {"Cm_q", &models::AeroDerivatives::Cm_q}, {"Cm_alphadot", &models::AeroDerivatives::Cm_alphadot},
+    {"Cm_de", &models::AeroDerivatives::Cm_de}, {"CY_beta", &models::AeroDerivatives::CY_beta},
+    {"CY_p", &models::AeroDerivatives::CY_p}, {"CY_r", &models::AeroDerivatives::CY_r},
+    {"CY_da", &models::AeroDerivatives::CY_da}, {"CY_dr", &models::AeroDerivatives::CY_dr},
+    {"Cl_beta", &models::AeroDerivatives::Cl_beta}, {"Cl_p", &models::AeroDerivatives::Cl_p},
+    {"Cl_r", &models::AeroDerivatives::Cl_r}, {"Cl_da", &models::AeroDerivatives::Cl_da},
+    {"Cl_dr", &models::AeroDerivatives::Cl_dr}, {"Cn_beta", &models::AeroDerivatives::Cn_beta},
+    {"Cn_p", &models::AeroDerivatives::Cn_p}, {"Cn_r", &models::AeroDerivatives::Cn_r},
+    {"Cn_da", &models::AeroDerivatives::Cn_da}, {"Cn_dr", &models::AeroDerivatives::Cn_dr},
+};
+double models::AeroDerivatives::*member_of(const std::string& name) {
+  for (const auto& p : kParams)
+    if (name == p.name) return p.member;
+  return nullptr;  // a bias the aerodynamic model does not have (Cl0, ...): true value 0
+}
+double true_value(const Scenario& sc, const std::string& name) {
+  const auto m = member_of(name);
+  return m ? sc.plant.aero.d.*m : 0.0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Estimation results common to both methods.
+
+struct Fit {
+  std::string axis;
+  std::vector<std::string> names;
+  std::vector<bool> reported;  ///< false: a bias or drag term kept out of identify.csv
+  VectorXd theta;
+  MatrixXd cov, cov_white, corr;  ///< colouring-corrected, white-residual, parameter correlation
+  std::vector<bool> rank_ok;      ///< false: in the null space of the information matrix
+  long n = 0;
+  double record_s = 0, residual_rms = 0;
+  std::set<std::string> cases;
+};
+
+/// The colouring correction's middle matrix, Σ_i Σ_j a_iᵀ R_vv(i − j) a_j over the samples of
+/// each record (the coloured-residual sandwich), with R_vv(k) = (1/N) Σ v_i v_{i+k}ᵀ estimated within the
+/// records, lags |k| ≤ L weighted 1 − |k|/(L + 1).
+/// a: per sample an (ny × p) matrix stored row-block-wise in A (N·ny × p); v: N·ny residuals.
+MatrixXd coloured_middle(const MatrixXd& A, const VectorXd& v, int ny, const std::vector<std::pair<long, long>>& segs, int L) {
+  const long p = A.cols();
+  long N = 0;
+  for (const auto& s : segs) N += s.second - s.first;
+  MatrixXd mid = MatrixXd::Zero(p, p);
+  for (int k = 0; k <= L; ++k) {
+    // R_vv(k), ny × ny.
+    MatrixXd Rk = MatrixXd::Zero(ny, ny);
+    for (const auto& s : segs)
+      for (long i = s.first; i + k < s.second; ++i)
+        Rk += v.segment(i * ny, ny) * v.segment((i + k) * ny, ny).transpose();
+    Rk /= double(N);
+    MatrixXd G = MatrixXd::Zero(p, p);
+    for (const auto& s : segs)
+      for (long i = s.first; i + k < s.second; ++i)
+        G.noalias() += A.middleRows(i * ny, ny).transpose() * Rk * A.middleRows((i + k) * ny, ny);
+    const double w = 1.0 - double(k) / double(L + 1);
+    if (k == 0) mid += G;
+    else mid += w * (G + G.transpose());
+  }
+  return mid;
+}
+
+/// Inverse of a symmetric positive semi-definite information matrix by eigen-decomposition after
+/// scaling to unit diagonal; directions with eigenvalues below 1e-10 of the largest are dropped
+/// (pseudo-inverse), and the parameters they involve are flagged.
+MatrixXd pinv_information(const MatrixXd& M, std::vector<bool>& rank_ok) {
+  const long p = M.rows();
+  VectorXd d(p);
+  for (long i = 0; i < p; ++i) d(i) = M(i, i) > 0 ? 1.0 / std::sqrt(M(i, i)) : 0.0;
+  const MatrixXd Ms = d.asDiagonal() * M * d.asDiagonal();
+  Eigen::SelfAdjointEigenSolver<MatrixXd> es(Ms);
+  const VectorXd ev = es.eigenvalues();
+  const double tol = 1e-10 * std::max(ev.maxCoeff(), 1e-300);
+  MatrixXd inv = MatrixXd::Zero(p, p);
+  rank_ok.assign(p, true);
+  for (long j = 0; j < p; ++j) {
+    const VectorXd u = es.eigenvectors().col(j);
+    if (ev(j) > tol) inv += u * u.transpose() / ev(j);
+    else
+      for (long i = 0; i < p; ++i)
+        if (std::fabs(u(i)) > 1e-3) rank_ok[i] = false;
+  }
+  for (long i = 0; i < p; ++i)
+    if (d(i) == 0) rank_ok[i] = false;
+  return d.asDiagonal() * inv * d.asDiagonal();
+}
+
+MatrixXd correlation(const MatrixXd& C) {
+  const long p = C.rows();
+  MatrixXd r = MatrixXd::Identity(p, p);
+  for (long i = 0; i < p; ++i)
+    for (long j = 0; j < p; ++j)
+      if (i != j) {
+        const double s = std::sqrt(C(i, i) * C(j, j));
+        r(i, j) = s > 0 ? C(i, j) / s : 1.0;
+      }
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Equation error.
+
+struct Regression {
+  std::string axis;
+  std::vector<std::string> names;
+  std::vector<bool> reported;
+  /// the regressor row and the dependent value of sample k
+  std::function<void(const Conditioned&, std::size_t, double*, double&)> row;
+};
+
+std::vector<Regression> regressions(Group g) {
+  std::vector<Regression> out;
+  if (g == Group::longitudinal) {
+    out.push_back({"CL", {"CL0", "CL_alpha", "CL_q", "CL_alphadot", "CL_de"}, {true, true, true, true, true},
+                   [](const Conditioned& c, std::size_t k, double* x, double& z) {
+                     x[0] = 1; x[1] = c.alpha[k]; x[2] = c.qhat[k]; x[3] = c.adhat[k]; x[4] = c.des[k]; z = c.CL[k];
+                   }});
+    out.push_back({"Cm", {"Cm0", "Cm_alpha", "Cm_q", "Cm_alphadot", "Cm_de"}, {true, true, true, true, true},
+                   [](const Conditioned& c, std::size_t k, double* x, double& z) {
+                     x[0] = 1; x[1] = c.alpha[k]; x[2] = c.qhat[k]; x[3] = c.adhat[k]; x[4] = c.des[k]; z = c.Cm[k];
+                   }});
+    // The drag polar, for the output-error model only (not part of the set).
+    out.push_back({"CD", {"CD0", "CD_alpha", "CD_alpha2"}, {false, false, false},
+                   [](const Conditioned& c, std::size_t k, double* x, double& z) {
+                     x[0] = 1; x[1] = c.alpha[k]; x[2] = c.alpha[k] * c.alpha[k]; z = c.CD[k];
+                   }});
+  } else {
+    out.push_back({"CY", {"CY_beta", "CY_r", "CY_dr", "CY0"}, {true, true, true, false},
+                   [](const Conditioned& c, std::size_t k, double* x, double& z) {
+                     x[0] = c.beta[k]; x[1] = c.rhat[k]; x[2] = c.drs[k]; x[3] = 1; z = c.CY[k];
+                   }});
+    out.push_back({"Cl", {"Cl_beta", "Cl_p", "Cl_r", "Cl_da", "Cl_dr", "Cl0"}, {true, true, true, true, true, false},
+                   [](const Conditioned& c, std::size_t k, double* x, double& z) {
+                     x[0] = c.beta[k]; x[1] = c.phat[k]; x[2] = c.rhat[k]; x[3] = c.das[k]; x[4] = c.drs[k]; x[5] = 1; z = c.Cl[k];
+                   }});
+    out.push_back({"Cn", {"Cn_beta", "Cn_p", "Cn_r", "Cn_da", "Cn_dr", "Cn0"}, {true, true, true, true, true, false},
+                   [](const Conditioned& c, std::size_t k, double* x, double& z) {
+                     x[0] = c.beta[k]; x[1] = c.phat[k]; x[2] = c.rhat[k]; x[3] = c.das[k]; x[4] = c.drs[k]; x[5] = 1; z = c.Cn[k];
+                   }});
+  }
+  return out;
+}
+
+Fit equation_error(const Regression& reg, const std::vector<const Conditioned*>& data, const IdentifyOptions& o) {
+  Fit f;
+  f.axis = reg.axis;
+  f.names = reg.names;
+  f.reported = reg.reported;
+  const long p = static_cast<long>(reg.names.size());
+  const double dt = data.front()->dt;
+  const long lag = std::max(0L, std::lround(o.iv_lag_s / dt));
+  long N = 0;
+  for (const Conditioned* c : data)
+    for (std::size_t k = c->ee0; k < c->ee1; ++k) N += c->usable[k];
+  MatrixXd X(N, p), Z(N, p);
+  VectorXd z(N);
+  std::vector<std::pair<long, long>> segs;
+  long i = 0;
+  for (const Conditioned* c : data) {
+    long start = i;
+    for (std::size_t k = c->ee0; k < c->ee1; ++k) {
+      if (!c->usable[k]) {  // a gap ends the segment (no lag products across it)
+        if (i > start) segs.emplace_back(start, i);
+        start = i;
+        continue;
+      }
+      double x[8], zl;
+      reg.row(*c, k, x, z(i));
+      for (long j = 0; j < p; ++j) X(i, j) = x[j];
+      reg.row(*c, static_cast<std::size_t>(std::max(2L, long(k) - lag)), x, zl);
+      for (long j = 0; j < p; ++j) Z(i, j) = x[j];
+      ++i;
+    }
+    if (i > start) segs.emplace_back(start, i);
+    f.cases.insert(c->rec->case_id);
+  }
+  f.n = N;
+  f.record_s = N * dt;
+  if (N <= p) {
+    f.theta = VectorXd::Constant(p, kNaN);
+    f.cov = f.cov_white = MatrixXd::Constant(p, p, kNaN);
+    f.corr = MatrixXd::Identity(p, p);
+    f.rank_ok.assign(p, false);
+    return f;
+  }
+  // Instrumental variables θ = (ZᵀX)⁻¹ Zᵀz (Z = X when lag = 0: ordinary least squares), the
+  // inverse through the SVD of the column-scaled ZᵀX.
+  VectorXd d(p);
+  for (long j = 0; j < p; ++j) d(j) = X.col(j).norm() > 0 ? 1.0 / X.col(j).norm() : 0.0;
+  const MatrixXd A = d.asDiagonal() * (Z.transpose() * X) * d.asDiagonal();
+  Eigen::JacobiSVD<MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const VectorXd sv = svd.singularValues();
+  const double tol = 1e-8 * std::max(sv(0), 1e-300);
+  MatrixXd Ainv = MatrixXd::Zero(p, p);
+  f.rank_ok.assign(p, true);
+  for (long j = 0; j < p; ++j) {
+    if (sv(j) > tol) Ainv += svd.matrixV().col(j) * svd.matrixU().col(j).transpose() / sv(j);
+    else
+      for (long k = 0; k < p; ++k)
+        if (std::fabs(svd.matrixV()(k, j)) > 1e-3) f.rank_ok[k] = false;
+  }
+  for (long j = 0; j < p; ++j)
+    if (d(j) == 0) f.rank_ok[j] = false;
+  const MatrixXd Minv = d.asDiagonal() * Ainv * d.asDiagonal();  // (ZᵀX)⁻¹
+  f.theta = Minv * (Z.transpose() * z);
+  const VectorXd v = z - X * f.theta;
+  const double s2 = v.squaredNorm() / double(N - p);
+  f.residual_rms = std::sqrt(v.squaredNorm() / double(N));
+  const MatrixXd shape = Minv * (Z.transpose() * Z) * Minv.transpose();
+  f.cov_white = s2 * shape;
+  const int L = std::max(0, static_cast<int>(std::lround(o.max_lag_s / dt)));
+  f.cov = Minv * coloured_middle(Z, v, 1, segs, L) * Minv.transpose();
+  f.corr = correlation(shape);
+  return f;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output error.
+
+/// Linear interpolation of a sampled signal at fractional index u.
+inline double interp(const std::vector<double>& v, double u) {
+  const std::size_t k = static_cast<std::size_t>(u);
+  if (k + 1 >= v.size()) return v.back();
+  const double f = u - double(k);
+  return v[k] + f * (v[k + 1] - v[k]);
+}
+
+struct OeAxis {
+  Group group;
+  std::vector<std::string> params;    ///< estimated
+  int ns = 0, ny = 0;                 ///< integrated states, outputs
+};
+
+OeAxis oe_axis(Group g) {
+  if (g == Group::longitudinal)
+    return {g, {"CL0", "CL_alpha", "CL_q", "CL_alphadot", "CL_de", "Cm0", "Cm_alpha", "Cm_q", "Cm_alphadot", "Cm_de"}, 4, 4};
+  return {g, {"CY_beta", "CY_r", "CY_dr", "Cl_beta", "Cl_p", "Cl_r", "Cl_da", "Cl_dr", "Cn_beta", "Cn_p", "Cn_r", "Cn_da", "Cn_dr"}, 6, 6};
+}
+
+/// The output-error model of one axis: the plant's equations of motion (models/plant) with
+/// candidate derivatives, the surfaces and tunnel speed from the record, no gusts; only this axis's
+/// states are integrated, the other axis's come from the smoothed measurements.
+///   longitudinal s = (z, ż, θ, q), outputs (q, θ, z, a_z at the accelerometers)
+///   lateral      s = (y, ẏ, φ, ψ, p, r), outputs (p, r, φ, ψ, y, a_y)
+/// Euler kinematics (3-2-1): φ̇ = p + tan θ (q sin φ + r cos φ), θ̇ = q cos φ − r sin φ,
+/// ψ̇ = (q sin φ + r cos φ) / cos θ.
+class OeModel {
+ public:
+  OeModel(const Scenario& sc, const OeAxis& ax, const Vector3d& r_acc, double dt) : P_(sc.plant), ax_(ax), r_acc_(r_acc) {
+    for (int i = 0; i < 3; ++i) lag_[i] = std::exp(-dt / sc.plant.actuators[i].time_constant_s);
+  }
+  models::PlantParams& params() { return P_; }
+
+  /// Simulated outputs over c's output-error window, ny per sample, appended to y.
+  void simulate(const Conditioned& c, std::vector<double>& y) const {
+    Eigen::VectorXd s = initial(c);
+    const double h = c.dt;
+    std::vector<double> out(ax_.ny);
+    for (std::size_t k = c.oe0; k < c.oe1; ++k) {
+      const double u = double(k);
+      VectorXd k1 = rhs(c, u, s, out.data());
+      y.insert(y.end(), out.begin(), out.end());
+      if (k + 1 == c.oe1) break;
+      const VectorXd k2 = rhs(c, u + 0.5, s + 0.5 * h * k1, nullptr);
+      const VectorXd k3 = rhs(c, u + 0.5, s + 0.5 * h * k2, nullptr);
+      const VectorXd k4 = rhs(c, u + 1.0, s + h * k3, nullptr);
+      s += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+  }
+  /// The measured outputs over the same window.
+  void measured(const Conditioned& c, std::vector<double>& y) const {
+    for (std::size_t k = c.oe0; k < c.oe1; ++k) {
+      if (ax_.group == Group::longitudinal) y.insert(y.end(), {c.q_m[k], c.theta_m[k], c.z_m[k], c.az_m[k]});
+      else y.insert(y.end(), {c.p_m[k], c.r_m[k], c.phi_m[k], c.psi_m[k], c.y_m[k], c.ay_m[k]});
+    }
+  }
+
+ private:
+  VectorXd initial(const Conditioned& c) const {
+    const std::size_t k = c.oe0;
+    VectorXd s(ax_.ns);
+    if (ax_.group == Group::longitudinal) s << c.zs[k], c.vz[k], c.thetas[k], c.qs[k];
+    else s << c.ys[k], c.vy[k], c.phis[k], c.psis[k], c.ps[k], c.rs[k];
+    return s;
+  }
+  VectorXd rhs(const Conditioned& c, double u, const VectorXd& s, double* out) const {
+    double x[models::sx::kSize], xd[models::sx::kSize];
+    double pos[3] = {interp(c.xs, u), interp(c.ys, u), interp(c.zs, u)};
+    double vel[3] = {interp(c.vx, u), interp(c.vy, u), interp(c.vz, u)};
+    double eu[3] = {interp(c.phis, u), interp(c.thetas, u), interp(c.psis, u)};
+    double w[3] = {interp(c.ps, u), interp(c.qs, u), interp(c.rs, u)};
+    if (ax_.group == Group::longitudinal) {
+      pos[2] = s(0); vel[2] = s(1); eu[1] = s(2); w[1] = s(3);
+    } else {
+      pos[1] = s(0); vel[1] = s(1); eu[0] = s(2); eu[2] = s(3); w[0] = s(4); w[2] = s(5);
+    }
+    const Eigen::Vector4d q = models::quaternion_from_euler(eu[0], eu[1], eu[2]);
+    for (int i = 0; i < 3; ++i) {
+      x[models::sx::p + i] = pos[i];
+      x[models::sx::v + i] = vel[i];
+      x[models::sx::w + i] = w[i];
+    }
+    for (int i = 0; i < 4; ++i) x[models::sx::q + i] = q(i);
+    x[models::sx::d + 0] = interp_lag(c.de, u, lag_[0]);
+    x[models::sx::d + 1] = interp_lag(c.da, u, lag_[1]);
+    x[models::sx::d + 2] = interp_lag(c.dr, u, lag_[2]);
+    models::PlantInputs in;
+    in.wind_mps = interp(c.wind, u);
+    in.surface_cmd = Vector3d(x[models::sx::d], x[models::sx::d + 1], x[models::sx::d + 2]);
+    models::PlantOutputs po;
+    models::plant_derivatives(P_, 0.0, x, in, xd, out ? &po : nullptr);
+    const double sp = std::sin(eu[0]), cp = std::cos(eu[0]), tt = std::tan(eu[1]), ct = std::cos(eu[1]);
+    VectorXd ds(ax_.ns);
+    if (ax_.group == Group::longitudinal) {
+      ds << vel[2], xd[models::sx::v + 2], w[1] * cp - w[2] * sp, xd[models::sx::w + 1];
+    } else {
+      ds << vel[1], xd[models::sx::v + 1], w[0] + tt * (w[1] * sp + w[2] * cp), (w[1] * sp + w[2] * cp) / ct,
+          xd[models::sx::w + 0], xd[models::sx::w + 2];
+    }
+    if (out) {
+      const Vector3d wv(w[0], w[1], w[2]);
+      const Vector3d f_acc = po.specific_force_B + po.w_dot_B.cross(r_acc_) + wv.cross(wv.cross(r_acc_));
+      if (ax_.group == Group::longitudinal) { out[0] = w[1]; out[1] = eu[1]; out[2] = pos[2]; out[3] = f_acc(2); }
+      else { out[0] = w[0]; out[1] = w[2]; out[2] = eu[0]; out[3] = eu[2]; out[4] = pos[1]; out[5] = f_acc(1); }
+    }
+    return ds;
+  }
+
+  /// Surface position between samples: the servo's first-order lag to a command held over the
+  /// sample (the computer's commands change on the record's clock), δ(t_k + s) = δ_k +
+  /// (δ_k+1 − δ_k)(1 − e^(−s/τ))/(1 − e^(−h/τ)); linear interpolation would miss the kink at each
+  /// command step by up to h²δ̈/8.
+  static double interp_lag(const std::vector<double>& v, double u, double e_h) {
+    const std::size_t k = static_cast<std::size_t>(u);
+    if (k + 1 >= v.size()) return v.back();
+    const double f = u - double(k);
+    const double w = e_h < 1 ? (1 - std::pow(e_h, f)) / (1 - e_h) : f;
+    return v[k] + w * (v[k + 1] - v[k]);
+  }
+  models::PlantParams P_;
+  OeAxis ax_;
+  Vector3d r_acc_;
+  double lag_[3];  ///< e^(−h/τ) of each servo
+};
+
+Fit output_error(const Scenario& sc, const OeAxis& ax, const std::vector<const Conditioned*>& data,
+                 const models::AeroDerivatives& start, const IdentifyOptions& o) {
+  Fit f;
+  f.axis = ax.group == Group::longitudinal ? "longitudinal" : "lateral";
+  f.names = ax.params;
+  f.reported.assign(ax.params.size(), true);
+  const long p = static_cast<long>(ax.params.size());
+  const int ny = ax.ny;
+  OeModel model(sc, ax, sc.imus.at(data.front()->rec->imu).accel.location_B, data.front()->dt);
+  model.params().aero.d = start;
+  std::vector<double> meas;
+  std::vector<std::pair<long, long>> segs;
+  for (const Conditioned* c : data) {
+    const long s0 = static_cast<long>(meas.size()) / ny;
+    model.measured(*c, meas);
+    segs.emplace_back(s0, static_cast<long>(meas.size()) / ny);
+    f.cases.insert(c->rec->case_id);
+  }
+  const long N = static_cast<long>(meas.size()) / ny;
+  f.n = N;
+  f.record_s = N * data.front()->dt;
+  const Eigen::Map<const VectorXd> z(meas.data(), N * ny);
+
+  VectorXd theta(p);
+  for (long j = 0; j < p; ++j) theta(j) = start.*member_of(ax.params[j]);
+  auto sim = [&](const VectorXd& th) {
+    for (long j = 0; j < p; ++j) model.params().aero.d.*member_of(ax.params[j]) = th(j);
+    std::vector<double> y;
+    y.reserve(meas.size());
+    for (const Conditioned* c : data) model.simulate(*c, y);
+    VectorXd out = Eigen::Map<VectorXd>(y.data(), static_cast<long>(y.size()));
+    return out;
+  };
+  auto weights_of = [&](const VectorXd& v) {  // R⁻¹ diagonal: inverse residual variance per output
+    VectorXd w(ny);
+    for (int j = 0; j < ny; ++j) {
+      double s = 0;
+      for (long i = 0; i < N; ++i) s += v(i * ny + j) * v(i * ny + j);
+      w(j) = 1.0 / std::max(s / double(N), 1e-30);
+    }
+    return w;
+  };
+  // The negative log-likelihood with the output covariance R unknown (diagonal), R concentrated
+  // out: J = (N/2) Σ_j ln(s_j), s_j the mean squared residual of output j (the likelihood with
+  // R̂ = diag(s)). Its Gauss-Newton step is the weighted one with weights 1/s_j.
+  auto cost = [&](const VectorXd& v) {
+    double J = 0;
+    for (int j = 0; j < ny; ++j) {
+      double s = 0;
+      for (long i = 0; i < N; ++i) s += v(i * ny + j) * v(i * ny + j);
+      J += 0.5 * double(N) * std::log(std::max(s / double(N), 1e-300));
+    }
+    return J;
+  };
+  auto finite = [](const VectorXd& v) { return v.allFinite(); };
+
+  VectorXd y = sim(theta);
+  VectorXd v = z - y;
+  if (!finite(v)) v = VectorXd::Constant(v.size(), 1e3);
+  VectorXd w = weights_of(v);
+  double J = cost(v);
+  double lambda = 1e-3;
+  MatrixXd S(N * ny, p);
+  for (int it = 0; it < o.oe_max_iterations; ++it) {
+    // Sensitivities ∂y/∂θ by forward differences.
+    for (long j = 0; j < p; ++j) {
+      VectorXd th = theta;
+      const double step = 1e-4 * std::max(std::fabs(theta(j)), 0.01);
+      th(j) += step;
+      S.col(j) = (sim(th) - y) / step;
+    }
+    MatrixXd WS = S;
+    for (long i = 0; i < N; ++i) WS.middleRows(i * ny, ny) = w.asDiagonal() * S.middleRows(i * ny, ny);
+    const MatrixXd M = S.transpose() * WS;
+    const VectorXd g = WS.transpose() * v;
+    bool accepted = false;
+    for (int tries = 0; tries < 8 && !accepted; ++tries) {
+      MatrixXd Md = M;
+      for (long j = 0; j < p; ++j) Md(j, j) *= 1 + lambda;
+      const VectorXd step = Md.ldlt().solve(g);
+      const VectorXd th = theta + step;
+      const VectorXd yn = sim(th);
+      const VectorXd vn = z - yn;
+      const double Jn = finite(vn) ? cost(vn) : std::numeric_limits<double>::infinity();
+      if (Jn < J) {
+        const double gain = (J - Jn) / double(N * ny);  // per residual: ln of the variance ratio / 2
+        theta = th; y = yn; v = vn;
+        lambda = std::max(lambda / 10, 1e-9);
+        accepted = true;
+        w = weights_of(v);  // R re-estimated from the new residuals
+        J = Jn;
+        if (gain < 1e-6) it = o.oe_max_iterations;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!accepted) break;
+  }
+  // Final sensitivities and the Fisher information at the estimate.
+  for (long j = 0; j < p; ++j) {
+    VectorXd th = theta;
+    const double step = 1e-4 * std::max(std::fabs(theta(j)), 0.01);
+    th(j) += step;
+    S.col(j) = (sim(th) - y) / step;
+  }
+  MatrixXd WS = S;
+  for (long i = 0; i < N; ++i) WS.middleRows(i * ny, ny) = w.asDiagonal() * S.middleRows(i * ny, ny);
+  const MatrixXd M = S.transpose() * WS;
+  const MatrixXd Minv = pinv_information(M, f.rank_ok);
+  f.theta = theta;
+  f.cov_white = Minv;
+  const int L = std::max(0, static_cast<int>(std::lround(o.max_lag_s / data.front()->dt)));
+  f.cov = Minv * coloured_middle(WS, v, ny, segs, L) * Minv;
+  f.corr = correlation(Minv);
+  double ss = 0;
+  for (long i = 0; i < N; ++i)
+    for (int j = 0; j < ny; ++j) ss += w(j) * v(i * ny + j) * v(i * ny + j);
+  f.residual_rms = std::sqrt(ss / double(N * ny));  // normalised: 1 when R matches the residuals
+  return f;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Assembling rows.
+
+void append_rows(const Scenario& sc, const Fit& f, const std::string& imu, const std::string& method,
+                 const std::string& subset, const IdentifyOptions& o, std::vector<IdentifiedDerivative>& rows) {
+  std::string cases;
+  for (const auto& c : f.cases) cases += (cases.empty() ? "" : " ") + c;
+  for (std::size_t j = 0; j < f.names.size(); ++j) {
+    if (!f.reported[j]) continue;
+    IdentifiedDerivative r;
+    r.imu = imu; r.method = method; r.subset = subset; r.axis = f.axis;
+    r.derivative = f.names[j];
+    r.estimate = f.theta(j);
+    r.std_error = std::sqrt(std::max(f.cov(j, j), 0.0));
+    r.std_error_ls = std::sqrt(std::max(f.cov_white(j, j), 0.0));
+    r.true_value = true_value(sc, f.names[j]);
+    r.error_pct = r.true_value != 0 ? 100.0 * (r.estimate - r.true_value) / std::fabs(r.true_value) : kNaN;
+    // Largest correlation with another parameter; a parameter in the null space of the
+    // information matrix (a regressor that is a combination of others) is correlated 1 with the
+    // other parameters of that null space and is left out of the others' correlations.
+    r.max_correlation = 0;
+    for (std::size_t i = 0; i < f.names.size(); ++i) {
+      if (i == j) continue;
+      const double rho = !f.rank_ok[j] ? (f.rank_ok[i] ? 0.0 : 1.0) : (f.rank_ok[i] ? std::fabs(f.corr(j, i)) : 0.0);
+      if (rho > r.max_correlation) {
+        r.max_correlation = rho;
+        r.correlated_with = f.names[i];
+      }
+    }
+    if (!f.rank_ok[j]) {
+      r.max_correlation = 1.0;
+      if (r.correlated_with.empty()) r.correlated_with = "its regressor never varies";
+    }
+    const double rel = std::fabs(r.estimate) > 0 ? r.std_error / std::fabs(r.estimate) : std::numeric_limits<double>::infinity();
+    r.relative_std_error = rel;
+    r.identifiable = f.rank_ok[j] && std::isfinite(r.estimate) && std::isfinite(r.std_error) &&
+                     r.max_correlation <= o.max_correlation && rel <= o.max_relative_se;
+    char why[160];
+    if (!f.rank_ok[j]) std::snprintf(why, sizeof why, "no information: %s", r.correlated_with.c_str());
+    else if (r.max_correlation > o.max_correlation)
+      std::snprintf(why, sizeof why, "correlated %.3f with %s", r.max_correlation, r.correlated_with.c_str());
+    else if (!(rel <= o.max_relative_se)) std::snprintf(why, sizeof why, "standard error %.3g %% of the estimate", 100 * rel);
+    else std::snprintf(why, sizeof why, "ok");
+    r.reason = why;
+    if (!f.rank_ok[j]) {  // no information: no number
+      r.estimate = kNaN;
+      r.std_error = r.std_error_ls = std::numeric_limits<double>::infinity();
+      r.error_pct = kNaN;
+    }
+    r.n_samples = f.n;
+    r.record_s = f.record_s;
+    r.cases = cases;
+    r.residual_rms = f.residual_rms;
+    rows.push_back(r);
+  }
+}
+
+models::AeroDerivatives derivatives_of(const std::vector<Fit>& fits) {
+  models::AeroDerivatives d;  // zero where nothing was fitted
+  for (const Fit& f : fits)
+    for (std::size_t j = 0; j < f.names.size(); ++j)
+      if (const auto m = member_of(f.names[j]); m && std::isfinite(f.theta(j))) d.*m = f.theta(j);
+  return d;
+}
+
+struct ImuData {
+  std::string imu;
+  std::vector<Record> records;
+  std::vector<Conditioned> cond;
+};
+
+/// The identification of one variant: equation error on each group, then output error from it.
+void identify_imu(const Scenario& sc, const ImuData& D, const IdentifyOptions& o, IdentifyResult& res) {
+  std::vector<const Conditioned*> lon, lat;
+  for (const auto& c : D.cond) (c.group == Group::longitudinal ? lon : lat).push_back(&c);
+  std::vector<Fit> ee;
+  for (const auto* set : {&lon, &lat}) {
+    if (set->empty()) continue;
+    for (const Regression& reg : regressions(set == &lon ? Group::longitudinal : Group::lateral))
+      ee.push_back(equation_error(reg, *set, o));
+  }
+  if (o.method != IdentifyMethod::output_error)
+    for (const Fit& f : ee) append_rows(sc, f, D.imu, "equation_error", "all", o, res.rows);
+  if (o.method != IdentifyMethod::equation_error) {
+    const models::AeroDerivatives start = derivatives_of(ee);
+    for (const auto* set : {&lon, &lat}) {
+      if (set->empty()) continue;
+      const Fit f = output_error(sc, oe_axis(set == &lon ? Group::longitudinal : Group::lateral), *set, start, o);
+      // Rows per aerodynamic axis, named as in the equation-error fits.
+      std::vector<IdentifiedDerivative> tmp;
+      append_rows(sc, f, D.imu, "output_error", "all", o, tmp);
+      for (auto& r : tmp) r.axis = r.derivative.substr(0, 2);
+      res.rows.insert(res.rows.end(), tmp.begin(), tmp.end());
+    }
+  }
+  if (!o.input_ranking) return;
+  // Per input type: the same equation-error fits on the records of one input shape per surface.
+  std::map<std::string, std::vector<const Conditioned*>> by_input[2];
+  for (const auto& c : D.cond) by_input[c.group == Group::longitudinal ? 0 : 1][c.input].push_back(&c);
+  std::vector<IdentifiedDerivative> sub;
+  for (int g = 0; g < 2; ++g)
+    for (const auto& [input, set] : by_input[g])
+      for (const Regression& reg : regressions(g == 0 ? Group::longitudinal : Group::lateral)) {
+        const Fit f = equation_error(reg, set, o);
+        append_rows(sc, f, D.imu, "equation_error", input, o, sub);
+      }
+  std::map<std::string, InputRanking> rank;
+  std::vector<std::string> order;
+  for (const auto& r : sub) {
+    auto [it, fresh] = rank.try_emplace(r.derivative);
+    if (fresh) { it->second.imu = D.imu; it->second.derivative = r.derivative; order.push_back(r.derivative); }
+    it->second.entries.push_back({r.subset, r.identifiable, r.std_error, r.std_error * std::sqrt(r.record_s), r.error_pct,
+                                  r.record_s, r.max_correlation});
+  }
+  // Best: the smallest σ·√T (the information per second of record) among the inputs whose fit
+  // separates the derivative from the others (|ρ| within the limit); the relative-σ limit is not
+  // applied, the ranking being relative.
+  for (const auto& name : order) {
+    InputRanking& R = rank[name];
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& e : R.entries)
+      if (e.max_correlation <= o.max_correlation && std::isfinite(e.se_per_sqrt_s) && e.se_per_sqrt_s < best) {
+        best = e.se_per_sqrt_s;
+        R.best_input = e.input;
+      }
+    if (R.best_input.empty()) R.best_input = "none";
+    res.ranking.push_back(R);
+  }
+}
+
+std::string resolve_config(const std::string& run_dir, const std::string& cfg) {
+  if (cfg.empty()) return cfg;
+  const fs::path p(cfg);
+  if (p.is_absolute() || fs::exists(p)) return cfg;
+  for (const fs::path& base : {fs::path(run_dir).parent_path(), fs::path(run_dir) / ".."})
+    if (fs::exists(base / p)) return (base / p).string();
+  return cfg;
+}
+
+}  // namespace
+
+IdentifyResult identify(const IdentifyOptions& o) {
+  const fs::path dir(o.run_dir);
+  if (o.run_dir.empty() || !fs::is_directory(dir))
+    throw std::invalid_argument(o.run_dir + ": not a directory (give the output directory of wtsim run)");
+  const fs::path man = dir / "manifest.json";
+  if (!fs::is_regular_file(man))
+    throw std::invalid_argument(man.string() + ": not found (give the output directory of wtsim run)");
+  nlohmann::json j;
+  try {
+    std::ifstream f(man);
+    j = nlohmann::json::parse(f);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(man.string() + ": not a valid manifest: " + e.what());
+  }
+  std::string cfg = o.config;
+  if (cfg.empty()) {
+    if (!j.contains("config") || !j["config"].is_string())
+      throw std::invalid_argument(man.string() + ": names no config (give --config)");
+    cfg = resolve_config(o.run_dir, j["config"].get<std::string>());
+  }
+  Scenario sc;
+  try {
+    sc = load_scenario(cfg, o.overrides);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument(std::string("config ") + cfg + ": " + e.what());
+  }
+  IdentifyResult r = identify(sc, o);
+  if (j.contains("config_sha256") && j["config_sha256"].is_string() && j["config_sha256"].get<std::string>() != sc.config_sha256)
+    r.warnings.insert(r.warnings.begin(),
+                      "the config digest differs from the manifest's (the run used other files or --set overrides); "
+                      "true values and rig data are those of " + cfg);
+  return r;
+}
+
+IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
+  const fs::path dir(o.run_dir);
+  if (o.run_dir.empty() || !fs::is_directory(dir / "runs"))
+    throw std::invalid_argument(o.run_dir + ": no runs/ directory (give the output directory of wtsim run)");
+  // Which runs: manifest statuses when there is a manifest, else every file in runs/.
+  std::map<std::string, std::string> status;  // "case__imu" → status
+  if (fs::is_regular_file(dir / "manifest.json")) {
+    try {
+      std::ifstream f(dir / "manifest.json");
+      const nlohmann::json j = nlohmann::json::parse(f);
+      for (const auto& r : j.at("runs")) status[r.at("case").get<std::string>() + "__" + r.at("imu").get<std::string>()] = r.at("status").get<std::string>();
+    } catch (const std::exception& e) {
+      throw std::invalid_argument((dir / "manifest.json").string() + ": not a valid manifest: " + e.what());
+    }
+  }
+  IdentifyResult res;
+  std::map<std::string, ImuData> by_imu;
+  std::set<std::string> seen_imus;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir / "runs"))
+    if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  std::set<std::string> matched_patterns;
+  for (const auto& path : files) {
+    const std::string stem = path.stem().string();
+    const auto sep = stem.find("__");
+    if (sep == std::string::npos) continue;
+    const std::string case_id = stem.substr(0, sep), imu = stem.substr(sep + 2);
+    seen_imus.insert(imu);
+    if (!o.imus.empty() && std::find(o.imus.begin(), o.imus.end(), imu) == o.imus.end()) continue;
+    bool sel = o.case_patterns.empty();
+    for (const auto& p : o.case_patterns)
+      if (glob_match(p, case_id)) { sel = true; matched_patterns.insert(p); }
+    if (!sel) continue;
+    const CaseSpec* cs = nullptr;
+    for (const auto& c : sc.cases)
+      if (c.id == case_id) cs = &c;
+    if (!cs) { res.warnings.push_back(path.filename().string() + ": case not in the config, skipped"); continue; }
+    if (cs->surface == SurfaceSel::none ||
+        !(cs->input == InputKind::doublet || cs->input == InputKind::s3211 || cs->input == InputKind::mseq))
+      continue;  // static cases carry no test input
+    if (!sc.imus.count(imu)) { res.warnings.push_back(path.filename().string() + ": variant not in the config, skipped"); continue; }
+    if (status.count(stem) && status[stem] != "ok") {
+      res.warnings.push_back(path.filename().string() + ": status " + status[stem] + ", skipped");
+      continue;
+    }
+    ImuData& D = by_imu[imu];
+    D.imu = imu;
+    D.records.push_back(read_record(path.string()));
+    D.records.back().case_id = case_id;
+    D.records.back().imu = imu;
+    D.records.back().cs = cs;
+  }
+  for (const auto& n : o.imus)
+    if (!seen_imus.count(n)) throw std::invalid_argument("--imu: no run of variant \"" + n + "\" in " + (dir / "runs").string());
+  for (const auto& p : o.case_patterns)
+    if (!matched_patterns.count(p)) throw std::invalid_argument("--cases: \"" + p + "\" matches no run in " + (dir / "runs").string());
+  if (by_imu.empty())
+    throw std::invalid_argument(o.run_dir + ": no response-case run (elevator, aileron or rudder input) to identify from");
+  // One variant per worker; the results are joined in variant order, so the files do not depend
+  // on the number of workers.
+  std::vector<ImuData*> work;
+  for (auto& [imu, D] : by_imu) work.push_back(&D);
+  std::vector<IdentifyResult> part(work.size());
+  std::vector<std::exception_ptr> failure(work.size());
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i; (i = next.fetch_add(1)) < work.size();) {
+      try {
+        for (const Record& r : work[i]->records) work[i]->cond.push_back(condition(sc, r, o));
+        identify_imu(sc, *work[i], o, part[i]);
+      } catch (...) {
+        failure[i] = std::current_exception();
+      }
+    }
+  };
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t jobs = std::min<std::size_t>(work.size(), o.jobs > 0 ? std::size_t(o.jobs) : hw);
+  std::vector<std::thread> pool;
+  for (std::size_t j = 1; j < jobs; ++j) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  for (std::size_t i = 0; i < work.size(); ++i) {
+    if (failure[i]) std::rethrow_exception(failure[i]);
+    res.rows.insert(res.rows.end(), part[i].rows.begin(), part[i].rows.end());
+    res.ranking.insert(res.ranking.end(), part[i].ranking.begin(), part[i].ranking.end());
+  }
+  {
+    const std::string out = o.out_dir.empty() ? (dir / "identify").string() : o.out_dir;
+    io::ensure_directory(out);
+    io::write_file_atomic(out + "/identify.csv", identify_csv(res));
+    res.files.push_back(out + "/identify.csv");
+    if (!res.ranking.empty()) {
+      io::write_file_atomic(out + "/input_ranking.csv", input_ranking_csv(res));
+      res.files.push_back(out + "/input_ranking.csv");
+    }
+  }
+  return res;
+}
+
+std::string identify_csv(const IdentifyResult& r) {
+  std::string s;
+  io::CsvWriter w(s, 6);
+  w.header({"imu", "method", "derivative", "estimate", "std_error", "true_value", "error_pct", "identifiable",
+            "meets_1pct", "reason", "axis", "relative_std_error", "std_error_ls", "max_correlation", "correlated_with",
+            "n_samples", "record_s", "residual_rms", "cases"});
+  auto num_or_empty = [&](bool show, double v) {
+    if (show && std::isfinite(v)) w.cell(v);
+    else w.cell("");
+  };
+  for (const auto& d : r.rows) {
+    if (d.subset != "all") continue;
+    w.cell(d.imu).cell(d.method).cell(d.derivative);
+    num_or_empty(d.identifiable, d.estimate);
+    num_or_empty(d.identifiable, d.std_error);
+    w.cell(d.true_value);
+    const bool has_error = d.identifiable && std::isfinite(d.error_pct);
+    num_or_empty(has_error, d.error_pct);
+    w.cell(d.identifiable ? 1 : 0);
+    if (has_error) w.cell(std::fabs(d.error_pct) <= 1.0 ? 1 : 0);
+    else w.cell("");
+    w.cell(d.reason).cell(d.axis);
+    num_or_empty(true, d.relative_std_error);
+    num_or_empty(true, d.std_error_ls);
+    w.cell(d.max_correlation).cell(d.correlated_with).cell(d.n_samples).cell(d.record_s).cell(d.residual_rms)
+        .cell(d.cases).end_row();
+  }
+  return s;
+}
+
+std::string input_ranking_csv(const IdentifyResult& r) {
+  std::string s;
+  io::CsvWriter w(s, 6);
+  w.header({"imu", "derivative", "input", "identifiable", "std_error", "std_error_per_sqrt_s", "error_pct",
+            "record_s", "max_correlation", "best"});
+  for (const auto& R : r.ranking)
+    for (const auto& e : R.entries) {
+      w.cell(R.imu).cell(R.derivative).cell(e.input).cell(e.identifiable ? 1 : 0).cell(e.std_error)
+          .cell(e.se_per_sqrt_s);
+      if (std::isfinite(e.error_pct)) w.cell(e.error_pct); else w.cell("");
+      w.cell(e.record_s).cell(e.max_correlation).cell(e.input == R.best_input ? 1 : 0).end_row();
+    }
+  return s;
+}
+
+}  // namespace wtsim::sim

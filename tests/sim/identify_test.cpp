@@ -1,0 +1,285 @@
+// Derivative identification from flown records (issue 9; sim/identify.cpp). Each test flies its
+// cases through the library (run_batch, the same files `wtsim run` writes) and takes its
+// expectation from the config's true derivatives or from the structure of the data, never from a
+// stored estimate:
+//   1. ideal IMU, no turbulence: the records are exact up to the 200 Hz sampling, so both methods
+//      must recover every identifiable derivative within the memo's 1 %, and the estimator must not
+//      read a truth column (the same estimates with every truth column overwritten);
+//   2. tunnel turbulence and table1's noise: the scatter of the estimates over seeds must match the
+//      reported (colouring-corrected) standard errors, and the white-residual errors must not;
+//   3. fog_analog (8-bit staircase, 7.5 ms of hold and latency) must identify worse than table1;
+//   4. with the roll SAS off, rudder inputs leave the aileron at its trim: no data on Cl_da and
+//      Cn_da, which must be reported as not identifiable, without a number;
+//   5. a bad directory, pattern or variant is std::invalid_argument (the CLI's exit code 2).
+#include "sim/identify.hpp"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "sim/batch.hpp"
+#include "sim/config/load.hpp"
+
+namespace wtsim::sim {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kConfig = WTSIM_SOURCE_DIR "/config/table4.yaml";
+const std::vector<std::string> kAllResponse = {"19-0*", "23-0*", "20-0*"};
+
+std::string temp_dir(const std::string& tag) {
+  std::string tmpl = (fs::temp_directory_path() / ("wtsim-identify-" + tag + "-XXXXXX")).string();
+  const char* d = mkdtemp(tmpl.data());
+  if (!d) throw std::runtime_error("mkdtemp failed");
+  return d;
+}
+
+/// Flies the cases with the variants into a fresh directory, as `wtsim run --out DIR` does.
+std::string fly(const Scenario& sc, const std::vector<std::string>& cases, const std::vector<std::string>& imus,
+                std::uint64_t seed, const std::string& tag) {
+  BatchOptions bo;
+  bo.out_dir = temp_dir(tag);
+  bo.case_patterns = cases;
+  bo.imus = imus;
+  bo.seed = seed;
+  bo.jobs = 2;
+  const BatchResult br = run_batch(sc, bo);
+  EXPECT_EQ(br.exit_code, 0) << br.summary_line;
+  return bo.out_dir;
+}
+
+IdentifyResult identify_dir(const Scenario& sc, const std::string& dir, IdentifyMethod m, bool ranking = false) {
+  IdentifyOptions o;
+  o.run_dir = dir;
+  o.out_dir = dir + "/identify";
+  o.method = m;
+  o.input_ranking = ranking;
+  return identify(sc, o);
+}
+
+std::map<std::string, const IdentifiedDerivative*> by_name(const IdentifyResult& r, const std::string& imu,
+                                                            const std::string& method) {
+  std::map<std::string, const IdentifiedDerivative*> m;
+  for (const auto& d : r.rows)
+    if (d.imu == imu && d.method == method && d.subset == "all") m[d.derivative] = &d;
+  return m;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. Exact records.
+
+TEST(Identify, IdealRecordsWithoutTurbulenceRecoverEveryIdentifiableDerivativeWithinOnePercent) {
+  const Scenario sc = load_scenario(kConfig, {"tunnel.turbulence.intensity_pct=0"});
+  const std::string dir = fly(sc, kAllResponse, {"ideal"}, 1, "exact");
+  const IdentifyResult r = identify_dir(sc, dir, IdentifyMethod::both);
+  for (const char* method : {"equation_error", "output_error"}) {
+    const auto rows = by_name(r, "ideal", method);
+    ASSERT_GE(rows.size(), 20u) << method;
+    int identified = 0;
+    for (const auto& [name, d] : rows) {
+      if (!d->identifiable) continue;
+      ++identified;
+      EXPECT_LE(std::fabs(d->error_pct), 1.0) << method << " " << name << ": estimate " << d->estimate
+                                              << ", true " << d->true_value;
+    }
+    // The memo's key derivatives must be among them (the moment equations see no noise at all).
+    for (const char* key : {"Cm_alpha", "Cm_de", "Cn_beta", "Cn_r", "Cl_p", "Cl_da", "Cn_dr"}) {
+      ASSERT_TRUE(rows.count(key)) << key;
+      EXPECT_TRUE(rows.at(key)->identifiable) << method << " " << key;
+    }
+    EXPECT_GE(identified, 18) << method;
+    // The true values are the config's.
+    EXPECT_EQ(rows.at("Cm_alpha")->true_value, sc.plant.aero.d.Cm_alpha);
+    EXPECT_EQ(rows.at("Cn_r")->true_value, sc.plant.aero.d.Cn_r);
+  }
+  // Equation error separates Cm_q from Cm_alphadot here: the cable lets the model heave, so
+  // α̇ = q + (heave acceleration)/V is not q.
+  const auto ee = by_name(r, "ideal", "equation_error");
+  EXPECT_TRUE(ee.at("Cm_q")->identifiable);
+  EXPECT_LT(ee.at("Cm_q")->max_correlation, 0.98);
+
+  // The estimator reads measurements only: overwrite every truth column and identify again.
+  const std::set<std::string> truth_columns = {"x_m", "y_m", "z_m", "phi_deg", "theta_deg", "psi_deg", "p_deg_s",
+                                               "q_deg_s", "r_deg_s", "alpha_deg", "beta_deg", "airspeed_mps",
+                                               "ax_g", "ay_g", "az_g"};
+  for (const auto& e : fs::directory_iterator(dir + "/runs")) {
+    std::ifstream in(e.path());
+    std::string header, line, out;
+    std::getline(in, header);
+    std::vector<bool> blank;
+    std::stringstream hs(header);
+    for (std::string c; std::getline(hs, c, ',');) blank.push_back(truth_columns.count(c) > 0);
+    out = header + "\n";
+    while (std::getline(in, line)) {
+      std::stringstream ls(line);
+      std::size_t j = 0;
+      std::string cell, row;
+      for (; std::getline(ls, cell, ','); ++j) row += (j ? "," : "") + (blank[j] ? std::string("12345") : cell);
+      out += row + "\n";
+    }
+    in.close();
+    std::ofstream(e.path()) << out;
+  }
+  const IdentifyResult blind = identify_dir(sc, dir, IdentifyMethod::equation_error);
+  const auto after = by_name(blind, "ideal", "equation_error");
+  for (const auto& [name, d] : ee) EXPECT_EQ(after.at(name)->estimate, d->estimate) << name;
+  fs::remove_all(dir);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. Scatter over seeds against the reported standard errors.
+
+TEST(Identify, ScatterOverSeedsMatchesTheColouringCorrectedStandardErrors) {
+  // Default config: 0.3 % turbulence and table1's sensor noise, both reseeded by the global seed.
+  const Scenario sc = load_scenario(kConfig);
+  const std::vector<std::string> cases = {"19-01", "19-03", "19-05", "20-01", "20-03", "20-07", "23-06"};
+  const std::vector<std::string> params = {"CL_alpha", "Cm0", "Cm_alpha", "Cm_q", "Cm_de",
+                                           "Cl_beta", "Cl_p", "Cl_da", "Cn_beta", "Cn_dr"};
+  constexpr int kSeeds = 10;
+  std::map<std::string, std::vector<double>> est, se, se_white;
+  for (int s = 1; s <= kSeeds; ++s) {
+    const std::string dir = fly(sc, cases, {"table1"}, 100 + s, "seeds");
+    const IdentifyResult r = identify_dir(sc, dir, IdentifyMethod::equation_error);
+    const auto rows = by_name(r, "table1", "equation_error");
+    for (const auto& p : params) {
+      ASSERT_TRUE(rows.count(p)) << p;
+      est[p].push_back(rows.at(p)->estimate);
+      se[p].push_back(rows.at(p)->std_error);
+      se_white[p].push_back(rows.at(p)->std_error_ls);
+    }
+    fs::remove_all(dir);
+  }
+  // Per parameter: the sample standard deviation s of K = 10 estimates against the RMS of the
+  // reported σ. For Gaussian estimates s/σ lies in [0.55, 1.45] with 95 % probability
+  // (√(χ²(9)/9)); the reported σ is itself an estimate (truncated lag window), so each ratio may
+  // lie in [0.45, 2.2]; their geometric mean over the ten parameters, far less scattered, in
+  // [0.7, 1.45]. Without the correction (white residuals) the σ are several times too small: the
+  // residual is correlated over the gusts' L/V = 14 ms and the 8 Hz smoothing, tens of samples.
+  double log_sum = 0, log_sum_white = 0;
+  for (const auto& p : params) {
+    double mean = 0;
+    for (double v : est[p]) mean += v / kSeeds;
+    double ss = 0;
+    for (double v : est[p]) ss += (v - mean) * (v - mean);
+    const double spread = std::sqrt(ss / (kSeeds - 1));
+    double m2 = 0, w2 = 0;
+    for (int k = 0; k < kSeeds; ++k) { m2 += se[p][k] * se[p][k] / kSeeds; w2 += se_white[p][k] * se_white[p][k] / kSeeds; }
+    const double ratio = spread / std::sqrt(m2), ratio_white = spread / std::sqrt(w2);
+    EXPECT_GT(ratio, 0.45) << p << ": spread " << spread << ", reported σ " << std::sqrt(m2);
+    EXPECT_LT(ratio, 2.2) << p << ": spread " << spread << ", reported σ " << std::sqrt(m2);
+    log_sum += std::log(ratio) / params.size();
+    log_sum_white += std::log(ratio_white) / params.size();
+  }
+  EXPECT_GT(std::exp(log_sum), 0.7);
+  EXPECT_LT(std::exp(log_sum), 1.45);
+  EXPECT_GT(std::exp(log_sum_white), 2.0) << "the colouring correction should matter here";
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. The FOG-IMU's analog path against an IMU that meets Table 1.
+
+TEST(Identify, FogAnalogIdentifiesWorseThanTable1) {
+  // Without turbulence the difference is the sensors': both variants share the rig's vertical
+  // gyro and tracker; fog_analog's gyros step by 0.78 deg/s and lag 7.5 ms, table1's resolve
+  // 0.003 deg/s with no hold.
+  const Scenario sc = load_scenario(kConfig, {"tunnel.turbulence.intensity_pct=0"});
+  const std::string dir = fly(sc, kAllResponse, {"fog_analog", "table1"}, 1, "imus");
+  const IdentifyResult r = identify_dir(sc, dir, IdentifyMethod::equation_error);
+  const auto fog = by_name(r, "fog_analog", "equation_error"), t1 = by_name(r, "table1", "equation_error");
+  double e_fog = 0, e_t1 = 0;
+  int n = 0;
+  for (const auto& [name, d] : t1) {
+    const bool moment = name.rfind("Cm", 0) == 0 || name.rfind("Cl", 0) == 0 || name.rfind("Cn", 0) == 0;
+    if (!moment || !d->identifiable || !fog.at(name)->identifiable) continue;
+    e_fog += std::fabs(fog.at(name)->error_pct);
+    e_t1 += std::fabs(d->error_pct);
+    ++n;
+  }
+  ASSERT_GE(n, 6);
+  EXPECT_GT(e_fog / n, e_t1 / n) << n << " moment derivatives identifiable with both";
+  // The roll damping, from the gyro itself, shows it most clearly.
+  EXPECT_GT(std::fabs(fog.at("Cl_p")->error_pct), std::fabs(t1.at("Cl_p")->error_pct));
+  fs::remove_all(dir);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. A derivative the data cannot identify.
+
+TEST(Identify, AileronDerivativesWithoutAileronMotionAreReportedNotIdentifiable) {
+  // Roll SAS off: the computer never moves the aileron, and rudder inputs do not either, so δa
+  // stays at its trim (0 for this symmetric model) in every sample: its regressor column carries
+  // no information about Cl_da or Cn_da.
+  const Scenario sc = load_scenario(kConfig, {"tunnel.turbulence.intensity_pct=0", "sas.roll.k_rate_s=0",
+                                              "sas.roll.k_attitude=0"});
+  const std::string dir = fly(sc, {"20-03", "20-05"}, {"ideal"}, 1, "noail");
+  const IdentifyResult r = identify_dir(sc, dir, IdentifyMethod::equation_error);
+  const auto rows = by_name(r, "ideal", "equation_error");
+  for (const char* name : {"Cl_da", "Cn_da"}) {
+    ASSERT_TRUE(rows.count(name)) << name;
+    EXPECT_FALSE(rows.at(name)->identifiable) << name;
+    EXPECT_EQ(rows.at(name)->max_correlation, 1.0) << name;
+  }
+  // The rudder derivatives are still there.
+  EXPECT_TRUE(rows.at("Cn_dr")->identifiable);
+  EXPECT_LE(std::fabs(rows.at("Cn_dr")->error_pct), 1.0);
+  // In the file: no estimate, no standard error, no error for them.
+  std::ifstream f(dir + "/identify/identify.csv");
+  std::string header, line;
+  std::getline(f, header);
+  int seen = 0;
+  while (std::getline(f, line)) {
+    if (line.find(",Cl_da,") == std::string::npos && line.find(",Cn_da,") == std::string::npos) continue;
+    ++seen;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    ASSERT_GE(cells.size(), 9u);
+    EXPECT_EQ(cells[3], "") << line;  // estimate
+    EXPECT_EQ(cells[4], "") << line;  // std_error
+    EXPECT_EQ(cells[6], "") << line;  // error_pct
+    EXPECT_EQ(cells[7], "0") << line;  // identifiable
+  }
+  EXPECT_EQ(seen, 2);
+  fs::remove_all(dir);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. Command-line errors.
+
+TEST(Identify, BadDirectoriesPatternsAndVariantsAreInvalidArguments) {
+  IdentifyOptions o;
+  o.run_dir = "/nonexistent/wtsim-run";
+  EXPECT_THROW(identify(o), std::invalid_argument);
+  const std::string empty = temp_dir("empty");
+  o.run_dir = empty;
+  EXPECT_THROW(identify(o), std::invalid_argument);  // no manifest.json
+  fs::remove_all(empty);
+
+  const Scenario sc = load_scenario(kConfig, {"tunnel.turbulence.intensity_pct=0"});
+  const std::string dir = fly(sc, {"21-1", "19-03"}, {"ideal"}, 1, "errs");
+  o.run_dir = dir;
+  o.out_dir = dir + "/identify";
+  o.input_ranking = false;
+  o.method = IdentifyMethod::equation_error;
+  o.case_patterns = {"99-*"};
+  EXPECT_THROW(identify(o), std::invalid_argument);
+  o.case_patterns = {"21-1"};  // a static case: no test input to identify from
+  EXPECT_THROW(identify(o), std::invalid_argument);
+  o.case_patterns = {};
+  o.imus = {"conventional"};  // not flown
+  EXPECT_THROW(identify(o), std::invalid_argument);
+  o.imus = {};
+  const IdentifyResult r = identify(o);  // the manifest names the config
+  EXPECT_FALSE(r.rows.empty());
+  EXPECT_TRUE(fs::is_regular_file(dir + "/identify/identify.csv"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace wtsim::sim
