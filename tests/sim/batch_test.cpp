@@ -84,7 +84,9 @@ TEST_P(Faults, FailingRunIsContainedAndTheOthersAreUntouched) {
   f.kind = fc.kind;
   f.at_s = 2.0;  // after the input has started, with the SAS off
   sc.faults.push_back(f);
-  if (fc.kind == FaultKind::slow_rhs) sc.run.timeout_s = 0.2;  // [s] wall; a clean run takes ~0.02 s
+  // [s] wall, for every run of this batch: a clean run takes 0.02-0.5 s (Release to ASan under
+  // load), the slowed one about 30 s.
+  if (fc.kind == FaultKind::slow_rhs) sc.run.timeout_s = 3.0;
   const std::string out = scratch.sub(std::string("fault-") + to_string(fc.kind));
   const BatchResult br = run_batch(sc, opts(out));
 
