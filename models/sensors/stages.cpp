@@ -13,6 +13,23 @@ namespace {
 
 constexpr double kC = 299792458.0;  // [m/s] speed of light in vacuum
 
+// J_n(z) by its power series, J_n(z) = Σ_k (−1)^k (z/2)^(2k+n) / (k! (k+n)!) (Abramowitz & Stegun
+// 9.1.10), to the double's precision for the modulation depths a FOG uses (|z| < 10). Our own
+// because libstdc++'s std::cyl_bessel_j calls lgamma, which writes the global signgam: a data race
+// when runs build their sensors in parallel (found by the TSan stage of tools/test).
+double bessel_j(int n, double z) {
+  double term = 1;
+  for (int i = 1; i <= n; ++i) term *= (z / 2) / i;
+  double sum = term;
+  const double q = -(z / 2) * (z / 2);
+  for (int k = 1; k < 60; ++k) {
+    term *= q / (k * double(k + n));
+    sum += term;
+    if (std::fabs(term) < 1e-17 * std::fabs(sum)) break;
+  }
+  return sum;
+}
+
 Tick period_ticks(double period_s, const TickClock& clock, const char* what) {
   Tick t = 0;
   if (period_s == 0) return 0;
@@ -374,7 +391,7 @@ FogHarmonics fog_harmonics(const FogParams& p, double rate) {
 
 double fog_demodulate(const FogParams& p, const FogHarmonics& h) {
   const double z = 2 * p.modulation_depth_rad;
-  const double sin_part = h.s1 / std::cyl_bessel_j(1.0, z), cos_part = -h.s2 / std::cyl_bessel_j(2.0, z);
+  const double sin_part = h.s1 / bessel_j(1, z), cos_part = -h.s2 / bessel_j(2, z);
   return std::atan2(sin_part, cos_part) / fog_sagnac_scale(p);
 }
 
@@ -391,8 +408,8 @@ FogLockIn::FogLockIn(const FogParams& p) {
     c2_[0] += w2; c2_[1] += w2 * std::cos(a); c2_[2] += w2 * std::sin(a);
   }
   const double z = 2 * p.modulation_depth_rad;
-  J1_ = std::cyl_bessel_j(1.0, z);
-  J2_ = std::cyl_bessel_j(2.0, z);
+  J1_ = bessel_j(1, z);
+  J2_ = bessel_j(2, z);
 }
 
 FogHarmonics FogLockIn::harmonics(double rate) const {
