@@ -793,18 +793,21 @@ Fit output_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
   VectorXd w = weights_of(v);
   double J = cost(v);
   double lambda = 1e-3;
-  MatrixXd S(N * ny, p);
-  for (int it = 0; it < o.oe_max_iterations; ++it) {
-    // Sensitivities ∂y/∂θ by forward differences.
+  MatrixXd S(N * ny, p), WS(N * ny, p);
+  // Sensitivities S = ∂y/∂θ by forward differences at θ, their weighted copy WS = W S (W the
+  // inverse output variances per sample), and the information matrix SᵀWS.
+  auto information = [&]() -> MatrixXd {
     for (long j = 0; j < p; ++j) {
       VectorXd th = theta;
       const double step = 1e-4 * std::max(std::fabs(theta(j)), 0.01);
       th(j) += step;
       S.col(j) = (sim(th) - y) / step;
     }
-    MatrixXd WS = S;
     for (long i = 0; i < N; ++i) WS.middleRows(i * ny, ny) = w.asDiagonal() * S.middleRows(i * ny, ny);
-    const MatrixXd M = S.transpose() * WS;
+    return S.transpose() * WS;
+  };
+  for (int it = 0; it < o.oe_max_iterations; ++it) {
+    const MatrixXd M = information();
     const VectorXd g = WS.transpose() * v;
     bool accepted = false;
     for (int tries = 0; tries < 8 && !accepted; ++tries) {
@@ -829,16 +832,8 @@ Fit output_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
     }
     if (!accepted) break;
   }
-  // Final sensitivities and the Fisher information at the estimate.
-  for (long j = 0; j < p; ++j) {
-    VectorXd th = theta;
-    const double step = 1e-4 * std::max(std::fabs(theta(j)), 0.01);
-    th(j) += step;
-    S.col(j) = (sim(th) - y) / step;
-  }
-  MatrixXd WS = S;
-  for (long i = 0; i < N; ++i) WS.middleRows(i * ny, ny) = w.asDiagonal() * S.middleRows(i * ny, ny);
-  const MatrixXd M = S.transpose() * WS;
+  // The Fisher information at the estimate.
+  const MatrixXd M = information();
   const MatrixXd Minv = pinv_information(M, f.rank_ok);
   f.theta = theta;
   f.cov_white = Minv;
