@@ -17,3 +17,4 @@ target_link_libraries(wtsim_sim PUBLIC wtsim_config wtsim_io wtsim_models wtsim_
   SUNDIALS::arkode_shared SUNDIALS::cvode_shared SUNDIALS::kinsol_shared SUNDIALS::nvecserial_shared
   SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared
   nlohmann_json::nlohmann_json Threads::Threads)
+add_subdirectory(analysis)

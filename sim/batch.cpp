@@ -1,4 +1,5 @@
 #include "sim/batch.hpp"
+#include "models/common/units.hpp"
 
 #include <unistd.h>
 
@@ -24,8 +25,6 @@ namespace wtsim::sim {
 
 namespace {
 
-constexpr double kDeg = 180.0 / M_PI;
-
 /// Writes the time history (when given a file) and keeps the test axis for the metrics.
 class RunSink final : public RowSink {
  public:
@@ -43,8 +42,7 @@ class RunSink final : public RowSink {
   }
   void row(const double* v, std::size_t n) override {
     if (csv_) csv_->row(v, n);
-    constexpr double kRad = M_PI / 180;
-    trace_.push(v[t_], v[rate_] * kRad, v[meas_] * kRad, v[surf_] * kRad, v[sas_] != 0);
+    trace_.push(v[t_], v[rate_] * units::kRadPerDeg, v[meas_] * units::kRadPerDeg, v[surf_] * units::kRadPerDeg, v[sas_] != 0);
   }
 
  private:
@@ -83,18 +81,18 @@ std::string summary_csv(const std::vector<BatchRun>& runs) {
     const CaseSpec& c = *r.cs;
     const RunSummary& s = r.result.summary;
     csv.cell(c.id).cell(r.imu).cell(to_string(c.surface)).cell(to_string(c.input))
-        .cell(c.amplitude_rad * kDeg).cell(c.pulse_width_s).cell(c.wind_mps).cell(c.wind_end_mps)
+        .cell(c.amplitude_rad * units::kDegPerRad).cell(c.pulse_width_s).cell(c.wind_mps).cell(c.wind_end_mps)
         .cell(to_string(r.result.status))
-        .cell(s.peak_p * kDeg).cell(s.peak_q * kDeg).cell(s.peak_r * kDeg)
-        .cell(s.max_offset_m).cell(s.max_attitude * kDeg)
+        .cell(s.peak_p * units::kDegPerRad).cell(s.peak_q * units::kDegPerRad).cell(s.peak_r * units::kDegPerRad)
+        .cell(s.max_offset_m).cell(s.max_attitude * units::kDegPerRad)
         .cell(static_cast<long>(s.slack_samples)).cell(s.guard_reengaged ? 1L : 0L)
         .cell(s.reengage_s).cell(r.result.sim_s);
     const RunMetrics& m = r.metrics;
-    csv.cell(m.osc_index * kDeg);
+    csv.cell(m.osc_index * units::kDegPerRad);
     metric_cell(csv, m.time_to_peak_s, 1.0);
-    csv.cell(m.rate_rms_error * kDeg).cell(m.surface_rate_rms * kDeg);
-    metric_cell(csv, m.diff_vs_ideal, kDeg);
-    csv.cell(m.meas_step * kDeg).cell(r.result.message);
+    csv.cell(m.rate_rms_error * units::kDegPerRad).cell(m.surface_rate_rms * units::kDegPerRad);
+    metric_cell(csv, m.diff_vs_ideal, units::kDegPerRad);
+    csv.cell(m.meas_step * units::kDegPerRad).cell(r.result.message);
     csv.end_row();
   }
   return out;

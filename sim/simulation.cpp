@@ -1,4 +1,5 @@
 #include "sim/simulation.hpp"
+#include "models/common/units.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -30,9 +31,6 @@ const char* to_string(RunStatus s) {
 }
 
 namespace {
-
-constexpr double kDeg = 180.0 / M_PI;
-constexpr double kG = 9.80665;  // [m/s^2] standard gravity, for accelerations logged in g
 const char* const kStateNames[sx::kSize] = {"x_T", "y_T", "z_T", "vx_T", "vy_T", "vz_T",
                                             "q_w", "q_x", "q_y", "q_z", "p", "q", "r",
                                             "delta_e", "delta_a", "delta_r"};
@@ -345,7 +343,7 @@ RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::Suit
           res.status = RunStatus::envelope;
           res.message = std::fabs(pos(i)) > env.position_limit_m(i)
               ? std::string("|") + pn[i] + "| = " + std::to_string(std::fabs(pos(i))) + " m beyond " + std::to_string(env.position_limit_m(i)) + " m"
-              : std::string("|") + an[i] + " - trim| = " + std::to_string(std::fabs(att(i)) * kDeg) + " deg beyond " + std::to_string(env.attitude_limit(i) * kDeg) + " deg";
+              : std::string("|") + an[i] + " - trim| = " + std::to_string(std::fabs(att(i)) * units::kDegPerRad) + " deg beyond " + std::to_string(env.attitude_limit(i) * units::kDegPerRad) + " deg";
           res.message += " at t=" + std::to_string(t_now) + " s";
           res.sim_s = t_now;
           return res;
@@ -408,17 +406,17 @@ RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::Suit
         std::size_t j = 0;
         auto put = [&](double v) { row[j++] = v; };
         put(t_now); put(x(0)); put(x(1)); put(x(2));
-        put(eu(0) * kDeg); put(eu(1) * kDeg); put(eu(2) * kDeg);
-        put(x(sx::w) * kDeg); put(x(sx::w + 1) * kDeg); put(x(sx::w + 2) * kDeg);
-        put(po.air.alpha * kDeg); put(po.air.beta * kDeg); put(po.air.airspeed); put(V);
-        for (int i = 0; i < 3; ++i) put(x(sx::d + i) * kDeg);
-        for (int i = 0; i < 3; ++i) put(applied_out(i) * kDeg);
-        put(input_now * kDeg); put(sas_on ? 1.0 : 0.0);
-        for (int i = 0; i < 3; ++i) put(m.rate_B(i) * kDeg);
-        for (int i = 0; i < 3; ++i) put(m.accel_B(i) / kG);
-        put(m.phi * kDeg); put(m.theta * kDeg); put(m.psi * kDeg);
+        put(eu(0) * units::kDegPerRad); put(eu(1) * units::kDegPerRad); put(eu(2) * units::kDegPerRad);
+        put(x(sx::w) * units::kDegPerRad); put(x(sx::w + 1) * units::kDegPerRad); put(x(sx::w + 2) * units::kDegPerRad);
+        put(po.air.alpha * units::kDegPerRad); put(po.air.beta * units::kDegPerRad); put(po.air.airspeed); put(V);
+        for (int i = 0; i < 3; ++i) put(x(sx::d + i) * units::kDegPerRad);
+        for (int i = 0; i < 3; ++i) put(applied_out(i) * units::kDegPerRad);
+        put(input_now * units::kDegPerRad); put(sas_on ? 1.0 : 0.0);
+        for (int i = 0; i < 3; ++i) put(m.rate_B(i) * units::kDegPerRad);
+        for (int i = 0; i < 3; ++i) put(m.accel_B(i) / units::kStandardGravity);
+        put(m.phi * units::kDegPerRad); put(m.theta * units::kDegPerRad); put(m.psi * units::kDegPerRad);
         for (int i = 0; i < 3; ++i) put(m.p_T(i));
-        for (int i = 0; i < 3; ++i) put(truth.f_cm_B(i) / kG);
+        for (int i = 0; i < 3; ++i) put(truth.f_cm_B(i) / units::kStandardGravity);
         bool slack = false;
         for (const auto& c : po.cables) { put(c.tension_N); slack = slack || c.slack; }
         put(slack ? 1.0 : 0.0);

@@ -6,7 +6,7 @@ foreach(src ${WTSIM_TEST_SOURCES})
   string(REPLACE "/" "_" name ${rel})
   string(REPLACE ".cpp" "" name ${name})
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE wtsim_sim GTest::gtest GTest::gtest_main GTest::gmock)
+  target_link_libraries(${name} PRIVATE wtsim_analysis GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
     WTSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" WTSIM_BINARY="${CMAKE_BINARY_DIR}/wtsim")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -1,6 +1,7 @@
 // wtsim: cable-mount wind-tunnel flight simulator of the NAL 5% spaceplane model (NAL TM-705).
 // The command line is wired here and nowhere else.
 #include <unistd.h>
+#include "models/common/units.hpp"
 
 #include <CLI/CLI.hpp>
 #include <charconv>
@@ -15,20 +16,18 @@
 #include "sim/io/csv.hpp"
 
 #include "sim/batch.hpp"
-#include "sim/calibration.hpp"
-#include "sim/identify.hpp"
+#include "sim/analysis/calibration.hpp"
+#include "sim/analysis/identify.hpp"
 #include "sim/merge.hpp"
 #include "sim/io/files.hpp"
-#include "sim/spec.hpp"
-#include "sim/stability.hpp"
-#include "sim/sweep.hpp"
+#include "sim/analysis/spec.hpp"
+#include "sim/analysis/stability.hpp"
+#include "sim/analysis/sweep.hpp"
 #include "sim/config/load.hpp"
 #include "sim/trim.hpp"
 #include "wtsim/version.hpp"
 
 namespace {
-
-constexpr double kDeg = 180.0 / M_PI;
 constexpr int kExitUsage = 2;
 
 /// The default config: ./config/table4.yaml, else the one beside the executable's source tree.
@@ -73,14 +72,14 @@ CLI::Validator integer_in(long long lo, long long hi = std::numeric_limits<long 
 void print_trim_yaml(const wtsim::sim::TrimResult& t, const wtsim::sim::Scenario& sc) {
   auto f = [](double v) { char b[64]; std::snprintf(b, sizeof b, "%.9g", v == 0 ? 0.0 : v); return std::string(b); };
   std::cout << "wind_mps: " << f(t.wind_mps) << "\n"
-            << "alpha_deg: " << f(t.alpha * kDeg) << "\n"
-            << "beta_deg: " << f(t.beta * kDeg) << "\n"
-            << "phi_deg: " << f(t.euler(0) * kDeg) << "\n"
-            << "theta_deg: " << f(t.euler(1) * kDeg) << "\n"
-            << "psi_deg: " << f(t.euler(2) * kDeg) << "\n"
-            << "de_deg: " << f(t.surfaces(0) * kDeg) << "\n"
-            << "da_deg: " << f(t.surfaces(1) * kDeg) << "\n"
-            << "dr_deg: " << f(t.surfaces(2) * kDeg) << "\n"
+            << "alpha_deg: " << f(t.alpha * wtsim::units::kDegPerRad) << "\n"
+            << "beta_deg: " << f(t.beta * wtsim::units::kDegPerRad) << "\n"
+            << "phi_deg: " << f(t.euler(0) * wtsim::units::kDegPerRad) << "\n"
+            << "theta_deg: " << f(t.euler(1) * wtsim::units::kDegPerRad) << "\n"
+            << "psi_deg: " << f(t.euler(2) * wtsim::units::kDegPerRad) << "\n"
+            << "de_deg: " << f(t.surfaces(0) * wtsim::units::kDegPerRad) << "\n"
+            << "da_deg: " << f(t.surfaces(1) * wtsim::units::kDegPerRad) << "\n"
+            << "dr_deg: " << f(t.surfaces(2) * wtsim::units::kDegPerRad) << "\n"
             << "x_m: " << f(t.x(0)) << "\n"
             << "y_m: " << f(t.x(1)) << "\n"
             << "z_m: " << f(t.x(2)) << "\n";

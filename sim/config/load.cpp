@@ -1,4 +1,5 @@
 #include "sim/config/load.hpp"
+#include "models/common/units.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +15,6 @@ namespace {
 
 using yamlcfg::Bounds;
 using yamlcfg::Map;
-constexpr double kRad = M_PI / 180.0;
 
 // A number in a message: "0.0050005", "1e-06", "30" (std::to_string would give "0.005000").
 std::string show(double v) { return io::format_number(v, 9); }
@@ -102,8 +102,8 @@ models::CableParams load_cable(Map m, const std::string& name, const models::Air
 models::ActuatorParams load_actuator(Map m) {
   models::ActuatorParams a;
   a.time_constant_s = m.num("time_constant_s", Bounds::positive());
-  a.rate_limit = m.num("rate_limit_deg_s", Bounds::positive()) * kRad;
-  a.limit = m.num("limit_deg", Bounds::open_closed(0.0, 90.0)) * kRad;
+  a.rate_limit = m.num("rate_limit_deg_s", Bounds::positive()) * units::kRadPerDeg;
+  a.limit = m.num("limit_deg", Bounds::open_closed(0.0, 90.0)) * units::kRadPerDeg;
   m.done();
   return a;
 }
@@ -120,7 +120,7 @@ controllers::PositionLoop load_position_loop(Map m) {
   controllers::PositionLoop L;
   L.k_p_rad_m = m.num("k_p_rad_m");
   L.k_i_rad_m_s = m.num("k_i_rad_m_s");
-  L.cmd_limit_rad = m.num("cmd_limit_deg", Bounds::open_closed(0.0, 90.0)) * kRad;
+  L.cmd_limit_rad = m.num("cmd_limit_deg", Bounds::open_closed(0.0, 90.0)) * units::kRadPerDeg;
   m.done();
   return L;
 }
@@ -174,7 +174,7 @@ CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::strin
   s.duration_s = r.num("duration_s", Bounds::positive());
   whole_ticks(r.src("duration_s"), "duration_s", s.duration_s, clk);
   if (response) {
-    s.amplitude_rad = c.num("amplitude_deg", Bounds::closed(-30.0, 30.0)) * kRad;
+    s.amplitude_rad = c.num("amplitude_deg", Bounds::closed(-30.0, 30.0)) * units::kRadPerDeg;
     if (s.amplitude_rad == 0) c.fail("amplitude_deg", "a nonzero amplitude", "0");
     s.pulse_width_s = c.num("pulse_width_s", Bounds::positive());
     whole_ticks(c, "pulse_width_s", s.pulse_width_s, clk, clk.tick_s);
@@ -265,7 +265,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   {
     Map e = r.map("envelope");
     sc.envelope.position_limit_m = e.vec3("position_limit_m", Bounds::positive());
-    sc.envelope.attitude_limit = e.vec3("attitude_limit_deg", Bounds::open_closed(0.0, 180.0)) * kRad;
+    sc.envelope.attitude_limit = e.vec3("attitude_limit_deg", Bounds::open_closed(0.0, 180.0)) * units::kRadPerDeg;
     sc.envelope.guard_fraction = e.num("guard_fraction", Bounds::open_closed(0.0, 1.0));
     const Eigen::Vector3d half(0.5 * sc.tunnel.width_m * 1e9, 0.5 * sc.tunnel.width_m, 0.5 * sc.tunnel.height_m);
     for (int i = 1; i < 3; ++i)

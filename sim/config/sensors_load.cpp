@@ -1,4 +1,5 @@
 #include "sim/config/sensors_load.hpp"
+#include "models/common/units.hpp"
 
 #include <cmath>
 
@@ -31,11 +32,11 @@ struct Unit {
 
 Unit unit_of(models::ChainQuantity q) {
   switch (q) {
-    case models::ChainQuantity::rate: return {"deg_s", M_PI / 180, 3};
-    case models::ChainQuantity::specific_force: return {"g", 9.80665, 3};
-    case models::ChainQuantity::attitude: return {"deg", M_PI / 180, 2};
+    case models::ChainQuantity::rate: return {"deg_s", units::kRadPerDeg, 3};
+    case models::ChainQuantity::specific_force: return {"g", units::kStandardGravity, 3};
+    case models::ChainQuantity::attitude: return {"deg", units::kRadPerDeg, 2};
     case models::ChainQuantity::position: return {"m", 1.0, 3};
-    case models::ChainQuantity::heading: return {"deg", M_PI / 180, 1};
+    case models::ChainQuantity::heading: return {"deg", units::kRadPerDeg, 1};
   }
   return {"?", 1, 0};
 }
@@ -113,7 +114,7 @@ ss::StageParams load_error(Map& s, const Unit& u, Flow& f) {
   p.nonlinearity = s.num("nonlinearity_pct_fs", 0.0, Bounds::closed(0.0, 50.0)) / 100;
   p.full_scale = s.num("full_scale_" + u.suffix, 1.0, Bounds::positive()) * u.to_si;
   if (s.has("g_sensitivity_" + u.suffix + "_per_g"))
-    p.g_sensitivity = channels_matrix(s, "g_sensitivity_" + u.suffix + "_per_g", static_cast<int>(q), 3) * (u.to_si / 9.80665);
+    p.g_sensitivity = channels_matrix(s, "g_sensitivity_" + u.suffix + "_per_g", static_cast<int>(q), 3) * (u.to_si / units::kStandardGravity);
   p.period_s = s.num("period_s", 0.0, Bounds::nonnegative());
   f.q = q;
   return p;

@@ -1,4 +1,4 @@
-#include "sim/stability.hpp"
+#include "sim/analysis/stability.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>

@@ -1,4 +1,5 @@
-#include "sim/sweep.hpp"
+#include "sim/analysis/sweep.hpp"
+#include "models/common/units.hpp"
 
 #include <atomic>
 #include <cmath>
@@ -91,13 +92,12 @@ std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, 
 }
 
 std::string sweep_csv(const std::vector<SweepRow>& rows) {
-  constexpr double kDeg = 180 / M_PI;
   std::string out;
   io::CsvWriter csv(out);
   csv.header({"bits", "update_ms", "seeds", "osc_index_deg_s_mean", "osc_index_deg_s_std", "peak_rate_deg_s_mean", "runs_not_ok"});
   for (const auto& r : rows) {
     csv.cell(static_cast<long>(r.bits)).cell(r.update_s * 1000).cell(static_cast<long>(r.seeds))
-        .cell(r.osc_mean * kDeg).cell(r.osc_std * kDeg).cell(r.peak_mean * kDeg).cell(static_cast<long>(r.not_ok));
+        .cell(r.osc_mean * units::kDegPerRad).cell(r.osc_std * units::kDegPerRad).cell(r.peak_mean * units::kDegPerRad).cell(static_cast<long>(r.not_ok));
     csv.end_row();
   }
   return out;

@@ -1,4 +1,5 @@
-#include "sim/identify.hpp"
+#include "sim/analysis/identify.hpp"
+#include "models/common/units.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -43,8 +44,6 @@ namespace fs = std::filesystem;
 using Eigen::MatrixXd;
 using Eigen::Vector3d;
 using Eigen::VectorXd;
-constexpr double kRad = M_PI / 180.0;  // [rad per deg]
-constexpr double kG = 9.80665;         // [m/s^2] the records give specific force in g
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // ---------------------------------------------------------------------------------------------
@@ -253,13 +252,13 @@ Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptio
     for (double& x : v) x *= k;
     return v;
   };
-  c.p_m = scaled("p_meas_deg_s", kRad); c.q_m = scaled("q_meas_deg_s", kRad); c.r_m = scaled("r_meas_deg_s", kRad);
-  std::vector<double> ax_m = scaled("ax_meas_g", kG);
-  c.ay_m = scaled("ay_meas_g", kG); c.az_m = scaled("az_meas_g", kG);
-  c.phi_m = scaled("phi_meas_deg", kRad); c.theta_m = scaled("theta_meas_deg", kRad); c.psi_m = scaled("psi_meas_deg", kRad);
+  c.p_m = scaled("p_meas_deg_s", units::kRadPerDeg); c.q_m = scaled("q_meas_deg_s", units::kRadPerDeg); c.r_m = scaled("r_meas_deg_s", units::kRadPerDeg);
+  std::vector<double> ax_m = scaled("ax_meas_g", units::kStandardGravity);
+  c.ay_m = scaled("ay_meas_g", units::kStandardGravity); c.az_m = scaled("az_meas_g", units::kStandardGravity);
+  c.phi_m = scaled("phi_meas_deg", units::kRadPerDeg); c.theta_m = scaled("theta_meas_deg", units::kRadPerDeg); c.psi_m = scaled("psi_meas_deg", units::kRadPerDeg);
   std::vector<double> x_m = rec.at("x_meas_m");
   c.y_m = rec.at("y_meas_m"); c.z_m = rec.at("z_meas_m");
-  c.de = scaled("de_deg", kRad); c.da = scaled("da_deg", kRad); c.dr = scaled("dr_deg", kRad);
+  c.de = scaled("de_deg", units::kRadPerDeg); c.da = scaled("da_deg", units::kRadPerDeg); c.dr = scaled("dr_deg", units::kRadPerDeg);
   c.wind = rec.at("wind_mps");
   const std::vector<double>& sas = rec.at("sas_on");
   // One time base: each recorded value put back at the instant its chain sampled it

@@ -1,4 +1,5 @@
-#include "sim/spec.hpp"
+#include "sim/analysis/spec.hpp"
+#include "models/common/units.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +14,6 @@ namespace {
 using models::Chain;
 using models::ChainParams;
 using models::sensors::Vec;
-constexpr double kDeg = M_PI / 180, kG = 9.80665;
 constexpr Tick kGridTicks = 50;  // [µs at the default tick] evaluation grid of the chains
 
 struct Probe {
@@ -174,21 +174,21 @@ std::vector<SpecRow> measure_spec(const Scenario& sc, const std::string& imu) {
   // Table 1 (SEED-DIGEST.md section 2).
   {
     const Probe g(s.gyro, sc.clock);
-    const double fs = 100 * kDeg;
+    const double fs = 100 * units::kRadPerDeg;
     const std::vector<double> fsa(3, fs);
-    const double range = g.range(fs, fsa) / kDeg;
+    const double range = g.range(fs, fsa) / units::kRadPerDeg;
     out.push_back(row(imu, "rate_range", 100, range, "deg/s", range >= 100 - 1e-9));
     const double acc = g.accuracy_pct(fsa);
     out.push_back(row(imu, "rate_accuracy", 0.1, acc, "%FS", acc <= 0.1));
     const auto sens = g.sensitivity(fsa);
-    const double res = g.resolution(fsa, sens) / kDeg;
+    const double res = g.resolution(fsa, sens) / units::kRadPerDeg;
     out.push_back(row(imu, "rate_resolution", 0.01, res, "deg/s", res <= 0.01));
     SpecRow sr = row(imu, "rate_sensitivity", 10, 0, "V per 100 deg/s", false);
     if (sens.empty()) { sr.measured_valid = false; sr.note = "digital output, no analog sensitivity"; }
     else {
-      double worst = std::fabs(sens[0]) * 100 * kDeg;  // [V per 100 deg/s], the axis farthest from 10
+      double worst = std::fabs(sens[0]) * 100 * units::kRadPerDeg;  // [V per 100 deg/s], the axis farthest from 10
       for (double v : sens)
-        if (std::fabs(std::fabs(v) * 100 * kDeg - 10) > std::fabs(worst - 10)) worst = std::fabs(v) * 100 * kDeg;
+        if (std::fabs(std::fabs(v) * 100 * units::kRadPerDeg - 10) > std::fabs(worst - 10)) worst = std::fabs(v) * 100 * units::kRadPerDeg;
       sr.measured = worst;
       sr.pass = std::fabs(worst - 10) <= 0.1;  // within 1 % of ±10 V per ±100 deg/s
     }
@@ -202,14 +202,14 @@ std::vector<SpecRow> measure_spec(const Scenario& sc, const std::string& imu) {
   }
   {
     const Probe a(s.accel, sc.clock);
-    const std::vector<double> fsa = {1 * kG, 1 * kG, 2 * kG};
+    const std::vector<double> fsa = {1 * units::kStandardGravity, 1 * units::kStandardGravity, 2 * units::kStandardGravity};
     // Range as a fraction of each axis's requirement, reported in G of the x/y requirement.
-    const double range = a.range(1 * kG, fsa) / kG;
+    const double range = a.range(1 * units::kStandardGravity, fsa) / units::kStandardGravity;
     out.push_back(row(imu, "accel_range", 1, range, "G (x, y; z relative to 2 G)", range >= 1 - 1e-9));
     const double acc = a.accuracy_pct(fsa);
     out.push_back(row(imu, "accel_accuracy", 0.1, acc, "%FS", acc <= 0.1));
     const auto sens = a.sensitivity(fsa);
-    const double res = a.resolution(fsa, sens) / kG * 1e6;
+    const double res = a.resolution(fsa, sens) / units::kStandardGravity * 1e6;
     out.push_back(row(imu, "accel_resolution", 1, res, "uG", res <= 1));
     SpecRow sr = row(imu, "accel_sensitivity", 1, 0, "fraction of 10 V/G (x, y), 5 V/G (z)", false);
     if (sens.empty()) { sr.measured_valid = false; sr.note = "digital output"; }
@@ -217,7 +217,7 @@ std::vector<SpecRow> measure_spec(const Scenario& sc, const std::string& imu) {
       const double req[3] = {10, 10, 5};
       double worst = 1;
       for (int i = 0; i < 3; ++i) {
-        const double f = std::fabs(sens[static_cast<std::size_t>(i)]) * kG / req[i];
+        const double f = std::fabs(sens[static_cast<std::size_t>(i)]) * units::kStandardGravity / req[i];
         if (std::fabs(f - 1) > std::fabs(worst - 1)) worst = f;
       }
       sr.measured = worst;

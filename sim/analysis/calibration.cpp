@@ -1,4 +1,5 @@
-#include "sim/calibration.hpp"
+#include "sim/analysis/calibration.hpp"
+#include "models/common/units.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -311,7 +312,7 @@ std::string simulate_rate_table(const Scenario& sc, const std::string& imu, cons
   for (const auto& nominal : settings) {
     // The table's true rate differs from its setting by up to ±0.025 % (uniform).
     const Eigen::Vector3d actual = nominal * (1 + p.table_accuracy * (2 * rng.uniform() - 1));
-    const ss::Vec in = actual * (M_PI / 180);
+    const ss::Vec in = actual * units::kRadPerDeg;
     if (first) { chain.initialise_raw(in, {}); first = false; }
     const Tick settle_end = k + clk.nearest(p.settle_s), end = settle_end + clk.nearest(p.record_s);
     for (Tick t = k + step; t <= end; t += step) {

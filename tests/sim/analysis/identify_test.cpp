@@ -13,7 +13,7 @@
 //   5. time alignment puts held and delayed samples back on the record's time base, within the
 //      interpolation bound;
 //   6. a bad directory, pattern or variant is std::invalid_argument (the CLI's exit code 2).
-#include "sim/identify.hpp"
+#include "sim/analysis/identify.hpp"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>

@@ -1,5 +1,5 @@
 // `wtsim spec` on chains whose Table 1 figures follow from their parameters by hand.
-#include "sim/spec.hpp"
+#include "sim/analysis/spec.hpp"
 
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 // makes every mode stable and damps the governed ones, the sampled loop loses phase margin in the
 // order of the sensors' delays, the linear model is about an equilibrium and agrees with a second
 // differentiation and with the nonlinear simulation, and the modes are named by their states.
-#include "sim/stability.hpp"
+#include "sim/analysis/stability.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,7 +5,7 @@
 // Every expectation is derived here, independently of sim/calibration.cpp: exact synthetic data
 // from a known F and Δ, Eigen's own inverse / normal equations as the second computation, and the
 // spread of the estimates over many seeds for the honesty of the reported σ.
-#include "sim/calibration.hpp"
+#include "sim/analysis/calibration.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
