@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <yaml-cpp/yaml.h>
 
 #include "models/common/random.hpp"
 #include "models/sensors/suite.hpp"
@@ -233,41 +234,49 @@ Calibration calibrate(const RateTableData& d) {
 }
 
 std::string calibration_yaml(const Calibration& c) {
-  std::ostringstream o;
+  YAML::Emitter y;
+  y.SetNullFormat(YAML::LowerNull);  // "compensation: null", as the reader's tests expect
+  y.SetPreCommentIndent(3);          // "null   # why", the spacing the file always had
   auto vec = [&](const Eigen::VectorXd& v) {
-    std::string s = "[";
-    for (long i = 0; i < v.size(); ++i) s += (i ? ", " : "") + fmt(v(i));
-    return s + "]";
+    y << YAML::Flow << YAML::BeginSeq;
+    for (long i = 0; i < v.size(); ++i) y << fmt(v(i));
+    y << YAML::EndSeq;
   };
-  o << "# wtsim calibrate: least squares on " << c.settings << " table settings (" << c.samples
-    << " samples), fitted to the per-setting means\n";
-  o << "sensors:\n";
+  auto put = [&](const char* key, const std::string& value) { y << YAML::Key << key << YAML::Value << value; };
+  y << YAML::Comment("wtsim calibrate: least squares on " + std::to_string(c.settings) + " table settings (" +
+                     std::to_string(c.samples) + " samples), fitted to the per-setting means");
+  y << YAML::BeginMap << YAML::Key << "sensors" << YAML::Value << YAML::BeginSeq;
   for (const auto& s : c.sensors) {
-    std::string quoted = "\"";  // names come from CSV headers: quote them for YAML
-    for (char ch : s.name) quoted += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
-    quoted += "\"";
-    o << "  - name: " << quoted << "\n"
-      << "    f_V_per_deg_s: " << vec(s.f) << "\n"
-      << "    bias_V: " << fmt(s.bias) << "\n"
-      << "    scale_factor_V_per_deg_s: " << fmt(s.scale_factor) << "\n"
-      << "    axis: " << vec(s.axis) << "\n"
-      << "    nominal_axis: " << vec(s.nominal_axis) << "\n"
-      << "    alignment_error_mrad: " << fmt(s.alignment_error_mrad) << "\n"
-      << "    sigma_f: " << vec(s.sigma_f) << "\n"
-      << "    sigma_bias: " << fmt(s.sigma_bias) << "\n"
-      << "    sigma_lambda_V: " << fmt(s.sigma_lambda) << "\n";
+    // Names come from CSV headers: always quoted, so "a: b" or "[z]" stays a string.
+    y << YAML::BeginMap << YAML::Key << "name" << YAML::Value << YAML::DoubleQuoted << s.name;
+    y << YAML::Key << "f_V_per_deg_s" << YAML::Value; vec(s.f);
+    put("bias_V", fmt(s.bias));
+    put("scale_factor_V_per_deg_s", fmt(s.scale_factor));
+    y << YAML::Key << "axis" << YAML::Value; vec(s.axis);
+    y << YAML::Key << "nominal_axis" << YAML::Value; vec(s.nominal_axis);
+    put("alignment_error_mrad", fmt(s.alignment_error_mrad));
+    y << YAML::Key << "sigma_f" << YAML::Value; vec(s.sigma_f);
+    put("sigma_bias", fmt(s.sigma_bias));
+    put("sigma_lambda_V", fmt(s.sigma_lambda));
+    y << YAML::EndMap;
   }
-  o << "sigma_lambda_V: " << fmt(c.sigma_lambda) << "\n";
-  o << "settings: " << c.settings << "\nsamples: " << c.samples << "\n";
-  o << "condition_number: " << fmt(c.condition) << "\n";
+  y << YAML::EndSeq;
+  put("sigma_lambda_V", fmt(c.sigma_lambda));
+  put("settings", std::to_string(c.settings));
+  put("samples", std::to_string(c.samples));
+  put("condition_number", fmt(c.condition));
+  y << YAML::Key << "compensation" << YAML::Value;
   if (c.has_compensation) {
-    o << "compensation:\n  matrix_deg_s_per_V:\n";
-    for (long i = 0; i < c.compensation.rows(); ++i) o << "    - " << vec(c.compensation.row(i).transpose()) << "\n";
-    o << "  bias_V: " << vec(c.comp_bias) << "\n";
+    y << YAML::BeginMap << YAML::Key << "matrix_deg_s_per_V" << YAML::Value << YAML::BeginSeq;
+    for (long i = 0; i < c.compensation.rows(); ++i) vec(c.compensation.row(i).transpose());
+    y << YAML::EndSeq << YAML::Key << "bias_V" << YAML::Value;
+    vec(c.comp_bias);
+    y << YAML::EndMap;
   } else {
-    o << "compensation: null   # " << c.refusal << "\n";
+    y << YAML::Null << YAML::Comment(c.refusal);
   }
-  return o.str();
+  y << YAML::EndMap;
+  return std::string(y.c_str()) + "\n";
 }
 
 std::string simulate_rate_table(const Scenario& sc, const std::string& imu, const ProcedureParams& p,

@@ -1,0 +1,42 @@
+// What several subcommands share: the default config, comma lists, integer options, loading the
+// scenario (a config error is exit 2) and running a plotting script.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sim/scenario.hpp"
+
+namespace wtsim::cli {
+
+/// Bad command line, config or input: the exit code every command uses for the user's mistakes.
+constexpr int kExitUsage = 2;
+
+/// The default config: ./config/table4.yaml, else the one beside the executable's source tree.
+std::string default_config();
+
+/// "a, b,,c" -> {a, b, c}: commas separate, spaces are dropped, empty items skipped.
+std::vector<std::string> split_list(const std::string& s);
+
+/// An integer option within [lo, hi], as "expected ..., found ...". CLI11's Range also says "not in
+/// range" for "abc", and its NonNegativeNumber prints the largest double as the bound.
+CLI::Validator integer_in(long long lo, long long hi = std::numeric_limits<long long>::max());
+
+/// The positional config file and the repeatable --set overrides.
+struct ConfigOptions {
+  std::string path;               ///< empty: default_config()
+  std::vector<std::string> sets;  ///< key.path=value
+};
+void add_config_options(CLI::App& cmd, ConfigOptions& o);
+
+/// The scenario, or nothing after printing "wtsim: config error: ..." (the caller exits kExitUsage).
+std::optional<sim::Scenario> load_config(const ConfigOptions& o);
+
+/// Runs tools/plots/<script> with Debian's python3 (matplotlib from tools/setup) and waits for it:
+/// 0 when it exited 0, otherwise non-zero (its exit code, 128 + signal, or 127 if it could not start).
+int run_plot(const std::string& script, const std::vector<std::string>& args);
+
+}  // namespace wtsim::cli

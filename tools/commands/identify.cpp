@@ -1,0 +1,72 @@
+// wtsim identify: the aerodynamic derivatives estimated from the records of a `wtsim run`.
+#include <iostream>
+
+#include "command.hpp"
+#include "common.hpp"
+#include "sim/analysis/identify.hpp"
+
+namespace wtsim::cli {
+namespace {
+
+struct Options {
+  sim::IdentifyOptions identify;  ///< run_dir, out_dir, config and overrides straight from the command line
+  std::string method = "both", cases, imus;
+  bool no_ranking = false;
+};
+
+void add_options(CLI::App& cmd, Options& o) {
+  cmd.description(
+      "Identify the aerodynamic derivatives from the records of a `wtsim run` directory, per IMU variant,\n"
+      "from what each variant measured (rates, specific force, attitude, position, surface positions, cable\n"
+      "tensions; never the truth columns), and compare them with the config's true values. Writes\n"
+      "OUT/identify.csv (imu, method, derivative, estimate, std_error, true_value, error_pct [%], identifiable,\n"
+      "meets_1pct, reason, ...; no estimate where the data cannot identify a derivative), OUT/input_ranking.csv\n"
+      "(which input identifies which derivative best) and OUT/identify_errors.png.\n"
+      "  equation-error: least squares (instrumental variables) on the force and moment coefficients with the\n"
+      "                  cable loads removed; standard errors corrected for residual autocorrelation.\n"
+      "  output-error:   Gauss-Newton on the equations of motion driven by the measured surfaces, from the\n"
+      "                  equation-error estimates; Fisher-information standard errors, same correction.\n"
+      "Exit code: 0 done, 1 a failure while identifying, 2 bad command line, directory or config.");
+  auto& id = o.identify;
+  cmd.add_option("dir", id.run_dir, "the output directory of wtsim run")->required();
+  cmd.add_option("--out", id.out_dir, "output directory (default: DIR/identify)");
+  cmd.add_option("--cases", o.cases, "comma list of case ids, '*' and '?' globs (default: every response case in DIR)");
+  cmd.add_option("--imu", o.imus, "comma list of sensor variants (default: every variant in DIR)");
+  cmd.add_option("--method", o.method, "equation-error, output-error or both (default both)")
+      ->check(CLI::IsMember({"equation-error", "output-error", "both"}));
+  cmd.add_option("--config", id.config, "config for the true values and the rig data (default: the one DIR/manifest.json names)");
+  cmd.add_option("--set", id.overrides, "override a config value as the run did: key.path=value (repeatable)")->take_all();
+  cmd.add_flag("--no-ranking", o.no_ranking, "skip the per-input fits (input_ranking.csv)");
+}
+
+int run(const Options& o) {
+  sim::IdentifyOptions id = o.identify;
+  id.case_patterns = split_list(o.cases);
+  id.imus = split_list(o.imus);
+  id.input_ranking = !o.no_ranking;
+  id.method = o.method == "equation-error" ? sim::IdentifyMethod::equation_error
+            : o.method == "output-error"   ? sim::IdentifyMethod::output_error
+                                           : sim::IdentifyMethod::both;
+  try {
+    const auto r = sim::identify(id);
+    for (const auto& w : r.warnings) std::cerr << "wtsim identify: warning: " << w << "\n";
+    const std::string out = id.out_dir.empty() ? id.run_dir + "/identify" : id.out_dir;
+    if (run_plot("identify.py", {out + "/identify.csv", out + "/identify_errors.png"}) != 0) {
+      std::cerr << "wtsim identify: plotting failed (python3-matplotlib; run tools/setup)\n";
+      return 1;
+    }
+    return 0;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "wtsim identify: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "wtsim identify: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace
+
+Command identify_command() { return make_command<Options>("identify", add_options, run); }
+
+}  // namespace wtsim::cli

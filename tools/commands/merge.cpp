@@ -1,0 +1,46 @@
+// wtsim merge: the output directories of `wtsim run --shard K/N` joined into one.
+#include <iostream>
+
+#include "command.hpp"
+#include "common.hpp"
+#include "sim/merge.hpp"
+
+namespace wtsim::cli {
+namespace {
+
+struct Options {
+  std::vector<std::string> dirs;
+  std::string out;
+};
+
+void add_options(CLI::App& cmd, Options& o) {
+  cmd.description(
+      "Join the output directories of `wtsim run --shard K/N` (every K of one N, same config and seed)\n"
+      "into one: runs/* copied after checking each file's SHA-256 against its shard's manifest,\n"
+      "summary.csv rebuilt in the batch's order (byte-identical to an unsharded run), manifest.json last.\n"
+      "Exit code: 0 merged and every run ok, 1 merged but some run not ok, 2 the directories do not\n"
+      "make up one batch (a shard missing, twice, unfinished, from another config or seed).");
+  cmd.add_option("dirs", o.dirs, "the shard output directories")->required();
+  cmd.add_option("--out", o.out, "the merged output directory")->required();
+}
+
+int run(const Options& o) {
+  try {
+    const auto r = sim::merge_shards(o.dirs, o.out);
+    std::cerr << "wtsim merge: " << r.summary_line << "\n";
+    std::cout << o.out << "\n";
+    return r.not_ok ? 1 : 0;
+  } catch (const sim::MergeError& e) {
+    std::cerr << "wtsim merge: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "wtsim merge: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace
+
+Command merge_command() { return make_command<Options>("merge", add_options, run); }
+
+}  // namespace wtsim::cli

@@ -1,0 +1,45 @@
+// wtsim report: report.md and its figures from a `wtsim run` output directory.
+#include <filesystem>
+#include <iostream>
+
+#include "command.hpp"
+#include "common.hpp"
+
+namespace wtsim::cli {
+namespace {
+
+struct Options {
+  std::string dir;
+  std::string config;  ///< for the trim curve; empty: default_config()
+};
+
+void add_options(CLI::App& cmd, Options& o) {
+  cmd.description(
+      "Write DIR/report.md and DIR/figures/*.png from a `wtsim run` output directory: responses like\n"
+      "figs. 18-19 (true and measured rate, surface, one line per IMU), control OFF->ON transients like\n"
+      "fig. 16, alpha against wind over the quasi-static trim, a metrics table, and the memo's findings\n"
+      "with the measured numbers. Uses python3-matplotlib (tools/setup installs it).");
+  cmd.add_option("dir", o.dir, "the output directory of wtsim run")->required();
+  cmd.add_option("--config", o.config, "config for the trim curve (default config/table4.yaml)");
+}
+
+int run(const Options& o) {
+  std::error_code ec;
+  // The script runs this executable again for the trim curve.
+  const std::string exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  if (!std::filesystem::is_regular_file(o.dir + "/summary.csv")) {
+    std::cerr << "wtsim report: " << o.dir << "/summary.csv: not found (give the directory of a wtsim run)\n";
+    return kExitUsage;
+  }
+  if (run_plot("report.py", {o.dir, exe, o.config.empty() ? default_config() : o.config}) != 0) {
+    std::cerr << "wtsim report: the report script failed (python3-matplotlib; run tools/setup)\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command report_command() { return make_command<Options>("report", add_options, run); }
+
+}  // namespace wtsim::cli

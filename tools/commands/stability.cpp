@@ -1,0 +1,179 @@
+// wtsim stability: modes and loop margins of the linearised plant about the trim.
+#include <yaml-cpp/yaml.h>
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "command.hpp"
+#include "common.hpp"
+#include "sim/analysis/stability.hpp"
+#include "sim/io/csv.hpp"
+#include "sim/io/files.hpp"
+#include "sim/linearize.hpp"
+#include "sim/trim.hpp"
+
+namespace wtsim::cli {
+namespace {
+
+struct Options {
+  ConfigOptions config;
+  double wind_mps = 35;
+  std::string imus = "fog_analog", format = "table", matrices, plot;
+  bool margins = false;
+};
+
+void add_options(CLI::App& cmd, Options& o) {
+  cmd.description(
+      "Linearise about the trim at --wind (central differences, checked against a second step) and\n"
+      "print the modes with the SAS off and on (continuous), and the sampled-data loop per IMU\n"
+      "(computer period, sensor holds, latencies and filters, exactly discretised): real part [1/s],\n"
+      "imaginary part [rad/s], frequency [Hz], damping ratio, mode name. With --margins: gain [dB],\n"
+      "phase [deg] and delay [ms] margins of the pitch, roll and yaw loops broken at the actuator.");
+  add_config_options(cmd, o.config);
+  cmd.add_option("--wind", o.wind_mps, "tunnel wind speed [m/s] (default 35)")->check(CLI::Range(0.1, 100.0));
+  cmd.add_option("--imu", o.imus, "comma list of variants for the sampled loop (default fog_analog)");
+  cmd.add_option("--format", o.format, "table, csv or yaml")->check(CLI::IsMember({"table", "csv", "yaml"}));
+  cmd.add_flag("--margins", o.margins, "print loop margins instead of modes");
+  cmd.add_option("--matrices", o.matrices, "also write A, B, C, D with state, input and output names (YAML)");
+  cmd.add_option("--plot", o.plot, "also draw the eigenvalue map (s-plane, SAS off and on, per IMU) to this PNG");
+}
+
+std::string num(double v) { char b[64]; std::snprintf(b, sizeof b, "%.6g", v); return std::string(b); }
+
+/// As `std::ostream << v` writes it (6 significant digits), the format these two keys always had.
+std::string stream_number(double v) { std::ostringstream o; o << v; return o.str(); }
+
+/// A, B, C, D (one flow sequence per row, 12 significant digits) with the names of their axes.
+std::string matrices_yaml(double wind_mps, const sim::LinearModel& lm) {
+  YAML::Emitter y;
+  auto list = [&](const char* name, const std::vector<std::string>& v) {
+    y << YAML::Key << name << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const auto& s : v) y << s;
+    y << YAML::EndSeq;
+  };
+  auto mat = [&](const char* name, const Eigen::MatrixXd& M) {
+    y << YAML::Key << name << YAML::Value << YAML::BeginSeq;
+    for (long i = 0; i < M.rows(); ++i) {
+      y << YAML::Flow << YAML::BeginSeq;
+      for (long j = 0; j < M.cols(); ++j) y << io::format_number(M(i, j), 12);
+      y << YAML::EndSeq;
+    }
+    y << YAML::EndSeq;
+  };
+  y << YAML::BeginMap << YAML::Key << "wind_mps" << YAML::Value << stream_number(wind_mps);
+  y << YAML::Newline << YAML::Comment("SI units: m, m/s, rad, rad/s; perturbations about the trim");
+  list("states", lm.states); list("inputs", lm.inputs); list("outputs", lm.outputs);
+  mat("A", lm.A); mat("B", lm.B); mat("C", lm.C); mat("D", lm.D);
+  y << YAML::Key << "step_disagreement" << YAML::Value << stream_number(lm.max_step_disagreement) << YAML::EndMap;
+  return std::string(y.c_str()) + "\n";
+}
+
+/// A block sequence of flow maps, one per row; `row` writes the keys and values of one.
+template <class Row, class Put>
+std::string rows_yaml(const std::vector<Row>& rows, Put row) {
+  if (rows.empty()) return "";  // no rows, no document
+  YAML::Emitter y;
+  y << YAML::BeginSeq;
+  for (const auto& r : rows) {
+    y << YAML::Flow << YAML::BeginMap;
+    row(y, r);
+    y << YAML::EndMap;
+  }
+  y << YAML::EndSeq;
+  return std::string(y.c_str()) + "\n";
+}
+
+void print_margins(const std::vector<sim::MarginRow>& rows, const std::string& format) {
+  if (format == "yaml") {
+    std::cout << rows_yaml(rows, [](YAML::Emitter& y, const sim::MarginRow& r) {
+      y << YAML::Key << "loop" << YAML::Value << r.loop << YAML::Key << "model" << YAML::Value << r.model
+        << YAML::Key << "imu" << YAML::Value << r.imu << YAML::Key << "gain_margin_db" << YAML::Value << num(r.gain_margin_db)
+        << YAML::Key << "phase_margin_deg" << YAML::Value << num(r.phase_margin_deg)
+        << YAML::Key << "delay_margin_ms" << YAML::Value << num(r.delay_margin_ms)
+        << YAML::Key << "crossover_hz" << YAML::Value << num(r.crossover_hz);
+    });
+    return;
+  }
+  if (format == "csv") std::cout << "loop,model,imu,gain_margin_db,phase_margin_deg,delay_margin_ms,crossover_hz\n";
+  else std::printf("%-6s %-11s %-15s %10s %10s %10s %9s\n", "loop", "model", "imu", "GM_dB", "PM_deg", "DM_ms", "fc_Hz");
+  for (const auto& r : rows) {
+    if (format == "csv") std::cout << r.loop << "," << r.model << "," << r.imu << "," << num(r.gain_margin_db) << ","
+                                   << num(r.phase_margin_deg) << "," << num(r.delay_margin_ms) << "," << num(r.crossover_hz) << "\n";
+    else std::printf("%-6s %-11s %-15s %10s %10s %10s %9s\n", r.loop.c_str(), r.model.c_str(), r.imu.c_str(), num(r.gain_margin_db).c_str(),
+                     num(r.phase_margin_deg).c_str(), num(r.delay_margin_ms).c_str(), num(r.crossover_hz).c_str());
+  }
+}
+
+void print_modes(const std::vector<sim::ModeRow>& rows, const std::string& format) {
+  if (format == "yaml") {
+    // imu and mode quoted: the continuous rows have no IMU (""), mode names hold spaces and parentheses.
+    std::cout << rows_yaml(rows, [](YAML::Emitter& y, const sim::ModeRow& r) {
+      y << YAML::Key << "sas" << YAML::Value << r.sas << YAML::Key << "model" << YAML::Value << r.model
+        << YAML::Key << "imu" << YAML::Value << YAML::DoubleQuoted << r.imu
+        << YAML::Key << "real_1_s" << YAML::Value << num(r.s.real()) << YAML::Key << "imag_rad_s" << YAML::Value << num(r.s.imag())
+        << YAML::Key << "freq_hz" << YAML::Value << num(r.freq_hz) << YAML::Key << "damping" << YAML::Value << num(r.damping)
+        << YAML::Key << "mode" << YAML::Value << YAML::DoubleQuoted << r.mode;
+    });
+    return;
+  }
+  if (format == "csv") std::cout << "sas,model,imu,real_1_s,imag_rad_s,freq_hz,damping,mode,z_real,z_imag,z_period_s\n";
+  else std::printf("%-4s %-11s %-14s %10s %10s %8s %8s  %s\n", "sas", "model", "imu", "real_1/s", "imag_rad/s", "f_Hz", "zeta", "mode");
+  for (const auto& r : rows) {
+    if (format == "csv")
+      std::cout << r.sas << "," << r.model << "," << r.imu << "," << num(r.s.real()) << "," << num(r.s.imag()) << "," << num(r.freq_hz) << ","
+                << num(r.damping) << "," << r.mode << "," << num(r.z.real()) << "," << num(r.z.imag()) << "," << num(r.period_s) << "\n";
+    else
+      std::printf("%-4s %-11s %-14s %10s %10s %8s %8s  %s\n", r.sas.c_str(), r.model.c_str(), r.imu.c_str(), num(r.s.real()).c_str(),
+                  num(r.s.imag()).c_str(), num(r.freq_hz).c_str(), num(r.damping).c_str(), r.mode.c_str());
+  }
+}
+
+/// The eigenvalue map drawn by eigen_map.py from a CSV written beside the PNG (removed after).
+int plot_modes(const std::vector<sim::ModeRow>& rows, const std::string& png, double wind_mps) {
+  std::ostringstream csv;
+  csv << "sas,model,imu,real_1_s,imag_rad_s,mode\n";
+  for (const auto& r : rows) csv << r.sas << "," << r.model << "," << r.imu << "," << num(r.s.real()) << "," << num(r.s.imag()) << "," << r.mode << "\n";
+  const std::string tmp = png + ".modes.csv";
+  io::write_file_atomic(tmp, csv.str());
+  const int rc = run_plot("eigen_map.py", {tmp, png, "Eigenvalues at " + num(wind_mps) + " m/s"});
+  std::remove(tmp.c_str());
+  return rc;
+}
+
+int run(const Options& o) {
+  const auto sc = load_config(o.config);
+  if (!sc) return kExitUsage;
+  const std::vector<std::string> names = split_list(o.imus);
+  for (const auto& n : names)
+    if (!sc->imus.count(n)) { std::cerr << "wtsim stability: --imu: unknown sensor variant \"" << n << "\"\n"; return kExitUsage; }
+  try {
+    const auto lm = sim::linearize(*sc, sim::trim(*sc, o.wind_mps));
+    if (!o.matrices.empty()) io::write_file_atomic(o.matrices, matrices_yaml(o.wind_mps, lm));
+    if (o.margins) {
+      std::vector<sim::MarginRow> rows = sim::margins(*sc, lm, "ideal", false);
+      for (auto& r : rows) r.imu = "none";
+      for (const auto& n : names) for (const auto& r : sim::margins(*sc, lm, n, true)) rows.push_back(r);
+      print_margins(rows, o.format);
+      return 0;
+    }
+    std::vector<sim::ModeRow> rows = sim::continuous_modes(*sc, lm, false);
+    for (const auto& r : sim::continuous_modes(*sc, lm, true)) rows.push_back(r);
+    for (const auto& n : names) for (const auto& r : sim::sampled_modes(*sc, lm, n)) rows.push_back(r);
+    if (!o.plot.empty() && plot_modes(rows, o.plot, o.wind_mps) != 0) {
+      std::cerr << "wtsim stability: plotting failed (python3-matplotlib; run tools/setup)\n";
+      return 1;
+    }
+    print_modes(rows, o.format);
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "wtsim stability: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace
+
+Command stability_command() { return make_command<Options>("stability", add_options, run); }
+
+}  // namespace wtsim::cli

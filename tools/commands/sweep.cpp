@@ -1,0 +1,94 @@
+// wtsim sweep: the memo's remedy as a trade study over word length and update period.
+#include <iostream>
+
+#include "command.hpp"
+#include "common.hpp"
+#include "sim/analysis/sweep.hpp"
+#include "sim/io/files.hpp"
+
+namespace wtsim::cli {
+namespace {
+
+struct Options {
+  ConfigOptions config;
+  std::string case_id, base, bits, update_ms, out = "sweep";
+  int seeds = 0;  ///< 0: the config's sweep.seeds
+  int jobs = 1;
+};
+
+void add_options(CLI::App& cmd, Options& o) {
+  cmd.description(
+      "Trade study of the memo's remedy (sec. 3.3 (2)): the base variant's gyro output rebuilt for\n"
+      "each word length (bits) and update period, the case flown with seeds 1..N, and\n"
+      "DIR/sweep.csv (bits, update_ms, seeds, osc_index_deg_s_mean, osc_index_deg_s_std, ...) and a\n"
+      "heat map DIR/sweep_osc_index.png written. Defaults from the config's sweep: section.");
+  add_config_options(cmd, o.config);
+  cmd.add_option("--case", o.case_id, "case id (default: sweep.case)");
+  cmd.add_option("--base", o.base, "base sensor variant (default: sweep.base)");
+  cmd.add_option("--bits", o.bits, "comma list of word lengths (default: sweep.bits)");
+  cmd.add_option("--update-ms", o.update_ms, "comma list of update periods [ms] (default: sweep.update_ms)");
+  cmd.add_option("--seeds", o.seeds, "seeds per combination (default: sweep.seeds)")->check(CLI::Range(1, 1000));
+  cmd.add_option("--jobs", o.jobs, "parallel runs (default 1)")->check(integer_in(1, 256));
+  cmd.add_option("--out", o.out, "output directory (default: sweep)");
+}
+
+/// --bits and --update-ms over the config's lists; throws with the offending item.
+void parse_grid(const Options& o, const sim::Scenario& sc, std::vector<int>& bits, std::vector<double>& update_s) {
+  if (!o.bits.empty()) {
+    bits.clear();
+    for (const auto& t : split_list(o.bits)) {
+      std::size_t p;
+      const int b = std::stoi(t, &p);
+      if (p != t.size() || b < 2 || b > 24) throw std::invalid_argument(t);
+      bits.push_back(b);
+    }
+  }
+  if (!o.update_ms.empty()) {
+    update_s.clear();
+    for (const auto& t : split_list(o.update_ms)) {
+      std::size_t p;
+      const double u = std::stod(t, &p);
+      Tick tk;
+      if (p != t.size() || !(u > 0) || !sc.clock.to_ticks(u / 1000, tk)) throw std::invalid_argument(t);
+      update_s.push_back(u / 1000);
+    }
+  }
+}
+
+int run(const Options& o) {
+  const auto sc = load_config(o.config);
+  if (!sc) return kExitUsage;
+  std::vector<int> bits = sc->sweep.bits;
+  std::vector<double> update_s = sc->sweep.update_s;
+  try {
+    parse_grid(o, *sc, bits, update_s);
+  } catch (const std::exception& e) {
+    std::cerr << "wtsim sweep: --bits/--update-ms: bad value \"" << e.what() << "\" (bits 2..24; periods in ms, whole ticks)\n";
+    return kExitUsage;
+  }
+  try {
+    const auto rows = sim::run_sweep(*sc, o.case_id.empty() ? sc->sweep.case_id : o.case_id, o.base.empty() ? sc->sweep.base : o.base,
+                                     bits, update_s, o.seeds ? o.seeds : sc->sweep.seeds, o.jobs);
+    io::ensure_directory(o.out);
+    io::write_file_atomic(o.out + "/sweep.csv", sim::sweep_csv(rows));
+    if (run_plot("sweep_map.py", {o.out + "/sweep.csv", o.out + "/sweep_osc_index.png"}) != 0) {
+      std::cerr << "wtsim sweep: plotting failed (python3-matplotlib; run tools/setup)\n";
+      return 1;
+    }
+    std::cerr << "wtsim sweep: " << rows.size() << " combinations; results in " << o.out << "/\n";
+    std::cout << o.out << "\n";
+    return 0;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "wtsim sweep: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "wtsim sweep: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace
+
+Command sweep_command() { return make_command<Options>("sweep", add_options, run); }
+
+}  // namespace wtsim::cli
