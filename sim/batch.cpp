@@ -13,11 +13,11 @@
 #include <mutex>
 #include <optional>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "models/common/random.hpp"
 #include "sim/io/csv.hpp"
 #include "sim/io/files.hpp"
+#include "sim/thread_pool.hpp"
 #include "models/sensors/suite.hpp"
 #include "wtsim/version.hpp"
 
@@ -266,34 +266,28 @@ BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
     if (it != ideal_of.end()) it->second->trace = RunTrace{};
   };
 
-  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
   const std::size_t n = br.runs.size();
-  auto worker = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < work.size();) {
-      BatchRun& r = *work[i];
-      const bool reference = r.reference_only;
-      execute(sc, o.out_dir, o.write_history && !reference, r);
-      bool last = false;
-      {
-        std::lock_guard<std::mutex> lock(case_mutex);
-        last = --pending[r.cs->id] == 0;
-      }
-      if (last) finish_case(r.cs->id);
-      if (reference) continue;
-      const std::size_t d = ++done;
-      if (o.progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        std::fprintf(stderr, "\r%zu/%zu runs", d, n);
-        std::fflush(stderr);
-      }
-    }
-  };
   const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(std::max<std::size_t>(work.size(), 1))));
-  std::vector<std::thread> pool;
-  for (int j = 1; j < jobs; ++j) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  parallel_for(work.size(), jobs, [&](std::size_t i) {
+    BatchRun& r = *work[i];
+    const bool reference = r.reference_only;
+    execute(sc, o.out_dir, o.write_history && !reference, r);
+    bool last = false;
+    {
+      std::lock_guard<std::mutex> lock(case_mutex);
+      last = --pending[r.cs->id] == 0;
+    }
+    if (last) finish_case(r.cs->id);
+    if (reference) return;
+    const std::size_t d = ++done;
+    if (o.progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      std::fprintf(stderr, "\r%zu/%zu runs", d, n);
+      std::fflush(stderr);
+    }
+  });
   if (o.progress) std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 

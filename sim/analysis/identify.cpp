@@ -2,7 +2,6 @@
 #include "models/common/units.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -15,7 +14,6 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "models/aero.hpp"
 #include "models/cable.hpp"
@@ -26,6 +24,7 @@
 #include "sim/config/load.hpp"
 #include "sim/io/csv.hpp"
 #include "sim/io/files.hpp"
+#include "sim/thread_pool.hpp"
 
 namespace wtsim::sim {
 
@@ -1125,26 +1124,12 @@ IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
   std::vector<ImuData*> work;
   for (auto& [imu, D] : by_imu) work.push_back(&D);
   std::vector<IdentifyResult> part(work.size());
-  std::vector<std::exception_ptr> failure(work.size());
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < work.size();) {
-      try {
-        for (const Record& r : work[i]->records) work[i]->cond.push_back(condition(sc, r, o));
-        identify_imu(sc, *work[i], o, part[i]);
-      } catch (...) {
-        failure[i] = std::current_exception();
-      }
-    }
-  };
-  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t jobs = std::min<std::size_t>(work.size(), o.jobs > 0 ? std::size_t(o.jobs) : hw);
-  std::vector<std::thread> pool;
-  for (std::size_t j = 1; j < jobs; ++j) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  const int jobs = o.jobs > 0 ? o.jobs : hardware_jobs();
+  parallel_for(work.size(), jobs, [&](std::size_t i) {
+    for (const Record& r : work[i]->records) work[i]->cond.push_back(condition(sc, r, o));
+    identify_imu(sc, *work[i], o, part[i]);
+  });
   for (std::size_t i = 0; i < work.size(); ++i) {
-    if (failure[i]) std::rethrow_exception(failure[i]);
     res.rows.insert(res.rows.end(), part[i].rows.begin(), part[i].rows.end());
     res.ranking.insert(res.ranking.end(), part[i].ranking.begin(), part[i].ranking.end());
   }

@@ -1,13 +1,12 @@
 #include "sim/analysis/sweep.hpp"
 #include "models/common/units.hpp"
 
-#include <atomic>
 #include <cmath>
 #include <stdexcept>
-#include <thread>
 
 #include "sim/batch.hpp"
 #include "sim/io/csv.hpp"
+#include "sim/thread_pool.hpp"
 
 namespace wtsim::sim {
 
@@ -53,22 +52,15 @@ std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, 
       for (int s = 1; s <= seeds; ++s) work.push_back({rows.size(), v, case_seed(static_cast<std::uint64_t>(s), cs->id), {}, RunStatus::ok, 0.0});
       rows.push_back(r);
     }
-  std::atomic<std::size_t> next{0};
-  auto worker = [&] {
-    for (std::size_t i; (i = next.fetch_add(1)) < work.size();) {
-      RunTrace t;
-      const RunResult res = fly(sc, *cs, work[i].imu, work[i].seed, "", t);
-      work[i].status = res.status;
-      work[i].m = compute_metrics(t, nullptr);
-      double peak = 0;
-      t.samples.for_each([&](const TraceSample& x) { peak = std::max(peak, std::fabs(x.rate_true)); });
-      work[i].peak = peak;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 1; j < std::max(1, jobs); ++j) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  parallel_for(work.size(), jobs, [&](std::size_t i) {
+    RunTrace t;
+    const RunResult res = fly(sc, *cs, work[i].imu, work[i].seed, "", t);
+    work[i].status = res.status;
+    work[i].m = compute_metrics(t, nullptr);
+    double peak = 0;
+    t.samples.for_each([&](const TraceSample& x) { peak = std::max(peak, std::fabs(x.rate_true)); });
+    work[i].peak = peak;
+  });
   // Means and sample standard deviations in a fixed order: the same bytes for any --jobs.
   for (std::size_t r = 0; r < rows.size(); ++r) {
     std::vector<double> o, p;
