@@ -24,6 +24,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)  # SHA-256 (Debian nettle-dev)
 
 configure_file(sim/version.hpp.in ${CMAKE_BINARY_DIR}/generated/wtsim/version.hpp @ONLY)
 

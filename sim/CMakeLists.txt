@@ -8,6 +8,7 @@ target_link_libraries(wtsim_config PUBLIC wtsim_models wtsim_controllers wtsim_i
 file(GLOB WTSIM_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
 add_library(wtsim_io STATIC ${WTSIM_IO_SOURCES})
 target_include_directories(wtsim_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(wtsim_io PUBLIC PkgConfig::NETTLE)
 
 # wtsim_sim: the engine (SUNDIALS wrappers, trim, hybrid simulation loop, batch runner).
 file(GLOB WTSIM_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)

@@ -1,7 +1,10 @@
 #pragma once
-// SHA-256 (FIPS 180-4, sec. 6.2), written from the standard. Used for the config digest in each
+// SHA-256 (FIPS 180-4) through libnettle (Debian nettle-dev), whose x86-64 build picks the
+// processor's SHA extensions at load time when there are any. Used for the config digest in each
 // output manifest and the digest of every file the simulator writes, so two runs can be compared
 // byte for byte without keeping both.
+#include <nettle/sha2.h>
+
 #include <array>
 #include <cstdint>
 #include <string>
@@ -10,7 +13,7 @@
 namespace wtsim::io {
 
 /// Incremental SHA-256: feed any number of update() calls; hex_digest() may be called at any time
-/// (it pads a copy of the state), and more data may follow.
+/// (it finishes a copy of the state), and more data may follow.
 class Sha256 {
  public:
   Sha256() { reset(); }
@@ -22,17 +25,7 @@ class Sha256 {
   std::array<std::uint8_t, 32> digest() const;
 
  private:
-  void compress(const std::uint8_t* block);  // one 512-bit block, sec. 6.2.2 steps 1-4
-  void compress_portable(const std::uint8_t* block);  // the same in plain C++ (no SHA extensions)
- public:
-  /// Whether compress() uses the processor's SHA extensions (x86 SHA-NI), for the benchmarks.
-  static bool hardware_accelerated();
- private:
-
-  std::array<std::uint32_t, 8> h_;     // H^(i), sec. 5.3.3 initial value
-  std::array<std::uint8_t, 64> buf_;   // partial block
-  std::size_t buf_len_ = 0;            // bytes held in buf_
-  std::uint64_t total_bytes_ = 0;      // message length so far (the padding needs it in bits)
+  sha256_ctx ctx_;
 };
 
 /// SHA-256 of `data` as 64 lower-case hex characters.
