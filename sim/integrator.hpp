@@ -28,7 +28,7 @@ enum class IntegratorKind { rk4, arkode_erk, cvode_bdf, cvode_adams };
 struct IntegratorParams {
   IntegratorKind kind = IntegratorKind::rk4;
   double rtol = 1e-6;              ///< relative tolerance
-  double atol = 1e-9;              ///< absolute tolerance (states in SI units)
+  double atol = 1e-8;              ///< absolute tolerance (states in SI units)
   long max_steps = 100000;         ///< per advance() call
   double max_step_s = 0.005;       ///< [s] rk4: the step's upper bound; adaptive kinds: their largest step
 };

@@ -78,7 +78,7 @@ models::CableParams load_cable(Map m, const std::string& name, const models::Air
   c.attach_B = af.from_cm(m.vec3("attach_m"));
   c.pretension_N = m.num("pretension_N", Bounds::nonnegative());
   c.stiffness_N_m = m.num("stiffness_N_m", Bounds::positive());
-  c.damping_N_s_m = m.num("damping_N_s_m", 0.0, Bounds::nonnegative());
+  c.damping_N_s_m = m.num("damping_N_s_m", c.damping_N_s_m, Bounds::nonnegative());
   // Rest lengths default to the segment lengths with the model at the tunnel centre, level.
   const double l1 = (c.anchor1_T - c.attach_B).norm(), l2 = (c.anchor2_T - c.attach_B).norm();
   // An anchor inside the model's bounding sphere (half its length around the CM) is a typo.
@@ -152,6 +152,54 @@ struct CaseReader {
   double num(const std::string& k, double def, Bounds b) { return src(k).num(k, def, b); }
 };
 
+/// The response-test keys: amplitude, pulse width, when the input starts and when control
+/// comes back on, and the M-sequence's register.
+void load_response(CaseReader& r, CaseSpec& s, const TickClock& clk) {
+  Map& c = r.c;
+  s.amplitude_rad = c.num("amplitude_deg", Bounds::closed(-30.0, 30.0)) * units::kRadPerDeg;
+  if (s.amplitude_rad == 0) c.fail("amplitude_deg", "a nonzero amplitude", "0");
+  s.pulse_width_s = c.num("pulse_width_s", Bounds::positive());
+  whole_ticks(c, "pulse_width_s", s.pulse_width_s, clk, clk.tick_s);
+  s.input_start_s = r.num("input_start_s", Bounds::nonnegative());
+  whole_ticks(r.src("input_start_s"), "input_start_s", s.input_start_s, clk);
+  s.reengage_after_s = r.num("reengage_after_s", Bounds::nonnegative());
+  whole_ticks(r.src("reengage_after_s"), "reengage_after_s", s.reengage_after_s, clk);
+  if (s.input == InputKind::mseq) {
+    Map mm = r.src("mseq").map("mseq");
+    s.mseq.register_bits = static_cast<int>(mm.integer("register_bits", 2, 20));
+    s.mseq.initial_state = static_cast<std::uint32_t>(
+        mm.integer("initial_state", 1, (std::int64_t{1} << s.mseq.register_bits) - 1));
+    mm.done();
+  }
+}
+
+/// Control OFF / ON times; OFF must come before a response test's input.
+void load_sas_times(CaseReader& r, CaseSpec& s, bool response, const TickClock& clk) {
+  if (r.has("sas_off_s") && s.input != InputKind::alpha_sweep) {
+    s.sas_off_s = r.num("sas_off_s", Bounds::nonnegative());
+    whole_ticks(r.src("sas_off_s"), "sas_off_s", *s.sas_off_s, clk);
+    if (response && *s.sas_off_s > s.input_start_s)
+      r.src("sas_off_s").fail("sas_off_s", "control OFF at or before the input starts (" + show(s.input_start_s) + " s)",
+                              show(*s.sas_off_s) + " s");
+  }
+  if (r.c.has("sas_on_s")) {
+    s.sas_on_s = r.c.num("sas_on_s", Bounds::nonnegative());
+    whole_ticks(r.c, "sas_on_s", *s.sas_on_s, clk);
+  }
+}
+
+/// The α-sweep's wind ramp, which must end within the record.
+void load_ramp(Map& c, CaseSpec& s, const TickClock& clk) {
+  s.wind_end_mps = c.num("wind_end_mps", Bounds::open(0.0, 100.0));
+  s.ramp_start_s = c.num("ramp_start_s", Bounds::nonnegative());
+  s.ramp_duration_s = c.num("ramp_duration_s", Bounds::positive());
+  whole_ticks(c, "ramp_start_s", s.ramp_start_s, clk);
+  whole_ticks(c, "ramp_duration_s", s.ramp_duration_s, clk);
+  if (s.ramp_start_s + s.ramp_duration_s > s.duration_s + 1e-12)
+    c.fail("ramp_duration_s", "a ramp that ends within duration_s (" + show(s.duration_s) + " s)",
+           "ends at " + show(s.ramp_start_s + s.ramp_duration_s) + " s");
+}
+
 CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::string>& ids) {
   CaseSpec s;
   CaseReader r{c, defaults};
@@ -173,51 +221,189 @@ CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::strin
   s.wind_mps = r.num("wind_mps", Bounds::open(0.0, 100.0));
   s.duration_s = r.num("duration_s", Bounds::positive());
   whole_ticks(r.src("duration_s"), "duration_s", s.duration_s, clk);
-  if (response) {
-    s.amplitude_rad = c.num("amplitude_deg", Bounds::closed(-30.0, 30.0)) * units::kRadPerDeg;
-    if (s.amplitude_rad == 0) c.fail("amplitude_deg", "a nonzero amplitude", "0");
-    s.pulse_width_s = c.num("pulse_width_s", Bounds::positive());
-    whole_ticks(c, "pulse_width_s", s.pulse_width_s, clk, clk.tick_s);
-    s.input_start_s = r.num("input_start_s", Bounds::nonnegative());
-    whole_ticks(r.src("input_start_s"), "input_start_s", s.input_start_s, clk);
-    s.reengage_after_s = r.num("reengage_after_s", Bounds::nonnegative());
-    whole_ticks(r.src("reengage_after_s"), "reengage_after_s", s.reengage_after_s, clk);
-    if (s.input == InputKind::mseq) {
-      Map mm = r.src("mseq").map("mseq");
-      s.mseq.register_bits = static_cast<int>(mm.integer("register_bits", 2, 20));
-      s.mseq.initial_state = static_cast<std::uint32_t>(
-          mm.integer("initial_state", 1, (std::int64_t{1} << s.mseq.register_bits) - 1));
-      mm.done();
-    }
-  }
-  if (r.has("sas_off_s") && s.input != InputKind::alpha_sweep) {
-    s.sas_off_s = r.num("sas_off_s", Bounds::nonnegative());
-    whole_ticks(r.src("sas_off_s"), "sas_off_s", *s.sas_off_s, clk);
-    if (response && *s.sas_off_s > s.input_start_s)
-      r.src("sas_off_s").fail("sas_off_s", "control OFF at or before the input starts (" + show(s.input_start_s) + " s)",
-                              show(*s.sas_off_s) + " s");
-  }
-  if (c.has("sas_on_s")) {
-    s.sas_on_s = c.num("sas_on_s", Bounds::nonnegative());
-    whole_ticks(c, "sas_on_s", *s.sas_on_s, clk);
-  }
-  if (s.input == InputKind::alpha_sweep) {
-    s.wind_end_mps = c.num("wind_end_mps", Bounds::open(0.0, 100.0));
-    s.ramp_start_s = c.num("ramp_start_s", Bounds::nonnegative());
-    s.ramp_duration_s = c.num("ramp_duration_s", Bounds::positive());
-    whole_ticks(c, "ramp_start_s", s.ramp_start_s, clk);
-    whole_ticks(c, "ramp_duration_s", s.ramp_duration_s, clk);
-    if (s.ramp_start_s + s.ramp_duration_s > s.duration_s + 1e-12)
-      c.fail("ramp_duration_s", "a ramp that ends within duration_s (" + show(s.duration_s) + " s)",
-             "ends at " + show(s.ramp_start_s + s.ramp_duration_s) + " s");
-  } else {
-    s.wind_end_mps = s.wind_mps;
-  }
-  if (s.input == InputKind::hold && defaults) {
-    // case_defaults' response-test keys do not apply to a static case
-  }
+  if (response) load_response(r, s, clk);
+  load_sas_times(r, s, response, clk);
+  if (s.input == InputKind::alpha_sweep) load_ramp(c, s, clk);
+  else s.wind_end_mps = s.wind_mps;
   c.done();
   return s;
+}
+
+void load_clock(Map m, TickClock& clk) {
+  clk.tick_s = m.num("tick_s", Bounds::closed(1e-9, 1e-3));
+  m.done();
+}
+
+void load_cables(Map m, models::PlantParams& plant) {
+  const auto names = m.keys();
+  if (names.empty() || names.size() > 8) m.fail_here("expected 1 to 8 cables, found " + std::to_string(names.size()));
+  for (const auto& n : names) plant.cables.push_back(load_cable(m.map(n), n, plant.airframe));
+  m.done();
+}
+
+void load_actuators(Map m, models::PlantParams& plant) {
+  plant.actuators[models::kElevator] = load_actuator(m.map("elevator"));
+  plant.actuators[models::kAileron] = load_actuator(m.map("aileron"));
+  plant.actuators[models::kRudder] = load_actuator(m.map("rudder"));
+  m.done();
+}
+
+TunnelParams load_tunnel(Map t, const TickClock& clk) {
+  TunnelParams p;
+  p.width_m = t.num("width_m", Bounds::positive());
+  p.height_m = t.num("height_m", Bounds::positive());
+  Map tu = t.map("turbulence");
+  p.turbulence.intensity = tu.num("intensity_pct", Bounds::closed(0.0, 20.0)) / 100.0;
+  p.turbulence.length_scale_m = tu.num("length_scale_m", Bounds::positive());
+  p.turbulence.update_s = tu.num("update_s", Bounds::positive());
+  whole_ticks(tu, "update_s", p.turbulence.update_s, clk, clk.tick_s);
+  tu.done();
+  t.done();
+  return p;
+}
+
+EnvelopeParams load_envelope(Map e, const TunnelParams& tunnel) {
+  EnvelopeParams p;
+  p.position_limit_m = e.vec3("position_limit_m", Bounds::positive());
+  p.attitude_limit = e.vec3("attitude_limit_deg", Bounds::open_closed(0.0, 180.0)) * units::kRadPerDeg;
+  p.guard_fraction = e.num("guard_fraction", Bounds::open_closed(0.0, 1.0));
+  // Only y and z meet a wall (the loop skips x; its 1e9 only fills the slot).
+  const Eigen::Vector3d half(0.5 * tunnel.width_m * 1e9, 0.5 * tunnel.width_m, 0.5 * tunnel.height_m);
+  for (int i = 1; i < 3; ++i)
+    if (p.position_limit_m(i) >= half(i))
+      e.fail("position_limit_m", "limits inside the test section (|y| < " + show(half(1)) +
+             " m, |z| < " + show(half(2)) + " m)", show(p.position_limit_m(i)) + " m");
+  e.done();
+  return p;
+}
+
+ComputerParams load_computer(Map c, const TickClock& clk) {
+  ComputerParams p;
+  p.period_s = c.num("period_s", Bounds::positive());
+  whole_ticks(c, "period_s", p.period_s, clk, clk.tick_s);
+  p.output_delay_s = c.num("output_delay_s", p.output_delay_s, Bounds::nonnegative());
+  whole_ticks(c, "output_delay_s", p.output_delay_s, clk);
+  p.command_bits = static_cast<int>(c.integer("command_bits", p.command_bits, 0, 24));
+  if (p.command_bits == 1) c.fail("command_bits", "0 (exact) or 2..24 bits", "1");
+  c.done();
+  return p;
+}
+
+controllers::SasParams load_sas(Map s) {
+  controllers::SasParams p;
+  p.pitch = load_axis(s.map("pitch"));
+  p.roll = load_axis(s.map("roll"));
+  p.yaw = load_axis(s.map("yaw"));
+  p.lift = load_position_loop(s.map("lift"));
+  p.lateral = load_position_loop(s.map("lateral"));
+  s.done();
+  return p;
+}
+
+IntegratorParams load_integrator(Map i, const TickClock& clk) {
+  IntegratorParams p;
+  const std::string t = i.choice("type", {"rk4", "arkode_erk", "cvode_bdf", "cvode_adams"});
+  p.kind = t == "rk4" ? IntegratorKind::rk4
+         : t == "arkode_erk" ? IntegratorKind::arkode_erk
+         : t == "cvode_bdf" ? IntegratorKind::cvode_bdf : IntegratorKind::cvode_adams;
+  // Tolerances steer the adaptive kinds only; the fixed-step one takes its longest step.
+  p.rtol = i.num("rtol", p.rtol, Bounds::closed(1e-14, 1e-2));
+  p.atol = i.num("atol", p.atol, Bounds::closed(1e-16, 1.0));
+  // The fixed-step kinds' step; the adaptive kinds' upper bound on theirs.
+  p.max_step_s = i.num("max_step_s", p.max_step_s, Bounds::open_closed(0.0, 0.1));
+  whole_ticks(i, "max_step_s", p.max_step_s, clk, clk.tick_s);
+  p.max_steps = i.integer("max_steps", p.max_steps, 1, 1000000000);
+  i.done();
+  return p;
+}
+
+TrimParams load_trim(Map t) {
+  TrimParams p;
+  p.tolerance = t.num("tolerance", Bounds::closed(1e-14, 1e-6));
+  p.max_iterations = t.integer("max_iterations", p.max_iterations, 1, 100000);
+  t.done();
+  return p;
+}
+
+void load_imus(Map im, Scenario& sc, const std::string& dir) {
+  for (const auto& n : im.keys()) sc.imus[n] = load_suite(im.map(n), n, sc.clock, sc.plant.airframe, dir);
+  if (sc.imus.empty()) im.fail_here("expected at least one sensor variant");
+  im.done();
+}
+
+RunDefaults load_run(Map run, const Scenario& sc) {
+  RunDefaults p;
+  p.log_rate_hz = run.num("log_rate_hz", Bounds::positive());
+  whole_ticks(run, "log_rate_hz", 1.0 / p.log_rate_hz, sc.clock, sc.clock.tick_s);
+  p.seed = static_cast<std::uint64_t>(
+      run.integer("seed", static_cast<std::int64_t>(p.seed), 0, std::numeric_limits<std::int64_t>::max()));
+  p.imus = run.str_list("imus");
+  for (const auto& n : p.imus)
+    if (!sc.imus.count(n)) run.fail("imus", "names of variants defined under imus:", "\"" + n + "\"");
+  if (p.imus.empty()) run.fail("imus", "at least one sensor variant", "an empty list");
+  p.timeout_s = run.num("timeout_s", p.timeout_s, Bounds::nonnegative());
+  run.done();
+  return p;
+}
+
+SweepDefaults load_sweep(Map s, const Scenario& sc) {
+  SweepDefaults p;
+  p.case_id = s.str("case", p.case_id);
+  p.base = s.str("base", p.base);
+  if (!sc.imus.count(p.base)) s.fail("base", "a variant defined under imus:", "\"" + p.base + "\"");
+  if (s.has("bits")) {
+    p.bits.clear();
+    for (double b : s.num_list("bits", 1, 64, Bounds::closed(2, 24))) {
+      if (b != std::floor(b)) s.fail("bits", "whole numbers of bits", show(b));
+      p.bits.push_back(static_cast<int>(b));
+    }
+  }
+  if (s.has("update_ms")) {
+    p.update_s.clear();
+    for (double u : s.num_list("update_ms", 1, 64, Bounds::positive())) {
+      Tick t;
+      if (!sc.clock.to_ticks(u / 1000, t)) s.fail("update_ms", "periods that are whole numbers of ticks", show(u) + " ms");
+      p.update_s.push_back(u / 1000);
+    }
+  }
+  p.seeds = static_cast<int>(s.integer("seeds", p.seeds, 1, 1000));
+  s.done();
+  return p;
+}
+
+void load_cases(Map& r, Scenario& sc) {
+  std::optional<Map> defaults;
+  if (r.has("case_defaults")) defaults = r.map("case_defaults");
+  std::set<std::string> ids;
+  for (Map c : r.map_list("cases")) sc.cases.push_back(load_case(c, defaults ? &*defaults : nullptr, sc, ids));
+  if (sc.cases.empty()) r.fail("cases", "at least one case", "an empty list");
+  if (defaults) {
+    // Keys only the response tests use may go unread when every case overrides them.
+    for (const char* k : {"wind_mps", "duration_s", "sas_off_s", "input_start_s", "reengage_after_s", "mseq"})
+      if (defaults->has(k)) defaults->consume(k);
+    defaults->done();
+  }
+}
+
+/// Test-only: deliberate faults in named cases (README "Contained failures").
+std::vector<FaultParams> load_faults(Map& r, const std::vector<CaseSpec>& cases) {
+  static const std::vector<std::string> kinds = {"rhs_nan", "rhs_error", "step_limit", "impossible_tolerance",
+                                                 "trim_fail", "envelope", "controller_throw", "slow_rhs"};
+  std::vector<FaultParams> out;
+  for (Map f : r.map_list("faults")) {
+    FaultParams fp;
+    fp.case_id = f.str("case");
+    bool known = false;
+    for (const auto& c : cases) known = known || c.id == fp.case_id;
+    if (!known) f.fail("case", "the id of a case under cases:", "\"" + fp.case_id + "\"");
+    const std::string k = f.choice("kind", kinds);
+    fp.kind = static_cast<FaultKind>(std::find(kinds.begin(), kinds.end(), k) - kinds.begin());
+    fp.at_s = f.num("at_s", fp.at_s, Bounds::nonnegative());
+    fp.state = static_cast<int>(f.integer("state", fp.state, 0, models::sx::kSize - 1));
+    f.done();
+    out.push_back(fp);
+  }
+  return out;
 }
 
 }  // namespace
@@ -228,166 +414,25 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   Scenario sc;
   sc.source = path;
   sc.config_sha256 = io::sha256_hex(loaded.digest_material);
-
-  {
-    Map clock = r.map("clock");
-    sc.clock.tick_s = clock.num("tick_s", Bounds::closed(1e-9, 1e-3));
-    clock.done();
-  }
+  // Sections in the order they are read: a later one may check against an earlier one.
+  load_clock(r.map("clock"), sc.clock);
   sc.plant.airframe = load_airframe(r.map("airframe"));
   sc.plant.aero = load_aero(r.map("aero"));
-  {
-    Map cables = r.map("cables");
-    const auto names = cables.keys();
-    if (names.empty() || names.size() > 8) cables.fail_here("expected 1 to 8 cables, found " + std::to_string(names.size()));
-    for (const auto& n : names) sc.plant.cables.push_back(load_cable(cables.map(n), n, sc.plant.airframe));
-    cables.done();
-  }
-  {
-    Map act = r.map("actuators");
-    sc.plant.actuators[models::kElevator] = load_actuator(act.map("elevator"));
-    sc.plant.actuators[models::kAileron] = load_actuator(act.map("aileron"));
-    sc.plant.actuators[models::kRudder] = load_actuator(act.map("rudder"));
-    act.done();
-  }
-  {
-    Map t = r.map("tunnel");
-    sc.tunnel.width_m = t.num("width_m", Bounds::positive());
-    sc.tunnel.height_m = t.num("height_m", Bounds::positive());
-    Map tu = t.map("turbulence");
-    sc.tunnel.turbulence.intensity = tu.num("intensity_pct", Bounds::closed(0.0, 20.0)) / 100.0;
-    sc.tunnel.turbulence.length_scale_m = tu.num("length_scale_m", Bounds::positive());
-    sc.tunnel.turbulence.update_s = tu.num("update_s", Bounds::positive());
-    whole_ticks(tu, "update_s", sc.tunnel.turbulence.update_s, sc.clock, sc.clock.tick_s);
-    tu.done();
-    t.done();
-  }
-  {
-    Map e = r.map("envelope");
-    sc.envelope.position_limit_m = e.vec3("position_limit_m", Bounds::positive());
-    sc.envelope.attitude_limit = e.vec3("attitude_limit_deg", Bounds::open_closed(0.0, 180.0)) * units::kRadPerDeg;
-    sc.envelope.guard_fraction = e.num("guard_fraction", Bounds::open_closed(0.0, 1.0));
-    const Eigen::Vector3d half(0.5 * sc.tunnel.width_m * 1e9, 0.5 * sc.tunnel.width_m, 0.5 * sc.tunnel.height_m);
-    for (int i = 1; i < 3; ++i)
-      if (sc.envelope.position_limit_m(i) >= half(i))
-        e.fail("position_limit_m", "limits inside the test section (|y| < " + show(half(1)) +
-               " m, |z| < " + show(half(2)) + " m)", show(sc.envelope.position_limit_m(i)) + " m");
-    e.done();
-  }
-  {
-    Map c = r.map("computer");
-    sc.computer.period_s = c.num("period_s", Bounds::positive());
-    whole_ticks(c, "period_s", sc.computer.period_s, sc.clock, sc.clock.tick_s);
-    sc.computer.output_delay_s = c.num("output_delay_s", 0.0, Bounds::nonnegative());
-    whole_ticks(c, "output_delay_s", sc.computer.output_delay_s, sc.clock);
-    sc.computer.command_bits = static_cast<int>(c.integer("command_bits", 0, 0, 24));
-    if (sc.computer.command_bits == 1) c.fail("command_bits", "0 (exact) or 2..24 bits", "1");
-    c.done();
-  }
-  {
-    Map s = r.map("sas");
-    sc.sas.pitch = load_axis(s.map("pitch"));
-    sc.sas.roll = load_axis(s.map("roll"));
-    sc.sas.yaw = load_axis(s.map("yaw"));
-    sc.sas.lift = load_position_loop(s.map("lift"));
-    sc.sas.lateral = load_position_loop(s.map("lateral"));
-    s.done();
-  }
-  {
-    Map i = r.map("integrator");
-    const std::string t = i.choice("type", {"rk4", "arkode_erk", "cvode_bdf", "cvode_adams"});
-    sc.integrator.kind = t == "rk4" ? IntegratorKind::rk4
-                       : t == "arkode_erk" ? IntegratorKind::arkode_erk
-                       : t == "cvode_bdf" ? IntegratorKind::cvode_bdf : IntegratorKind::cvode_adams;
-    // Tolerances steer the adaptive kinds only; the fixed-step one takes its longest step.
-    sc.integrator.rtol = i.num("rtol", 1e-6, Bounds::closed(1e-14, 1e-2));
-    sc.integrator.atol = i.num("atol", 1e-8, Bounds::closed(1e-16, 1.0));
-    // The fixed-step kinds' step; the adaptive kinds' upper bound on theirs.
-    sc.integrator.max_step_s = i.num("max_step_s", 0.005, Bounds::open_closed(0.0, 0.1));
-    whole_ticks(i, "max_step_s", sc.integrator.max_step_s, sc.clock, sc.clock.tick_s);
-    sc.integrator.max_steps = i.integer("max_steps", 100000, 1, 1000000000);
-    i.done();
-  }
-  {
-    Map t = r.map("trim");
-    sc.trim.tolerance = t.num("tolerance", Bounds::closed(1e-14, 1e-6));
-    sc.trim.max_iterations = t.integer("max_iterations", 200, 1, 100000);
-    t.done();
-  }
+  load_cables(r.map("cables"), sc.plant);
+  load_actuators(r.map("actuators"), sc.plant);
+  sc.tunnel = load_tunnel(r.map("tunnel"), sc.clock);
+  sc.envelope = load_envelope(r.map("envelope"), sc.tunnel);
+  sc.computer = load_computer(r.map("computer"), sc.clock);
+  sc.sas = load_sas(r.map("sas"));
+  sc.integrator = load_integrator(r.map("integrator"), sc.clock);
+  sc.trim = load_trim(r.map("trim"));
   // Shared chain definitions the variants reuse by YAML alias; read through the variants.
   if (r.has("rig_instruments")) r.consume("rig_instruments");
-  {
-    Map im = r.map("imus");
-    for (const auto& n : im.keys()) sc.imus[n] = load_suite(im.map(n), n, sc.clock, sc.plant.airframe, loaded_dir(path));
-    if (sc.imus.empty()) im.fail_here("expected at least one sensor variant");
-    im.done();
-  }
-  {
-    Map run = r.map("run");
-    sc.run.log_rate_hz = run.num("log_rate_hz", Bounds::positive());
-    whole_ticks(run, "log_rate_hz", 1.0 / sc.run.log_rate_hz, sc.clock, sc.clock.tick_s);
-    sc.run.seed = static_cast<std::uint64_t>(run.integer("seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
-    sc.run.imus = run.str_list("imus");
-    for (const auto& n : sc.run.imus)
-      if (!sc.imus.count(n)) run.fail("imus", "names of variants defined under imus:", "\"" + n + "\"");
-    if (sc.run.imus.empty()) run.fail("imus", "at least one sensor variant", "an empty list");
-    sc.run.timeout_s = run.num("timeout_s", 0.0, Bounds::nonnegative());
-    run.done();
-  }
-  if (r.has("sweep")) {
-    Map s = r.map("sweep");
-    sc.sweep.case_id = s.str("case", sc.sweep.case_id);
-    sc.sweep.base = s.str("base", sc.sweep.base);
-    if (!sc.imus.count(sc.sweep.base)) s.fail("base", "a variant defined under imus:", "\"" + sc.sweep.base + "\"");
-    if (s.has("bits")) {
-      sc.sweep.bits.clear();
-      for (double b : s.num_list("bits", 1, 64, Bounds::closed(2, 24))) {
-        if (b != std::floor(b)) s.fail("bits", "whole numbers of bits", show(b));
-        sc.sweep.bits.push_back(static_cast<int>(b));
-      }
-    }
-    if (s.has("update_ms")) {
-      sc.sweep.update_s.clear();
-      for (double u : s.num_list("update_ms", 1, 64, Bounds::positive())) {
-        Tick t;
-        if (!sc.clock.to_ticks(u / 1000, t)) s.fail("update_ms", "periods that are whole numbers of ticks", show(u) + " ms");
-        sc.sweep.update_s.push_back(u / 1000);
-      }
-    }
-    sc.sweep.seeds = static_cast<int>(s.integer("seeds", sc.sweep.seeds, 1, 1000));
-    s.done();
-  }
-  {
-    std::optional<Map> defaults;
-    if (r.has("case_defaults")) defaults = r.map("case_defaults");
-    std::set<std::string> ids;
-    for (Map c : r.map_list("cases")) sc.cases.push_back(load_case(c, defaults ? &*defaults : nullptr, sc, ids));
-    if (sc.cases.empty()) r.fail("cases", "at least one case", "an empty list");
-    if (defaults) {
-      // Keys only the response tests use may go unread when every case overrides them.
-      for (const char* k : {"wind_mps", "duration_s", "sas_off_s", "input_start_s", "reengage_after_s", "mseq"})
-        if (defaults->has(k)) defaults->consume(k);
-      defaults->done();
-    }
-  }
-  if (r.has("faults")) {
-    // Test-only: deliberate faults in named cases (README "Contained failures").
-    static const std::vector<std::string> kinds = {"rhs_nan", "rhs_error", "step_limit", "impossible_tolerance",
-                                                   "trim_fail", "envelope", "controller_throw", "slow_rhs"};
-    for (Map f : r.map_list("faults")) {
-      FaultParams fp;
-      fp.case_id = f.str("case");
-      bool known = false;
-      for (const auto& c : sc.cases) known = known || c.id == fp.case_id;
-      if (!known) f.fail("case", "the id of a case under cases:", "\"" + fp.case_id + "\"");
-      const std::string k = f.choice("kind", kinds);
-      fp.kind = static_cast<FaultKind>(std::find(kinds.begin(), kinds.end(), k) - kinds.begin());
-      fp.at_s = f.num("at_s", 0.0, Bounds::nonnegative());
-      fp.state = static_cast<int>(f.integer("state", 11, 0, models::sx::kSize - 1));
-      f.done();
-      sc.faults.push_back(fp);
-    }
-  }
+  load_imus(r.map("imus"), sc, loaded_dir(path));
+  sc.run = load_run(r.map("run"), sc);
+  if (r.has("sweep")) sc.sweep = load_sweep(r.map("sweep"), sc);
+  load_cases(r, sc);
+  if (r.has("faults")) sc.faults = load_faults(r, sc.cases);
   r.done();
   return sc;
 }
