@@ -1,12 +1,15 @@
 #include "common.hpp"
 
+#include <pthread.h>
 #include <spawn.h>
+#include <signal.h>
 #include <sys/wait.h>
 
 #include <cerrno>
 #include <charconv>
 #include <filesystem>
 #include <iostream>
+#include <utility>
 
 #include "sim/config/load.hpp"
 #include "sim/config/yaml_reader.hpp"
@@ -70,21 +73,57 @@ std::optional<sim::Scenario> load_config(const ConfigOptions& o) {
   return std::nullopt;
 }
 
-int run_plot(const std::string& script, const std::vector<std::string>& args) {
-  // An argv straight to exec: no shell, so a path may hold spaces, quotes or '$' as it is.
-  static constexpr const char* kPython = "/usr/bin/python3";
-  std::vector<std::string> words = {kPython, std::string(WTSIM_SOURCE_DIR) + "/tools/plots/" + script};
-  words.insert(words.end(), args.begin(), args.end());
+namespace {
+
+/// Starts argv[0] with argv (no shell, so no word is re-read: spaces, quotes and '$' stay as they
+/// are) and waits for it, with the signals as system(3) sets them: SIGINT and SIGQUIT ignored and
+/// SIGCHLD blocked in this process while it waits (Ctrl-C stops the child, and the command still
+/// reports it and removes its temporary files), both back at their defaults in the child.
+int spawn_and_wait(std::vector<std::string> words) {
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
+
+  struct sigaction ignore {}, old_int {}, old_quit {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  sigaction(SIGINT, &ignore, &old_int);
+  sigaction(SIGQUIT, &ignore, &old_quit);
+  sigset_t chld, old_mask, defaults;
+  sigemptyset(&chld);
+  sigaddset(&chld, SIGCHLD);
+  pthread_sigmask(SIG_BLOCK, &chld, &old_mask);
+  sigemptyset(&defaults);
+  if (old_int.sa_handler != SIG_IGN) sigaddset(&defaults, SIGINT);
+  if (old_quit.sa_handler != SIG_IGN) sigaddset(&defaults, SIGQUIT);
+
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
+  posix_spawnattr_setsigmask(&attr, &old_mask);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
   pid_t pid = 0;
-  if (posix_spawn(&pid, kPython, nullptr, nullptr, argv.data(), environ) != 0) return 127;  // as sh says "not found"
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return 1;
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return 128 + WTERMSIG(status);
+  int rc = posix_spawn(&pid, argv[0], nullptr, &attr, argv.data(), environ) == 0 ? 0 : 127;  // 127: as sh's "not found"
+  posix_spawnattr_destroy(&attr);
+  if (rc == 0) {
+    int status = 0;
+    pid_t w;
+    while ((w = waitpid(pid, &status, 0)) < 0 && errno == EINTR) {}
+    rc = w < 0 ? 1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGQUIT, &old_quit, nullptr);
+  pthread_sigmask(SIG_SETMASK, &old_mask, nullptr);
+  return rc;
+}
+
+}  // namespace
+
+int run_plot(const std::string& script, const std::vector<std::string>& args) {
+  std::vector<std::string> argv = {"/usr/bin/python3", std::string(WTSIM_SOURCE_DIR) + "/tools/plots/" + script};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return spawn_and_wait(std::move(argv));
 }
 
 }  // namespace wtsim::cli
