@@ -1,6 +1,7 @@
 #include "sim/batch.hpp"
 #include "models/common/units.hpp"
 
+#include <fnmatch.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -134,16 +135,15 @@ RunResult fly(const Scenario& sc, const CaseSpec& c, const models::SuiteParams& 
 }
 
 bool glob_match(const std::string& p, const std::string& s) {
-  // Iterative wildcard match with backtracking to the last '*'.
-  std::size_t i = 0, j = 0, star = std::string::npos, mark = 0;
-  while (j < s.size()) {
-    if (i < p.size() && (p[i] == '?' || p[i] == s[j])) { ++i; ++j; }
-    else if (i < p.size() && p[i] == '*') { star = i++; mark = j; }
-    else if (star != std::string::npos) { i = star + 1; j = ++mark; }
-    else return false;
+  // fnmatch(3) with only '*' and '?' special: '[' and '\\' are escaped so they match themselves,
+  // and no FNM_PATHNAME/FNM_PERIOD, so '*' also matches '/' and a leading '.'.
+  std::string pat;
+  pat.reserve(p.size());
+  for (const char ch : p) {
+    if (ch == '[' || ch == '\\') pat.push_back('\\');
+    pat.push_back(ch);
   }
-  while (i < p.size() && p[i] == '*') ++i;
-  return i == p.size();
+  return ::fnmatch(pat.c_str(), s.c_str(), 0) == 0;
 }
 
 std::uint64_t case_seed(std::uint64_t global, const std::string& id) { return derive_seed(global, "case/" + id); }

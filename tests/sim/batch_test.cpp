@@ -196,5 +196,20 @@ TEST(Batch, ShardTextIsChecked) {
     EXPECT_THROW(parse_shard(bad), std::invalid_argument) << bad;
 }
 
+TEST(Batch, CaseGlobsHaveOnlyStarAndQuestionMark) {
+  EXPECT_TRUE(glob_match("19-*", "19-03"));
+  EXPECT_TRUE(glob_match("*", ""));
+  EXPECT_TRUE(glob_match("1?-0?", "19-03"));
+  EXPECT_TRUE(glob_match("*-*3", "19-03"));
+  EXPECT_FALSE(glob_match("19-0", "19-03"));
+  EXPECT_FALSE(glob_match("?", ""));
+  EXPECT_TRUE(glob_match("*", ".hidden"));       // no FNM_PERIOD
+  EXPECT_TRUE(glob_match("a*c", "a/b/c"));        // no FNM_PATHNAME
+  EXPECT_TRUE(glob_match("[1]9", "[1]9"));        // brackets are literal, as before
+  EXPECT_FALSE(glob_match("[1]9", "19"));
+  EXPECT_TRUE(glob_match("a\\*", "a\\bc"));      // so is a backslash
+  EXPECT_FALSE(glob_match("a\\*", "a*"));
+}
+
 }  // namespace
 }  // namespace wtsim::sim
