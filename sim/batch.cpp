@@ -18,6 +18,7 @@
 #include "models/common/random.hpp"
 #include "sim/io/csv.hpp"
 #include "sim/io/files.hpp"
+#include "sim/run_dir.hpp"
 #include "sim/thread_pool.hpp"
 #include "models/sensors/suite.hpp"
 #include "wtsim/version.hpp"
@@ -53,11 +54,9 @@ class RunSink final : public RowSink {
   std::size_t t_ = 0, rate_ = 0, meas_ = 0, surf_ = 0, sas_ = 0;
 };
 
-std::string run_file_name(const BatchRun& r) { return "runs/" + r.cs->id + "__" + r.imu + ".csv"; }
-
 void execute(const Scenario& sc, const std::string& dir, bool history, BatchRun& r) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string name = run_file_name(r);
+  const std::string name = run_dir::run_file(r.cs->id, r.imu);
   std::string sha;
   r.result = fly(sc, *r.cs, sc.imus.at(r.imu), r.seed, history ? dir + "/" + name : "", r.trace, &sha);
   if (!sha.empty()) r.files[name] = sha;
@@ -199,79 +198,89 @@ std::pair<int, int> parse_shard(const std::string& text) {
   return {static_cast<int>(k), static_cast<int>(n)};
 }
 
-BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
-  BatchResult br;
-  const auto all = select_runs(sc, o);
+namespace {
+
+/// This shard's part of the whole batch `all`: round-robin over the sorted list, so every shard
+/// gets a mix of long and short cases.
+std::vector<BatchRun> shard_runs(const std::vector<std::pair<const CaseSpec*, std::string>>& all,
+                                 const BatchOptions& o) {
+  std::vector<BatchRun> runs;
   for (std::size_t i = 0; i < all.size(); ++i) {
-    // Round-robin over the sorted list: every shard gets a mix of long and short cases.
     if (static_cast<int>(i % o.shard_count) != o.shard_index - 1) continue;
     const auto& [c, imu] = all[i];
     BatchRun r;
     r.cs = c;
     r.imu = imu;
     r.seed = case_seed(o.seed, c->id);
-    br.runs.push_back(std::move(r));
+    runs.push_back(std::move(r));
   }
-  io::ensure_directory(o.out_dir + "/runs");
-  // The manifest marks a finished batch: a previous one goes before the first file is replaced.
-  if (::unlink((o.out_dir + "/manifest.json").c_str()) != 0 && errno != ENOENT)
-    throw std::runtime_error("cannot remove '" + o.out_dir + "/manifest.json': " + std::strerror(errno));
+  return runs;
+}
 
-  const auto t0 = std::chrono::steady_clock::now();
-  // Work: the batch's runs, plus each case's ideal run as the diff_vs_ideal reference (flown
-  // without a file) where the batch does not include it.
+/// What the threads fly: the batch's runs, plus each case's ideal run as the diff_vs_ideal
+/// reference (flown without a file) where the batch does not include it. Holds pointers into the
+/// batch's runs and its own references: neither may move once it is built.
+struct BatchWork {
+  BatchWork(const Scenario& sc, std::vector<BatchRun>& runs);
+  BatchWork(const BatchWork&) = delete;
+  BatchWork& operator=(const BatchWork&) = delete;
+
   std::vector<BatchRun> references;
-  std::map<std::string, std::vector<BatchRun*>> by_case;
-  std::map<std::string, BatchRun*> ideal_of;
-  for (auto& r : br.runs) {
+  std::map<std::string, std::vector<BatchRun*>> by_case;  ///< the batch's runs of each case
+  std::map<std::string, BatchRun*> ideal_of;              ///< each case's ideal run
+  std::vector<BatchRun*> order;                           ///< everything, longest first
+};
+
+BatchWork::BatchWork(const Scenario& sc, std::vector<BatchRun>& runs) {
+  for (auto& r : runs) {
     by_case[r.cs->id].push_back(&r);
     if (r.imu == "ideal") ideal_of[r.cs->id] = &r;
   }
   if (sc.imus.count("ideal"))
-    for (const auto& [id, runs] : by_case)
+    for (const auto& [id, rs] : by_case)
       if (!ideal_of.count(id)) {
         BatchRun ref;
-        ref.cs = runs.front()->cs;
+        ref.cs = rs.front()->cs;
         ref.imu = "ideal";
-        ref.seed = runs.front()->seed;
+        ref.seed = rs.front()->seed;
         ref.reference_only = true;
         references.push_back(std::move(ref));
       }
   for (auto& r : references) ideal_of[r.cs->id] = &r;
-  std::vector<BatchRun*> work;
-  for (auto& r : br.runs) work.push_back(&r);
-  for (auto& r : references) work.push_back(&r);
+  for (auto& r : runs) order.push_back(&r);
+  for (auto& r : references) order.push_back(&r);
   // Longest first (LPT: the last run to start is a short one, so the threads finish together),
   // cost ~ duration × event rate; ties keep the case order, which keeps a case's runs together.
   std::map<std::string, double> rate_of;
-  for (const BatchRun* r : work)
+  for (const BatchRun* r : order)
     if (!rate_of.count(r->imu)) {
       const models::SensorSuite suite(sc.imus.at(r->imu), sc.clock, 0);
       Tick fastest = static_cast<Tick>(std::llround(sc.computer.period_s / sc.clock.tick_s));
       for (const auto& [period, phase] : suite.event_periods()) fastest = std::min(fastest, std::max<Tick>(period, 1));
       rate_of[r->imu] = 1.0 / (static_cast<double>(std::max<Tick>(fastest, 1)) * sc.clock.tick_s);
     }
-  std::stable_sort(work.begin(), work.end(), [&](const BatchRun* a, const BatchRun* b) {
+  std::stable_sort(order.begin(), order.end(), [&](const BatchRun* a, const BatchRun* b) {
     return a->cs->duration_s * rate_of[a->imu] > b->cs->duration_s * rate_of[b->imu];
   });
-  // Runs still to finish per case: the last one computes the case's metrics and frees its traces.
-  std::map<std::string, std::size_t> pending;
-  for (const BatchRun* r : work) ++pending[r->cs->id];
+}
+
+/// Flies everything on `jobs` threads. The last run of a case to finish computes the case's
+/// metrics (against its ideal run) and frees its traces. `n`: the batch's runs, for the progress.
+void fly_all(const Scenario& sc, const BatchOptions& o, BatchWork& w, std::size_t n, int jobs) {
+  std::map<std::string, std::size_t> pending;  // runs still to finish per case
+  for (const BatchRun* r : w.order) ++pending[r->cs->id];
   std::mutex case_mutex;
   auto finish_case = [&](const std::string& id) {
-    const auto it = ideal_of.find(id);
-    const RunTrace* ideal = it != ideal_of.end() && it->second->result.status == RunStatus::ok ? &it->second->trace : nullptr;
-    for (BatchRun* r : by_case.at(id)) r->metrics = compute_metrics(r->trace, ideal);
-    for (BatchRun* r : by_case.at(id)) r->trace = RunTrace{};
-    if (it != ideal_of.end()) it->second->trace = RunTrace{};
+    const auto it = w.ideal_of.find(id);
+    const RunTrace* ideal = it != w.ideal_of.end() && it->second->result.status == RunStatus::ok ? &it->second->trace : nullptr;
+    for (BatchRun* r : w.by_case.at(id)) r->metrics = compute_metrics(r->trace, ideal);
+    for (BatchRun* r : w.by_case.at(id)) r->trace = RunTrace{};
+    if (it != w.ideal_of.end()) it->second->trace = RunTrace{};
   };
-
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
-  const std::size_t n = br.runs.size();
-  const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(std::max<std::size_t>(work.size(), 1))));
-  parallel_for(work.size(), jobs, [&](std::size_t i) {
-    BatchRun& r = *work[i];
+  parallel_for(w.order.size(), jobs, [&](std::size_t i) {
+    BatchRun& r = *w.order[i];
     const bool reference = r.reference_only;
     execute(sc, o.out_dir, o.write_history && !reference, r);
     bool last = false;
@@ -289,10 +298,25 @@ BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
     }
   });
   if (o.progress) std::fprintf(stderr, "\n");
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
 
-  const std::string summary_sha = io::write_file_atomic(o.out_dir + "/summary.csv", summary_csv(br.runs));
+nlohmann::json run_entry(const BatchRun& r) {
+  nlohmann::json j;
+  j["case"] = r.cs->id;
+  j["imu"] = r.imu;
+  j["status"] = to_string(r.result.status);
+  if (!r.result.message.empty()) j["message"] = r.result.message;
+  j["seed"] = r.seed;
+  j["sim_s"] = r.result.sim_s;
+  j["wall_s"] = r.wall_s;
+  j["rhs_evals"] = r.result.rhs_evals;
+  j["integrator_resets"] = r.result.resets;
+  j["files"] = r.files;
+  return j;
+}
 
+nlohmann::json batch_manifest(const Scenario& sc, const BatchOptions& o, const std::vector<BatchRun>& runs,
+                              std::size_t batch_runs, int jobs, double wall, const std::string& summary_sha) {
   nlohmann::json man;
   man["version"] = kVersion;
   man["config"] = sc.source;
@@ -301,28 +325,34 @@ BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
   man["jobs"] = jobs;
   // What merge needs to check that the shards make up the whole batch.
   man["shard"] = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
-  man["batch_runs"] = all.size();
+  man["batch_runs"] = batch_runs;
   man["wall_s"] = wall;
-  man["files"] = {{"summary.csv", summary_sha}};
-  std::map<std::string, int> counts;
+  man["files"] = {{run_dir::kSummary, summary_sha}};
   man["runs"] = nlohmann::json::array();
-  for (const auto& r : br.runs) {
-    ++counts[to_string(r.result.status)];
-    nlohmann::json j;
-    j["case"] = r.cs->id;
-    j["imu"] = r.imu;
-    j["status"] = to_string(r.result.status);
-    if (!r.result.message.empty()) j["message"] = r.result.message;
-    j["seed"] = r.seed;
-    j["sim_s"] = r.result.sim_s;
-    j["wall_s"] = r.wall_s;
-    j["rhs_evals"] = r.result.rhs_evals;
-    j["integrator_resets"] = r.result.resets;
-    j["files"] = r.files;
-    man["runs"].push_back(j);
-  }
-  io::write_file_atomic(o.out_dir + "/manifest.json", man.dump(2) + "\n");
+  for (const auto& r : runs) man["runs"].push_back(run_entry(r));
+  return man;
+}
 
+}  // namespace
+
+BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
+  BatchResult br;
+  const auto all = select_runs(sc, o);
+  br.runs = shard_runs(all, o);
+  run_dir::begin(o.out_dir);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  BatchWork work(sc, br.runs);
+  const std::size_t n = br.runs.size();
+  const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(std::max<std::size_t>(work.order.size(), 1))));
+  fly_all(sc, o, work, n, jobs);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  const std::string summary_sha = io::write_file_atomic(run_dir::summary_path(o.out_dir), summary_csv(br.runs));
+  run_dir::write_manifest(o.out_dir, batch_manifest(sc, o, br.runs, all.size(), jobs, wall, summary_sha));
+
+  std::map<std::string, int> counts;
+  for (const auto& r : br.runs) ++counts[to_string(r.result.status)];
   std::string tally;
   for (const auto& [k, v] : counts) tally += (tally.empty() ? "" : ", ") + std::to_string(v) + " " + k;
   char buf[128];

@@ -2,15 +2,14 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
-#include <sstream>
 
 #include "sim/io/csv.hpp"
 #include "sim/io/files.hpp"
 #include "sim/io/sha256.hpp"
+#include "sim/run_dir.hpp"
 
 namespace wtsim::sim {
 
@@ -20,12 +19,11 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 std::string read_whole(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw MergeError(path + ": cannot open");
-  std::ostringstream s;
-  s << in.rdbuf();
-  if (in.bad()) throw MergeError(path + ": cannot read");
-  return s.str();
+  try {
+    return run_dir::read_bytes(path);
+  } catch (const std::runtime_error& e) {
+    throw MergeError(e.what());
+  }
 }
 
 /// The value of a manifest key, which must be there.
@@ -50,7 +48,7 @@ struct MergedRun {
 Shard read_shard(const std::string& dir) {
   Shard s;
   s.dir = dir;
-  s.manifest_path = dir + "/manifest.json";
+  s.manifest_path = run_dir::manifest_path(dir);
   if (!fs::is_directory(dir)) throw MergeError(dir + ": not a directory");
   if (!fs::is_regular_file(s.manifest_path))
     throw MergeError(s.manifest_path + ": not found (the manifest is written last: this shard did not finish)");
@@ -73,14 +71,8 @@ Shard read_shard(const std::string& dir) {
   return s;
 }
 
-}  // namespace
-
-MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string& out_dir) {
-  if (dirs.empty()) throw MergeError("merge: expected at least one shard directory, found none");
-  std::vector<Shard> shards;
-  for (const auto& d : dirs) shards.push_back(read_shard(d));
-
-  // The shards must come from one batch: same program, config, seed and size, each shard once.
+/// The shards must come from one batch: same program, config, seed and size, each shard once.
+void check_one_batch(const std::vector<Shard>& shards) {
   const Shard& first = shards.front();
   std::set<int> seen;
   for (const Shard& s : shards) {
@@ -99,38 +91,41 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
     if (!seen.count(k))
       throw MergeError("merge: shard " + std::to_string(k) + "/" + std::to_string(first.count) +
                        " missing (give every shard's directory)");
+}
 
-  // Summary rows, paired with the manifest's runs (both are in the batch's order).
-  std::string header;
-  std::vector<MergedRun> runs;
-  for (const Shard& s : shards) {
-    const std::string path = s.dir + "/summary.csv";
-    const std::string text = read_whole(path);
-    const json& files = s.manifest.at("files");
-    if (!files.contains("summary.csv") || files.at("summary.csv") != io::sha256_hex(text))
-      throw MergeError(path + ": expected the SHA-256 recorded in " + s.manifest_path + ", found other bytes");
-    std::vector<std::string> recs = io::csv_records(text);
-    if (recs.empty()) throw MergeError(path + ": expected a header row, found an empty file");
-    if (header.empty()) header = recs.front();
-    else if (recs.front() != header) throw MergeError(path + ": expected the same columns as the other shards");
-    const json& mruns = s.manifest.at("runs");
-    if (!mruns.is_array() || mruns.size() + 1 != recs.size())
-      throw MergeError(path + ": expected one row per run of " + s.manifest_path + " (" +
-                       std::to_string(mruns.is_array() ? mruns.size() : 0) + "), found " + std::to_string(recs.size() - 1));
-    for (std::size_t i = 0; i < mruns.size(); ++i) {
-      MergedRun r;
-      r.entry = mruns[i];
-      r.case_id = need(r.entry, "case", s.manifest_path).get<std::string>();
-      r.imu = need(r.entry, "imu", s.manifest_path).get<std::string>();
-      r.record = recs[i + 1];
-      const auto f = io::csv_fields(r.record);
-      if (f.size() < 2 || f[0] != r.case_id || f[1] != r.imu)
-        throw MergeError(path + ": row " + std::to_string(i + 2) + ": expected run " + r.case_id + "/" + r.imu +
-                         " of the manifest, found " + (f.size() >= 2 ? f[0] + "/" + f[1] : "a short row"));
-      r.from = &s;
-      runs.push_back(std::move(r));
-    }
+/// One shard's summary rows paired with its manifest's runs (both are in the batch's order);
+/// `header` is the first shard's header row, which every other shard must repeat.
+void collect_runs(const Shard& s, std::string& header, std::vector<MergedRun>& runs) {
+  const std::string path = run_dir::summary_path(s.dir);
+  const std::string text = read_whole(path);
+  const json& files = s.manifest.at("files");
+  if (!files.contains(run_dir::kSummary) || files.at(run_dir::kSummary) != io::sha256_hex(text))
+    throw MergeError(path + ": expected the SHA-256 recorded in " + s.manifest_path + ", found other bytes");
+  const std::vector<io::CsvRecord> recs = io::csv_records(text);
+  if (recs.empty()) throw MergeError(path + ": expected a header row, found an empty file");
+  if (header.empty()) header = recs.front().text;
+  else if (recs.front().text != header) throw MergeError(path + ": expected the same columns as the other shards");
+  const json& mruns = s.manifest.at("runs");
+  if (!mruns.is_array() || mruns.size() + 1 != recs.size())
+    throw MergeError(path + ": expected one row per run of " + s.manifest_path + " (" +
+                     std::to_string(mruns.is_array() ? mruns.size() : 0) + "), found " + std::to_string(recs.size() - 1));
+  for (std::size_t i = 0; i < mruns.size(); ++i) {
+    MergedRun r;
+    r.entry = mruns[i];
+    r.case_id = need(r.entry, "case", s.manifest_path).get<std::string>();
+    r.imu = need(r.entry, "imu", s.manifest_path).get<std::string>();
+    r.record = recs[i + 1].text;
+    const auto& f = recs[i + 1].fields;
+    if (f.size() < 2 || f[0] != r.case_id || f[1] != r.imu)
+      throw MergeError(path + ": row " + std::to_string(i + 2) + ": expected run " + r.case_id + "/" + r.imu +
+                       " of the manifest, found " + (f.size() >= 2 ? f[0] + "/" + f[1] : "a short row"));
+    r.from = &s;
+    runs.push_back(std::move(r));
   }
+}
+
+/// Sorts the runs into the batch's order (case id, then IMU) and checks each is there once.
+void order_runs(std::vector<MergedRun>& runs, std::size_t expected) {
   std::sort(runs.begin(), runs.end(), [](const MergedRun& a, const MergedRun& b) {
     return a.case_id != b.case_id ? a.case_id < b.case_id : a.imu < b.imu;
   });
@@ -138,19 +133,14 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
     if (runs[i].case_id == runs[i - 1].case_id && runs[i].imu == runs[i - 1].imu)
       throw MergeError("merge: run " + runs[i].case_id + "/" + runs[i].imu + " is in " + runs[i - 1].from->dir +
                        " and in " + runs[i].from->dir);
-  const std::size_t expected = first.manifest.at("batch_runs").get<std::size_t>();
   if (runs.size() != expected)
     throw MergeError("merge: expected " + std::to_string(expected) + " runs in the batch, found " +
                      std::to_string(runs.size()));
+}
 
-  // Run files, each checked against the SHA-256 its shard recorded. A manifest from an earlier
-  // merge into the same directory goes first: it marks the directory finished and would otherwise
-  // vouch for files this merge is replacing, if it stops half-way.
-  io::ensure_directory(out_dir + "/runs");
-  std::error_code ec;
-  fs::remove(out_dir + "/manifest.json", ec);
-  if (ec) throw std::runtime_error("cannot remove '" + out_dir + "/manifest.json': " + ec.message());
-  for (MergedRun& r : runs) {
+/// Copies each run's files, checked against the SHA-256 its shard recorded.
+void copy_run_files(const std::vector<MergedRun>& runs, const std::string& out_dir) {
+  for (const MergedRun& r : runs) {
     for (const auto& [name, sha] : r.entry.at("files").items()) {
       if (name.find("..") != std::string::npos || name.empty() || name[0] == '/')
         throw MergeError(r.from->manifest_path + ": files: expected a path inside the run directory, found \"" + name + "\"");
@@ -163,36 +153,59 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
       out.commit();
     }
   }
+}
 
-  std::string summary = header + "\n";
-  for (const MergedRun& r : runs) summary += r.record + "\n";
-  const std::string summary_sha = io::write_file_atomic(out_dir + "/summary.csv", summary);
-
-  MergeResult res;
+/// The merged manifest: the first shard's batch identity, shard "1/1", every run in order.
+json merged_manifest(const std::vector<Shard>& shards, const std::vector<std::string>& dirs,
+                     const std::vector<MergedRun>& runs, const std::string& summary_sha) {
+  const json& first = shards.front().manifest;
   json man;
-  man["version"] = first.manifest.at("version");
-  if (first.manifest.contains("config")) man["config"] = first.manifest.at("config");
-  man["config_sha256"] = first.manifest.at("config_sha256");
-  man["seed"] = first.manifest.at("seed");
+  man["version"] = first.at("version");
+  if (first.contains("config")) man["config"] = first.at("config");
+  man["config_sha256"] = first.at("config_sha256");
+  man["seed"] = first.at("seed");
   man["shard"] = "1/1";
-  man["batch_runs"] = expected;
+  man["batch_runs"] = runs.size();
   man["merged_from"] = dirs;
   double wall = 0;
   for (const Shard& s : shards)
     if (s.manifest.contains("wall_s") && s.manifest.at("wall_s").is_number()) wall += s.manifest.at("wall_s").get<double>();
   man["wall_s"] = wall;  // the shards' walls added: the cluster's cost, not the elapsed time
-  man["files"] = {{"summary.csv", summary_sha}};
+  man["files"] = {{run_dir::kSummary, summary_sha}};
   man["runs"] = json::array();
+  for (const MergedRun& r : runs) man["runs"].push_back(r.entry);
+  return man;
+}
+
+}  // namespace
+
+MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string& out_dir) {
+  if (dirs.empty()) throw MergeError("merge: expected at least one shard directory, found none");
+  std::vector<Shard> shards;
+  for (const auto& d : dirs) shards.push_back(read_shard(d));
+  check_one_batch(shards);
+  std::string header;
+  std::vector<MergedRun> runs;
+  for (const Shard& s : shards) collect_runs(s, header, runs);
+  order_runs(runs, shards.front().manifest.at("batch_runs").get<std::size_t>());
+
+  // A manifest from an earlier merge into the same directory goes first: it marks the directory
+  // finished and would otherwise vouch for files this merge is replacing, if it stops half-way.
+  run_dir::begin(out_dir);
+  copy_run_files(runs, out_dir);
+  std::string summary = header + "\n";
+  for (const MergedRun& r : runs) summary += r.record + "\n";
+  const std::string summary_sha = io::write_file_atomic(run_dir::summary_path(out_dir), summary);
+  run_dir::write_manifest(out_dir, merged_manifest(shards, dirs, runs, summary_sha));
+
+  MergeResult res;
+  res.runs = runs.size();
   std::map<std::string, int> counts;
   for (const MergedRun& r : runs) {
-    man["runs"].push_back(r.entry);
     const std::string st = r.entry.value("status", std::string("?"));
     ++counts[st];
     if (st != "ok") ++res.not_ok;
   }
-  io::write_file_atomic(out_dir + "/manifest.json", man.dump(2) + "\n");
-
-  res.runs = runs.size();
   std::string tally;
   for (const auto& [k, v] : counts) tally += (tally.empty() ? "" : ", ") + std::to_string(v) + " " + k;
   res.summary_line = std::to_string(shards.size()) + " shards, " + std::to_string(res.runs) + " runs: " +

@@ -19,6 +19,7 @@
 #include "sim/analysis/calibration.hpp"
 #include "sim/analysis/identify.hpp"
 #include "sim/merge.hpp"
+#include "sim/run_dir.hpp"
 #include "sim/io/files.hpp"
 #include "sim/analysis/spec.hpp"
 #include "sim/analysis/stability.hpp"
@@ -283,8 +284,9 @@ int main(int argc, char** argv) {
   if (*rep_cmd) {
     std::error_code ec;
     const std::string exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
-    if (!std::filesystem::is_regular_file(rep_dir + "/summary.csv")) {
-      std::cerr << "wtsim report: " << rep_dir << "/summary.csv: not found (give the directory of a wtsim run)\n";
+    const std::string summary = wtsim::sim::run_dir::summary_path(rep_dir);
+    if (!std::filesystem::is_regular_file(summary)) {
+      std::cerr << "wtsim report: " << summary << ": not found (give the directory of a wtsim run)\n";
       return kExitUsage;
     }
     const int rc = run_plot("report.py", {rep_dir, exe, config.empty() ? default_config() : config});

@@ -26,22 +26,6 @@ namespace wtsim::sim {
 
 namespace {
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : line) {
-    if (c == ',') { out.push_back(cur); cur.clear(); }
-    else if (c != '\r') cur += c;
-  }
-  out.push_back(cur);
-  return out;
-}
-
-std::string trim(const std::string& s) {
-  const auto a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
-  return a == std::string::npos ? "" : s.substr(a, b - a + 1);
-}
-
 std::string fmt(double v) { return io::format_number(v, 9); }
 
 // A rate-table record is a few hundred KB (7 axes x 11 settings x 100 samples); the cap keeps a
@@ -78,73 +62,76 @@ std::string read_csv_bytes(const std::string& path) {
   return bytes;
 }
 
-}  // namespace
-
-RateTableData read_rate_table(const std::string& path) {
-  std::istringstream in(read_csv_bytes(path));
-  std::string line;
-  if (!std::getline(in, line)) throw CalibrationError(path + ":1:1: expected a header row, found an empty file");
-  const auto header = split(line);
+/// The header's columns: the three rate inputs and the sensor outputs (name_V) in file order.
+struct RateTableColumns {
   int ix = -1, iy = -1, iz = -1;
   std::vector<int> vcols;
-  RateTableData d;
-  d.source = path;
-  std::vector<int> col_of_char(header.size());
-  int pos = 1;
-  for (std::size_t i = 0; i < header.size(); ++i) {
-    col_of_char[i] = pos;
-    pos += static_cast<int>(header[i].size()) + 1;
-    const std::string h = trim(header[i]);
-    const auto loc = path + ":1:" + std::to_string(col_of_char[i]);
+};
+
+RateTableColumns header_columns(const std::string& path, const io::CsvRecord& header, RateTableData& d) {
+  RateTableColumns cols;
+  for (std::size_t i = 0; i < header.fields.size(); ++i) {
+    const std::string h(io::trim_blanks(header.fields[i]));
+    const auto loc = path + ":1:" + std::to_string(header.columns[i]);
     auto take = [&](int& slot) {
       if (slot >= 0) throw CalibrationError(loc + ": column \"" + h + "\" appears twice");
       slot = static_cast<int>(i);
     };
-    if (h == "x_deg_s") take(ix);
-    else if (h == "y_deg_s") take(iy);
-    else if (h == "z_deg_s") take(iz);
+    if (h == "x_deg_s") take(cols.ix);
+    else if (h == "y_deg_s") take(cols.iy);
+    else if (h == "z_deg_s") take(cols.iz);
     else if (h.size() > 2 && h.compare(h.size() - 2, 2, "_V") == 0) {
       if (std::find(d.names.begin(), d.names.end(), h.substr(0, h.size() - 2)) != d.names.end())
         throw CalibrationError(loc + ": column \"" + h + "\" appears twice");
-      vcols.push_back(static_cast<int>(i));
+      cols.vcols.push_back(static_cast<int>(i));
       d.names.push_back(h.substr(0, h.size() - 2));
     } else {
       throw CalibrationError(loc + ": unknown column \"" + h + "\" (expected x_deg_s, y_deg_s, z_deg_s and sensor columns ending in _V)");
     }
   }
-  for (auto [idx, name] : {std::pair{ix, "x_deg_s"}, std::pair{iy, "y_deg_s"}, std::pair{iz, "z_deg_s"}})
+  for (auto [idx, name] : {std::pair{cols.ix, "x_deg_s"}, std::pair{cols.iy, "y_deg_s"}, std::pair{cols.iz, "z_deg_s"}})
     if (idx < 0) throw CalibrationError(path + ":1:1: missing column " + std::string(name));
-  if (vcols.empty()) throw CalibrationError(path + ":1:1: expected at least one sensor column ending in _V, found none");
-  std::vector<std::vector<double>> rows;
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (trim(line).empty()) continue;
-    const auto cells = split(line);
-    if (cells.size() != header.size())
-      throw CalibrationError(path + ":" + std::to_string(lineno) + ":1: expected " + std::to_string(header.size()) +
-                             " cells, found " + std::to_string(cells.size()));
-    std::vector<double> v(cells.size());
-    int c = 1;
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      const std::string t = trim(cells[i]);
-      char* end = nullptr;
-      const double x = std::strtod(t.c_str(), &end);
-      if (t.empty() || *end != '\0' || !std::isfinite(x) || t.find_first_of("xXpP") != std::string::npos)
-        throw CalibrationError(path + ":" + std::to_string(lineno) + ":" + std::to_string(c) + ": column " +
-                               trim(header[i]) + ": expected a finite decimal number, found \"" + t + "\"");
-      v[i] = x;
-      c += static_cast<int>(cells[i].size()) + 1;
-    }
-    rows.push_back(v);
+  if (cols.vcols.empty()) throw CalibrationError(path + ":1:1: expected at least one sensor column ending in _V, found none");
+  return cols;
+}
+
+/// One data row's numbers, each a finite decimal.
+std::vector<double> data_row(const std::string& path, const io::CsvRecord& header, const io::CsvRecord& rec) {
+  const std::string line = std::to_string(rec.line);
+  if (rec.fields.size() != header.fields.size())
+    throw CalibrationError(path + ":" + line + ":1: expected " + std::to_string(header.fields.size()) +
+                           " cells, found " + std::to_string(rec.fields.size()));
+  std::vector<double> v(rec.fields.size());
+  for (std::size_t i = 0; i < rec.fields.size(); ++i) {
+    const auto x = io::parse_number(rec.fields[i], true);
+    if (!x)
+      throw CalibrationError(path + ":" + line + ":" + std::to_string(rec.columns[i]) + ": column " +
+                             std::string(io::trim_blanks(header.fields[i])) + ": expected a finite decimal number, found \"" +
+                             std::string(io::trim_blanks(rec.fields[i])) + "\"");
+    v[i] = *x;
   }
+  return v;
+}
+
+}  // namespace
+
+RateTableData read_rate_table(const std::string& path) {
+  const std::vector<io::CsvRecord> recs = io::csv_records(read_csv_bytes(path));
+  if (recs.empty()) throw CalibrationError(path + ":1:1: expected a header row, found an empty file");
+  RateTableData d;
+  d.source = path;
+  const RateTableColumns cols = header_columns(path, recs.front(), d);
+  std::vector<std::vector<double>> rows;
+  for (std::size_t k = 1; k < recs.size(); ++k)
+    if (!io::trim_blanks(recs[k].text).empty()) rows.push_back(data_row(path, recs.front(), recs[k]));
   if (rows.empty())
-    throw CalibrationError(path + ":" + std::to_string(lineno + 1) +
+    throw CalibrationError(path + ":" + std::to_string(recs.back().line + 1) +
                            ":1: expected data rows after the header, found none");
-  d.outputs_V.resize(static_cast<long>(rows.size()), static_cast<long>(vcols.size()));
+  d.outputs_V.resize(static_cast<long>(rows.size()), static_cast<long>(cols.vcols.size()));
   for (std::size_t r = 0; r < rows.size(); ++r) {
-    d.input_deg_s.emplace_back(rows[r][ix], rows[r][iy], rows[r][iz]);
-    for (std::size_t k = 0; k < vcols.size(); ++k) d.outputs_V(static_cast<long>(r), static_cast<long>(k)) = rows[r][vcols[k]];
+    d.input_deg_s.emplace_back(rows[r][cols.ix], rows[r][cols.iy], rows[r][cols.iz]);
+    for (std::size_t k = 0; k < cols.vcols.size(); ++k)
+      d.outputs_V(static_cast<long>(r), static_cast<long>(k)) = rows[r][cols.vcols[k]];
   }
   return d;
 }

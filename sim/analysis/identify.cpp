@@ -24,6 +24,7 @@
 #include "sim/config/load.hpp"
 #include "sim/io/csv.hpp"
 #include "sim/io/files.hpp"
+#include "sim/run_dir.hpp"
 #include "sim/thread_pool.hpp"
 
 namespace wtsim::sim {
@@ -63,37 +64,33 @@ struct Record {
 };
 
 Record read_record(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw std::invalid_argument(path + ": cannot be read");
+  std::string text;
+  try {
+    text = run_dir::read_bytes(path);
+  } catch (const std::runtime_error&) {
+    throw std::invalid_argument(path + ": cannot be read");
+  }
+  if (text.empty()) throw std::invalid_argument(path + ": empty file");
   Record r;
   r.path = path;
-  std::string line;
-  if (!std::getline(f, line)) throw std::invalid_argument(path + ": empty file");
   std::vector<std::string> names;
-  {
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) names.push_back(c);
-  }
   std::vector<std::vector<double>*> cols;
-  for (const auto& nm : names) cols.push_back(&r.col[nm]);
-  long ln = 1;
-  while (std::getline(f, line)) {
-    ++ln;
-    if (line.empty()) continue;
-    const char* p = line.c_str();
-    std::size_t j = 0;
-    for (; j < names.size(); ++j) {
-      char* end = nullptr;
-      const double v = std::strtod(p, &end);
-      if (end == p) throw std::invalid_argument(path + ":" + std::to_string(ln) + ": column " + names[j] + ": not a number");
-      cols[j]->push_back(v);
-      p = end;
-      if (*p == ',') ++p;
-      else break;
+  io::read_csv(text, [&](const io::CsvRecord& rec) {
+    if (rec.line == 1) {  // the header
+      names = rec.fields;
+      for (const auto& nm : names) cols.push_back(&r.col[nm]);
+      return;
     }
-    if (j + 1 != names.size())
-      throw std::invalid_argument(path + ":" + std::to_string(ln) + ": expected " + std::to_string(names.size()) + " cells");
-  }
+    if (rec.text.empty()) return;
+    const std::string at = path + ":" + std::to_string(rec.line) + ": ";
+    for (std::size_t j = 0; j < rec.fields.size() && j < names.size(); ++j) {
+      const auto v = io::parse_number(rec.fields[j], false);  // nan/inf as the writer writes them
+      if (!v) throw std::invalid_argument(at + "column " + names[j] + ": not a number");
+      cols[j]->push_back(*v);
+    }
+    if (rec.fields.size() != names.size())
+      throw std::invalid_argument(at + "expected " + std::to_string(names.size()) + " cells");
+  });
   r.n = cols.empty() ? 0 : cols[0]->size();
   return r;
 }
@@ -1030,13 +1027,12 @@ IdentifyResult identify(const IdentifyOptions& o) {
   const fs::path dir(o.run_dir);
   if (o.run_dir.empty() || !fs::is_directory(dir))
     throw std::invalid_argument(o.run_dir + ": not a directory (give the output directory of wtsim run)");
-  const fs::path man = dir / "manifest.json";
+  const fs::path man = dir / run_dir::kManifest;
   if (!fs::is_regular_file(man))
     throw std::invalid_argument(man.string() + ": not found (give the output directory of wtsim run)");
   nlohmann::json j;
   try {
-    std::ifstream f(man);
-    j = nlohmann::json::parse(f);
+    j = run_dir::read_manifest(man.string());
   } catch (const std::exception& e) {
     throw std::invalid_argument(man.string() + ": not a valid manifest: " + e.what());
   }
@@ -1062,32 +1058,34 @@ IdentifyResult identify(const IdentifyOptions& o) {
 
 IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
   const fs::path dir(o.run_dir);
-  if (o.run_dir.empty() || !fs::is_directory(dir / "runs"))
+  const fs::path runs_dir = dir / run_dir::kRuns;  // fs::path joins: "DIR/" gives no double slash
+  if (o.run_dir.empty() || !fs::is_directory(runs_dir))
     throw std::invalid_argument(o.run_dir + ": no runs/ directory (give the output directory of wtsim run)");
   // Which runs: manifest statuses when there is a manifest, else every file in runs/.
-  std::map<std::string, std::string> status;  // "case__imu" → status
-  if (fs::is_regular_file(dir / "manifest.json")) {
+  std::map<std::string, std::string> status;  // run_key(case, imu) → status
+  const std::string man = (dir / run_dir::kManifest).string();
+  if (fs::is_regular_file(man)) {
     try {
-      std::ifstream f(dir / "manifest.json");
-      const nlohmann::json j = nlohmann::json::parse(f);
-      for (const auto& r : j.at("runs")) status[r.at("case").get<std::string>() + "__" + r.at("imu").get<std::string>()] = r.at("status").get<std::string>();
+      const nlohmann::json j = run_dir::read_manifest(man);
+      for (const auto& r : j.at("runs"))
+        status[run_dir::run_key(r.at("case").get<std::string>(), r.at("imu").get<std::string>())] = r.at("status").get<std::string>();
     } catch (const std::exception& e) {
-      throw std::invalid_argument((dir / "manifest.json").string() + ": not a valid manifest: " + e.what());
+      throw std::invalid_argument(man + ": not a valid manifest: " + e.what());
     }
   }
   IdentifyResult res;
   std::map<std::string, ImuData> by_imu;
   std::set<std::string> seen_imus;
   std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(dir / "runs"))
+  for (const auto& e : fs::directory_iterator(runs_dir))
     if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path());
   std::sort(files.begin(), files.end());
   std::set<std::string> matched_patterns;
   for (const auto& path : files) {
     const std::string stem = path.stem().string();
-    const auto sep = stem.find("__");
-    if (sep == std::string::npos) continue;
-    const std::string case_id = stem.substr(0, sep), imu = stem.substr(sep + 2);
+    const auto key = run_dir::split_run_key(stem);
+    if (!key) continue;
+    const auto& [case_id, imu] = *key;
     seen_imus.insert(imu);
     if (!o.imus.empty() && std::find(o.imus.begin(), o.imus.end(), imu) == o.imus.end()) continue;
     bool sel = o.case_patterns.empty();
@@ -1114,9 +1112,9 @@ IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
     D.records.back().cs = cs;
   }
   for (const auto& n : o.imus)
-    if (!seen_imus.count(n)) throw std::invalid_argument("--imu: no run of variant \"" + n + "\" in " + (dir / "runs").string());
+    if (!seen_imus.count(n)) throw std::invalid_argument("--imu: no run of variant \"" + n + "\" in " + runs_dir.string());
   for (const auto& p : o.case_patterns)
-    if (!matched_patterns.count(p)) throw std::invalid_argument("--cases: \"" + p + "\" matches no run in " + (dir / "runs").string());
+    if (!matched_patterns.count(p)) throw std::invalid_argument("--cases: \"" + p + "\" matches no run in " + runs_dir.string());
   if (by_imu.empty())
     throw std::invalid_argument(o.run_dir + ": no response-case run (elevator, aileron or rudder input) to identify from");
   // One variant per worker; the results are joined in variant order, so the files do not depend

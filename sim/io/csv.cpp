@@ -1,6 +1,7 @@
 #include "sim/io/csv.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -193,43 +194,69 @@ void CsvWriter::emit() {
   cells_ = 0;
 }
 
-std::vector<std::string> csv_records(std::string_view text) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char ch = text[i];
-    if (ch == '"') quoted = !quoted;  // a doubled quote toggles twice: still inside
-    if (!quoted && (ch == '\n' || ch == '\r')) {
-      if (ch == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
-      out.push_back(std::move(cur));
-      cur.clear();
-      continue;
+void read_csv(std::string_view text, const std::function<void(const CsvRecord&)>& on_record) {
+  CsvRecord rec;
+  long line = 1;  // the line the next character is on
+  std::size_t i = 0;
+  while (i < text.size()) {
+    rec.line = line;
+    rec.text.clear();
+    rec.fields.assign(1, std::string());
+    rec.columns.assign(1, 1);
+    bool quoted = false, ended = false;
+    for (; i < text.size(); ++i) {
+      const char ch = text[i];
+      if (!quoted && (ch == '\n' || ch == '\r')) {
+        if (ch == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+        ++i;
+        ++line;
+        ended = true;
+        break;
+      }
+      if (ch == '\n' || (ch == '\r' && !(i + 1 < text.size() && text[i + 1] == '\n'))) ++line;  // inside quotes
+      rec.text += ch;
+      if (quoted) {
+        if (ch == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+          rec.fields.back() += '"';
+          rec.text += '"';
+          ++i;
+        } else if (ch == '"') {
+          quoted = false;
+        } else {
+          rec.fields.back() += ch;
+        }
+      } else if (ch == '"') {
+        quoted = true;
+      } else if (ch == ',') {
+        rec.fields.emplace_back();
+        rec.columns.push_back(static_cast<int>(rec.text.size()) + 1);
+      } else {
+        rec.fields.back() += ch;
+      }
     }
-    cur += ch;
+    if (!ended && rec.text.empty()) break;
+    on_record(rec);
   }
-  if (!cur.empty()) out.push_back(std::move(cur));
+}
+
+std::vector<CsvRecord> csv_records(std::string_view text) {
+  std::vector<CsvRecord> out;
+  read_csv(text, [&](const CsvRecord& r) { out.push_back(r); });
   return out;
 }
 
-std::vector<std::string> csv_fields(std::string_view rec) {
-  std::vector<std::string> out(1);
-  bool quoted = false;
-  for (std::size_t i = 0; i < rec.size(); ++i) {
-    const char ch = rec[i];
-    if (quoted) {
-      if (ch == '"' && i + 1 < rec.size() && rec[i + 1] == '"') { out.back() += '"'; ++i; }
-      else if (ch == '"') quoted = false;
-      else out.back() += ch;
-    } else if (ch == '"') {
-      quoted = true;
-    } else if (ch == ',') {
-      out.emplace_back();
-    } else {
-      out.back() += ch;
-    }
-  }
-  return out;
+std::string_view trim_blanks(std::string_view s) {
+  const auto a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
+  return a == std::string_view::npos ? std::string_view() : s.substr(a, b - a + 1);
+}
+
+std::optional<double> parse_number(std::string_view field, bool finite_only) {
+  const std::string t(trim_blanks(field));  // strtod needs the terminating NUL
+  char* end = nullptr;
+  const double x = std::strtod(t.c_str(), &end);
+  if (t.empty() || *end != '\0' || t.find_first_of("xXpP") != std::string::npos) return std::nullopt;
+  if (finite_only && !std::isfinite(x)) return std::nullopt;
+  return x;
 }
 
 }  // namespace wtsim::io

@@ -6,7 +6,9 @@
 #include <charconv>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -90,11 +92,33 @@ class CsvWriter {
   bool header_done_ = false;
 };
 
-/// Splits CSV text into records, each without its line end; a line end inside a quoted field
-/// belongs to the field (RFC 4180). The reading side of CsvWriter, for merging summaries.
-std::vector<std::string> csv_records(std::string_view text);
+// ---------------------------------------------------------------------------------------------
+// Reading: the one CSV reader of the program (rate-table data, run time histories, shard
+// summaries). RFC 4180 records: a quoted field may hold commas, doubled quotes and line ends;
+// a record ends at LF, CRLF or a lone CR outside quotes. Callers keep their own error messages and
+// get what those need: the line number and each field's column.
 
-/// The fields of one record, unquoted ("a ""b""" -> a "b").
-std::vector<std::string> csv_fields(std::string_view record);
+/// One record, reused by read_csv() from one record to the next.
+struct CsvRecord {
+  long line = 0;                    ///< [1-based] the line the record starts on
+  std::string text;                 ///< as written, without its line end
+  std::vector<std::string> fields;  ///< unquoted ("a ""b""" -> a "b"); one empty field for a blank record
+  std::vector<int> columns;         ///< [1-based] the character where each field starts in `text`
+};
+
+/// Calls `on_record` for every record of `text` in order, blank ones included; a last line without
+/// a line end counts only when it is not empty. `on_record` may throw to stop.
+void read_csv(std::string_view text, const std::function<void(const CsvRecord&)>& on_record);
+
+/// Every record of `text`, as read_csv() gives them.
+std::vector<CsvRecord> csv_records(std::string_view text);
+
+/// `s` without spaces and tabs at either end.
+std::string_view trim_blanks(std::string_view s);
+
+/// A field as a number, strictly: the whole field but blanks around it must be a decimal number
+/// (strtod's syntax without hexadecimal); `finite_only` also refuses nan and inf, which CsvWriter
+/// writes for non-finite values. Empty when it is not one.
+std::optional<double> parse_number(std::string_view field, bool finite_only);
 
 }  // namespace wtsim::io

@@ -225,5 +225,41 @@ TEST(FormatNumber, FastPathEqualsTheCorrectlyRoundedAlgorithm) {
   EXPECT_EQ(mismatches, 0);
 }
 
+
+// The reader is the writer's inverse: what CsvWriter writes comes back field for field, with the
+// line and the column each error message needs.
+TEST(CsvReader, RecordsFieldsLinesAndColumns) {
+  std::string text;
+  CsvWriter w(text);
+  w.header({"case", "v"});
+  w.cell("a,b \"c\"").cell(1.5).end_row();
+  text += "\r\n";  // a blank CRLF line
+  text += "x,\"two\nlines\"\nlast,2";  // no line end at the end
+  const auto recs = csv_records(text);
+  ASSERT_EQ(recs.size(), 5u);
+  EXPECT_EQ(recs[0].text, "case,v");
+  EXPECT_EQ(recs[1].fields, (std::vector<std::string>{"a,b \"c\"", "1.5"}));
+  EXPECT_EQ(recs[1].text, "\"a,b \"\"c\"\"\",1.5") << "the record as written";
+  EXPECT_EQ(recs[1].columns, (std::vector<int>{1, 13})) << "\"a,b \"\"c\"\"\", is 12 characters";
+  EXPECT_EQ(recs[2].fields, (std::vector<std::string>{""})) << "a blank line is one empty field";
+  EXPECT_EQ(recs[2].line, 3);
+  EXPECT_EQ(recs[3].fields[1], "two\nlines");
+  EXPECT_EQ(recs[3].line, 4);
+  EXPECT_EQ(recs[4].line, 6) << "the quoted line end counts";
+  EXPECT_TRUE(csv_records("").empty());
+  EXPECT_EQ(csv_records("a\n").size(), 1u) << "no record after the last line end";
+}
+
+TEST(CsvReader, NumbersAreWholeFields) {
+  EXPECT_EQ(parse_number(" 2.5e-3\t", true), 2.5e-3) << "blanks around are trimmed";
+  EXPECT_EQ(parse_number("-0", true), 0.0);
+  for (const char* bad : {"", " ", "1x", "0x1A", "1,2", "1 2", "abc", "1e"})
+    EXPECT_FALSE(parse_number(bad, false)) << bad;
+  EXPECT_FALSE(parse_number("nan", true));
+  EXPECT_FALSE(parse_number("-inf", true));
+  EXPECT_TRUE(std::isnan(*parse_number("nan", false))) << "what CsvWriter writes for NaN";
+  EXPECT_EQ(parse_number("-inf", false), -std::numeric_limits<double>::infinity());
+}
+
 }  // namespace
 }  // namespace wtsim::io
