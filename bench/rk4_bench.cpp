@@ -5,6 +5,7 @@
 
 #include "bench_common.hpp"
 #include "models/plant.hpp"
+#include "sim/rk4.hpp"
 
 namespace {
 
@@ -14,19 +15,15 @@ using models::PlantState;
 constexpr double kDuration_s = 10.0;
 constexpr double kStep_s = 0.005;
 
-/// x ← x + h/6 (k1 + 2 k2 + 2 k3 + k4), n times; returns the rhs evaluations.
+/// n steps of the engine's RK4 (sim/rk4.hpp), the quaternion renormalised after each; returns
+/// the rhs evaluations.
 long rk4(const models::PlantParams& P, const models::PlantInputs& u, PlantState& x, double h, long n) {
-  PlantState k1, k2, k3, k4, xt;
+  double work[5 * models::sx::kSize];
   double t = 0;
   for (long i = 0; i < n; ++i) {
-    models::plant_derivatives(P, t, x.data(), u, k1.data());
-    xt = x + 0.5 * h * k1;
-    models::plant_derivatives(P, t + 0.5 * h, xt.data(), u, k2.data());
-    xt = x + 0.5 * h * k2;
-    models::plant_derivatives(P, t + 0.5 * h, xt.data(), u, k3.data());
-    xt = x + h * k3;
-    models::plant_derivatives(P, t + h, xt.data(), u, k4.data());
-    x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    sim::rk4_step(models::sx::kSize, h, x.data(), work, [&](double c, const double* xs, double* k) {
+      models::plant_derivatives(P, t + c * h, xs, u, k);
+    });
     x.segment<4>(models::sx::q).normalize();
     t += h;
   }

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <vector>
 
+#include "sim/rk4.hpp"
 #include "sim/sundials.hpp"
 
 namespace wtsim::sim {
@@ -140,21 +141,13 @@ class FixedRk4 final : public Integrator {
                       t, h_);
   }
   void step(double t, double h) {
-    double *y0 = y(), *k1 = y0 + n_, *k2 = k1 + n_, *k3 = k2 + n_, *k4 = k3 + n_, *x = k4 + n_;
-    eval(t, y0, k1);
-    for (std::size_t i = 0; i < n_; ++i) x[i] = y0[i] + 0.5 * h * k1[i];
-    eval(t + 0.5 * h, x, k2);
-    for (std::size_t i = 0; i < n_; ++i) x[i] = y0[i] + 0.5 * h * k2[i];
-    eval(t + 0.5 * h, x, k3);
-    for (std::size_t i = 0; i < n_; ++i) x[i] = y0[i] + h * k3[i];
-    eval(t + h, x, k4);
-    for (std::size_t i = 0; i < n_; ++i) y0[i] += h / 6 * (k1[i] + 2 * (k2[i] + k3[i]) + k4[i]);
+    rk4_step(n_, h, y(), y() + n_, [&](double c, const double* x, double* k) { eval(t + c * h, x, k); });
   }
   OdeSystem& sys_;
   std::size_t n_;
   double max_step_;
   long max_steps_;
-  std::vector<double> work_;  // y, k1..k4 and the stage argument, n each
+  std::vector<double> work_;  // y, then rk4_step's k1..k4 and stage argument, n each
   double t_;
   double h_ = 0;
   long evals_ = 0;
