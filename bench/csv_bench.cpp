@@ -69,7 +69,7 @@ void BM_Sha256_1MB(benchmark::State& state) {
     benchmark::DoNotOptimize(d.data());
   }
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(data.size()));
-  state.SetLabel(io::Sha256::hardware_accelerated() ? "SHA-NI" : "portable");
+  state.SetLabel("libnettle");  // nettle picks the SHA extensions itself when the CPU has them
 }
 BENCHMARK(BM_Sha256_1MB)->Unit(benchmark::kMicrosecond);
 
