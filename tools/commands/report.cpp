@@ -4,6 +4,7 @@
 
 #include "command.hpp"
 #include "common.hpp"
+#include "sim/run_dir.hpp"
 
 namespace wtsim::cli {
 namespace {
@@ -27,8 +28,9 @@ int run(const Options& o) {
   std::error_code ec;
   // The script runs this executable again for the trim curve.
   const std::string exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
-  if (!std::filesystem::is_regular_file(o.dir + "/summary.csv")) {
-    std::cerr << "wtsim report: " << o.dir << "/summary.csv: not found (give the directory of a wtsim run)\n";
+  const std::string summary = wtsim::sim::run_dir::summary_path(o.dir);
+  if (!std::filesystem::is_regular_file(summary)) {
+    std::cerr << "wtsim report: " << summary << ": not found (give the directory of a wtsim run)\n";
     return kExitUsage;
   }
   if (run_plot("report.py", {o.dir, exe, o.config.empty() ? default_config() : o.config}) != 0) {
