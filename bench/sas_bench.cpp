@@ -10,18 +10,18 @@ using namespace wtsim;
 
 void BM_SasStep(benchmark::State& state) {
   const auto& T = bench::trimmed();
-  controllers::SasReference ref;
-  ref.schedule.push_back({bench::kTrimWind_mps, T.tr.surfaces, T.tr.euler(1)});
+  controllers::TrimSchedule ref;
+  ref.points.push_back({bench::kTrimWind_mps, T.tr.surfaces, T.tr.euler(1)});
   models::Measurements m;
   m.rate_B = Eigen::Vector3d(0.01, -0.02, 0.005);
   m.phi = T.tr.euler(0);
   m.theta = T.tr.euler(1) + 0.01;
   m.psi = T.tr.euler(2);
   m.p_T = T.tr.x.segment<3>(models::sx::p) + Eigen::Vector3d(0, 0.01, -0.02);
-  controllers::SasState s;
+  controllers::LawState s = T.sc.law->initial_state();
   const double dt = T.sc.computer.period_s;
   for (auto _ : state) {
-    Eigen::Vector3d cmd = controllers::sas_step(T.sc.sas, ref, s, m, bench::kTrimWind_mps, dt);
+    Eigen::Vector3d cmd = T.sc.law->step(ref, s, m, bench::kTrimWind_mps, dt);
     benchmark::DoNotOptimize(cmd.data());
     benchmark::ClobberMemory();
   }

@@ -12,10 +12,11 @@
 //
 // Gains carry their signs (they depend on the sign conventions of the control derivatives).
 // The integrators run only while the SAS is engaged, with forward-Euler at the control period.
-#include <Eigen/Dense>
-#include <vector>
-
-#include "models/sensors/measurement.hpp"
+// References: the tunnel centre (y_ref = z_ref = 0) and heading ψ_ref = 0.
+//
+// Config (`sas:`, type `sas`): pitch, roll, yaw: {k_rate_s, k_attitude};
+// lift, lateral: {k_p_rad_m, k_i_rad_m_s, cmd_limit_deg}.
+#include "controllers/control_law.hpp"
 
 namespace wtsim::controllers {
 
@@ -36,32 +37,25 @@ struct SasParams {
   PositionLoop lateral;  ///< y → φ_cmd
 };
 
-/// One point of the trim schedule: the equilibrium at a tunnel speed.
-struct TrimPoint {
-  double wind_mps = 0;                                     ///< [m/s]
-  Eigen::Vector3d surface_trim = Eigen::Vector3d::Zero();  ///< [rad] δe, δa, δr
-  double theta_trim = 0;                                   ///< [rad]
+class Sas final : public ControlLaw {
+ public:
+  explicit Sas(const SasParams& p) : P_(p) {}
+  /// (∫(z − z_ref) dt, ∫(y − y_ref) dt) [m s], both 0.
+  LawState initial_state() const override;
+  Eigen::Vector3d step(const TrimSchedule& trim, LawState& s, const models::Measurements& m,
+                       double wind_mps, double dt_s) const override;
+  LinearGains linear_gains() const override;
+  /// (z − z_ref, y − y_ref, ψ − ψ_ref): the integrators stop only there.
+  Eigen::Vector3d trim_conditions(const Eigen::Vector3d& p_T, const Eigen::Vector3d& euler) const override;
+  const SasParams& params() const { return P_; }
+
+ private:
+  SasParams P_;
+  Eigen::Vector3d p_ref_T_ = Eigen::Vector3d::Zero();  ///< [m] where the model should float
+  double psi_ref_ = 0;                                 ///< [rad]
 };
 
-/// The trim the law is incremental about, scheduled on the tunnel speed (which the rig sets and
-/// the control computer knows), so that the α-sweep follows the quasi-static trim and the
-/// position loops only correct what the schedule misses.
-struct SasReference {
-  std::vector<TrimPoint> schedule;                    ///< ascending wind; at least one point
-  double psi_ref = 0;                                 ///< [rad]
-  Eigen::Vector3d p_ref_T = Eigen::Vector3d::Zero();  ///< [m] where the model should float
-
-  /// Linear interpolation in wind speed, held constant beyond the ends.
-  TrimPoint at(double wind_mps) const;
-};
-
-struct SasState {
-  double int_z = 0;  ///< [m s] ∫(z − z_ref) dt
-  double int_y = 0;  ///< [m s]
-};
-
-/// One control-law sample: returns the surface commands [rad]; advances the integrators by dt.
-Eigen::Vector3d sas_step(const SasParams& P, const SasReference& ref, SasState& s,
-                         const models::Measurements& m, double wind_mps, double dt_s);
+/// Reads the SAS keys (above) and builds the law.
+std::unique_ptr<const ControlLaw> read_sas(ParamReader& keys);
 
 }  // namespace wtsim::controllers

@@ -84,29 +84,15 @@ LinearModel linearize(const Scenario& sc, const TrimResult& tr) {
   return lm;
 }
 
-void sas_gain_matrices(const controllers::SasParams& s, Eigen::MatrixXd& Ky, Eigen::MatrixXd& Ki) {
-  Ky = Eigen::MatrixXd::Zero(kM, kP);
-  Ki = Eigen::MatrixXd::Zero(kM, 2);
-  Ky(0, 1) = s.pitch.k_rate_s; Ky(0, 4) = s.pitch.k_attitude; Ky(0, 8) = -s.pitch.k_attitude * s.lift.k_p_rad_m;
-  Ki(0, 0) = -s.pitch.k_attitude * s.lift.k_i_rad_m_s;
-  Ky(1, 0) = s.roll.k_rate_s; Ky(1, 3) = s.roll.k_attitude; Ky(1, 7) = -s.roll.k_attitude * s.lateral.k_p_rad_m;
-  Ki(1, 1) = -s.roll.k_attitude * s.lateral.k_i_rad_m_s;
-  Ky(2, 2) = s.yaw.k_rate_s; Ky(2, 5) = s.yaw.k_attitude;
-}
-
 Eigen::MatrixXd closed_loop_sas(const Scenario& sc, const LinearModel& lm) {
-  // δcmd = K_y y + K_i (∫z, ∫y), from controllers/sas.hpp with the limits inactive:
-  //   δe = kq q + kθ θ − kθ kp_z z − kθ ki_z ∫z
-  //   δa = kp p + kφ φ − kφ kp_y y − kφ ki_y ∫y
-  //   δr = kr r + kψ ψ
-  Eigen::MatrixXd Ky, Ki;
-  sas_gain_matrices(sc.sas, Ky, Ki);
-  const auto& s = sc.sas;
+  // δcmd = K_y y + K_i (∫z, ∫y), the law with its limits inactive.
+  const controllers::LinearGains g = sc.law->linear_gains();
+  const Eigen::MatrixXd &Ky = g.Ky, &Ki = g.Ki;
   // An integrator with zero gain feeds nothing back: it is left out rather than reported as a
   // neutral mode of the closed loop.
   std::vector<int> ints;  // 0: ∫z, 1: ∫y
-  if (s.lift.k_i_rad_m_s != 0) ints.push_back(0);
-  if (s.lateral.k_i_rad_m_s != 0) ints.push_back(1);
+  if (g.integrates[0]) ints.push_back(0);
+  if (g.integrates[1]) ints.push_back(1);
   const int ni = static_cast<int>(ints.size());
   Eigen::MatrixXd Acl = Eigen::MatrixXd::Zero(kN + ni, kN + ni);
   Acl.topLeftCorner(kN, kN) = lm.A + lm.B * Ky * lm.C;

@@ -2,7 +2,7 @@
 // Linear model about a trim point, for stability analysis and SAS design. Minimal state (15):
 //   δp_T[3], δv_T[3], δθ_B[3] (small rotation of the body from its trim attitude, body axes),
 //   δω_B[3], δd[3] (surface deflections);
-// inputs: the three surface commands. Outputs: what the SAS reads with an ideal sensor suite,
+// inputs: the three surface commands. Outputs: what the control law reads with an ideal sensor suite,
 //   p, q, r, φ, θ, ψ, x, y, z.
 // Central differences with a per-state step, checked against a second step size.
 #include <Eigen/Dense>
@@ -22,12 +22,9 @@ struct LinearModel {
 
 LinearModel linearize(const Scenario& sc, const TrimResult& tr);
 
-/// The SAS law as matrices (limits inactive): δcmd − δtrim = K_y y + K_i (∫z, ∫y), with y the
-/// LinearModel outputs; the integrators use the integral including the current error.
-void sas_gain_matrices(const controllers::SasParams& s, Eigen::MatrixXd& Ky, Eigen::MatrixXd& Ki);
-
-/// The continuous SAS closed around the linear model with an ideal sensor suite: states are the
-/// plant's 15 plus the two position-loop integrators (∫z, ∫y).
+/// The continuous control law (ControlLaw::linear_gains) closed around the linear model with an
+/// ideal sensor suite: states are the plant's 15 plus the law's position-loop integrators in use
+/// (∫z, ∫y).
 Eigen::MatrixXd closed_loop_sas(const Scenario& sc, const LinearModel& lm);
 
 }  // namespace wtsim::sim

@@ -2,12 +2,13 @@
 // Everything one configuration describes, as plain immutable structs (STYLE.md: config as plain
 // structs, loaded strictly from YAML by sim/config/load.cpp). SI units and radians throughout.
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "controllers/inputs.hpp"
-#include "controllers/sas.hpp"
+#include "controllers/control_law.hpp"
 #include "models/common/ticks.hpp"
 #include "models/plant.hpp"
 #include "models/sensors/suite.hpp"
@@ -110,7 +111,7 @@ struct Scenario {
   TunnelParams tunnel;
   EnvelopeParams envelope;
   ComputerParams computer;
-  controllers::SasParams sas;
+  std::shared_ptr<const controllers::ControlLaw> law;  ///< config `sas:` (controllers/control_law.hpp)
   IntegratorParams integrator;
   TrimParams trim;
   std::map<std::string, models::SuiteParams> imus;

@@ -270,22 +270,20 @@ RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::Suit
     PlantSystem sys(sc.plant, faults, deadline);
     sys.inputs.surface_cmd = tr.surfaces;
     sys.inputs.wind_mps = cs.wind_mps;
-    controllers::SasReference ref;
-    ref.schedule.push_back({cs.wind_mps, tr.surfaces, tr.euler(1)});
+    controllers::TrimSchedule ref;
+    ref.points.push_back({cs.wind_mps, tr.surfaces, tr.euler(1)});
     if (cs.wind_end_mps != cs.wind_mps) {
       // Trim schedule over the sweep: 1 m/s apart is far finer than the trim curve's curvature.
       const int n = std::max(2, static_cast<int>(std::ceil(std::fabs(cs.wind_end_mps - cs.wind_mps))) + 1);
       for (int i = 1; i < n; ++i) {
         const double V = cs.wind_mps + (cs.wind_end_mps - cs.wind_mps) * i / (n - 1);
         const TrimResult ti = trim(sc, V);
-        ref.schedule.push_back({V, ti.surfaces, ti.euler(1)});
+        ref.points.push_back({V, ti.surfaces, ti.euler(1)});
       }
-      std::sort(ref.schedule.begin(), ref.schedule.end(),
+      std::sort(ref.points.begin(), ref.points.end(),
                 [](const auto& a, const auto& b) { return a.wind_mps < b.wind_mps; });
     }
-    ref.psi_ref = 0;
-    ref.p_ref_T = Eigen::Vector3d(0, 0, 0);
-    controllers::SasState sas_state;
+    controllers::LawState law_state = sc.law->initial_state();
     bool sas_on = true;
     Eigen::Vector3d computer_out = tr.surfaces;  // held D/A output of the control computer
     std::deque<std::pair<Tick, Eigen::Vector3d>> pending;  // outputs waiting for the computation delay
@@ -384,7 +382,7 @@ RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::Suit
         if (throw_fault && t_now >= throw_fault->at_s)
           throw std::runtime_error("injected fault: the control law threw at t=" + std::to_string(t_now) + " s");
         // With the SAS off the computer holds the trim deflections of the record's start.
-        const Eigen::Vector3d cmd = sas_on ? controllers::sas_step(sc.sas, ref, sas_state, suite.read(), wind_at(k), dt_control)
+        const Eigen::Vector3d cmd = sas_on ? sc.law->step(ref, law_state, suite.read(), wind_at(k), dt_control)
                                            : tr.surfaces;
         if (delay_ticks == 0) computer_out = cmd;
         else pending.emplace_back(k + delay_ticks, cmd);

@@ -46,9 +46,10 @@ int trim_residual(N_Vector uv, N_Vector fv, void* user) {
   models::plant_derivatives(P.sc->plant, 0.0, x.data(), P.inputs_of(u), xdot);
   for (int i = 0; i < 3; ++i) f[i] = xdot[sx::v + i];      // force balance [m/s^2]
   for (int i = 0; i < 3; ++i) f[3 + i] = xdot[sx::w + i];  // moment balance [rad/s^2]
-  f[6] = u[2];   // z = z_ref (tunnel centre)
-  f[7] = u[1];   // y = y_ref
-  f[8] = u[5];   // ψ = ψ_ref
+  // The engaged law's steady state (the SAS: z = z_ref, y = y_ref, ψ = ψ_ref).
+  const Eigen::Vector3d c = P.sc->law->trim_conditions(Eigen::Vector3d(u[0], u[1], u[2]),
+                                                       Eigen::Vector3d(u[3], u[4], u[5]));
+  for (int i = 0; i < 3; ++i) f[6 + i] = c(i);
   for (int i = 0; i < kUnknowns; ++i)
     if (!std::isfinite(f[i])) return 1;  // recoverable: KINSOL shortens the step
   return 0;

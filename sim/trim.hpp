@@ -2,8 +2,9 @@
 // Trim: the equilibrium of the cable-mounted model at a wind speed with the SAS engaged
 // (DESIGN.md data flow). Unknowns: CM position (x, y, z), attitude (φ, θ, ψ), surfaces
 // (δe, δa, δr), with the model at rest. Equations: the six force and moment balances, and the
-// three conditions the engaged SAS enforces in steady state: the lift control's integrator
-// floats the model at z_ref, the lateral position hold's at y_ref, and heading hold ψ = ψ_ref.
+// three conditions the engaged control law enforces in steady state (ControlLaw::trim_conditions;
+// the SAS: the lift control's integrator floats the model at z_ref, the lateral position hold's
+// at y_ref, and heading hold ψ = ψ_ref).
 // Solved with KINSOL (Newton with line search, dense difference-quotient Jacobian).
 #include <string>
 

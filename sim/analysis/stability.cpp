@@ -170,8 +170,8 @@ std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, co
   const Eigen::MatrixXd Ed = E.exp();
   const Eigen::MatrixXd Phi = Ed.topLeftCorner(nxa, nxa), Gam = Ed.topRightCorner(nxa, kM);
 
-  Eigen::MatrixXd Ky, Ki;
-  sas_gain_matrices(sc.sas, Ky, Ki);
+  const controllers::LinearGains g = sc.law->linear_gains();
+  const Eigen::MatrixXd &Ky = g.Ky, &Ki = g.Ki;
   auto step_matrix = [&](long n) {
     Eigen::MatrixXd M = Eigen::MatrixXd::Identity(N, N);
     // a) holds due at this step take the channel's current value
@@ -191,7 +191,7 @@ std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, co
       return r;
     };
     M = H;
-    // b) the computer samples: u = Ky y + Ki (I + e Tc), I += e Tc (controllers/sas.cpp)
+    // b) the computer samples: u = Ky y + Ki (I + e Tc), I += e Tc (controllers/sas.cpp: ControlLaw::step)
     if (n % Nc == 0) {
       Eigen::MatrixXd Y(kP, N);
       for (int i = 0; i < kP; ++i) Y.row(i) = meas(i);
@@ -227,8 +227,8 @@ std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, co
   // and zero-gain integrators. Pin them.
   for (int i = 0; i < kP; ++i)
     if (Nh[i] == 0) Mon.row(o_h + i).setZero();
-  if (sc.sas.lift.k_i_rad_m_s == 0) { Mon.row(o_i).setZero(); }
-  if (sc.sas.lateral.k_i_rad_m_s == 0) { Mon.row(o_i + 1).setZero(); }
+  if (!g.integrates[0]) { Mon.row(o_i).setZero(); }
+  if (!g.integrates[1]) { Mon.row(o_i + 1).setZero(); }
 
   const double P = static_cast<double>(Lp) * base;
   Eigen::EigenSolver<Eigen::MatrixXd> es(Mon);
@@ -253,8 +253,8 @@ std::vector<MarginRow> margins(const Scenario& sc, const LinearModel& lm, const 
   // actuator input, the other loops closed. G = C (jωI − A)⁻¹ B; D the measured channels'
   // dynamics (sampled: filters, latency and the sensor's hold as e^(−jω(τ + T_h/2)), and the
   // computer's zero-order hold (1 − e^(−jωT))/(jωT)); K = K_y + K_i / (jω) on z and y.
-  Eigen::MatrixXd Ky, Ki;
-  sas_gain_matrices(sc.sas, Ky, Ki);
+  const controllers::LinearGains g = sc.law->linear_gains();
+  const Eigen::MatrixXd &Ky = g.Ky, &Ki = g.Ki;
   const auto ch = channel_dynamics(sc.imus.at(imu));
   const double Tc = sc.computer.period_s;
   const char* names[kM] = {"pitch", "roll", "yaw"};

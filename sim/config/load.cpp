@@ -108,23 +108,6 @@ models::ActuatorParams load_actuator(Map m) {
   return a;
 }
 
-controllers::AxisGains load_axis(Map m) {
-  controllers::AxisGains g;
-  g.k_rate_s = m.num("k_rate_s");
-  g.k_attitude = m.num("k_attitude");
-  m.done();
-  return g;
-}
-
-controllers::PositionLoop load_position_loop(Map m) {
-  controllers::PositionLoop L;
-  L.k_p_rad_m = m.num("k_p_rad_m");
-  L.k_i_rad_m_s = m.num("k_i_rad_m_s");
-  L.cmd_limit_rad = m.num("cmd_limit_deg", Bounds::open_closed(0.0, 90.0)) * units::kRadPerDeg;
-  m.done();
-  return L;
-}
-
 std::string loaded_dir(const std::string& path) {
   const auto slash = path.find_last_of('/');
   return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
@@ -141,6 +124,33 @@ Tick whole_ticks(Map& m, const std::string& key, double seconds, const TickClock
            show(seconds) + " s (" + show(seconds / clk.tick_s) + " ticks)");
   return t;
 }
+
+/// The loader's side of controllers::ParamReader: each call is one strict Map read, so a law's or
+/// a signal's own reader gives the same messages as the loader itself.
+class MapReader final : public controllers::ParamReader {
+ public:
+  MapReader(Map m, const TickClock& clk) : m_(std::move(m)), clk_(clk) {}
+  double num(const std::string& key, const controllers::Range& r) override { return m_.num(key, bounds(r)); }
+  std::int64_t integer(const std::string& key, std::int64_t lo, std::int64_t hi) override {
+    return m_.integer(key, lo, hi);
+  }
+  controllers::Duration duration(const std::string& key, Tick min_ticks) override {
+    const double s = m_.num(key, min_ticks >= 1 ? Bounds::positive() : Bounds::nonnegative());
+    return {s, whole_ticks(m_, key, s, clk_, static_cast<double>(min_ticks) * clk_.tick_s)};
+  }
+  std::unique_ptr<controllers::ParamReader> map(const std::string& key) override {
+    return std::make_unique<MapReader>(m_.map(key), clk_);
+  }
+  [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& found) override {
+    m_.fail(key, expected, found);
+  }
+  void done() override { m_.done(); }
+
+ private:
+  static Bounds bounds(const controllers::Range& r) { return {r.lo, r.hi, r.lo_open, r.hi_open}; }
+  Map m_;
+  const TickClock& clk_;
+};
 
 /// Case keys: the case's own value, else case_defaults', else the built-in default.
 struct CaseReader {
@@ -289,15 +299,24 @@ ComputerParams load_computer(Map c, const TickClock& clk) {
   return p;
 }
 
-controllers::SasParams load_sas(Map s) {
-  controllers::SasParams p;
-  p.pitch = load_axis(s.map("pitch"));
-  p.roll = load_axis(s.map("roll"));
-  p.yaw = load_axis(s.map("yaw"));
-  p.lift = load_position_loop(s.map("lift"));
-  p.lateral = load_position_loop(s.map("lateral"));
+/// The control law: `type:` (default: the first of controllers::law_types(), sas) picks the
+/// law, whose own reader takes the other keys.
+std::shared_ptr<const controllers::ControlLaw> load_law(Map s, const TickClock& clk) {
+  const auto& types = controllers::law_types();
+  std::string type = types.front().name;
+  // Asked for only when present, so that without it the keys an unknown-key error lists are the
+  // law's own, as they were before laws had a type.
+  if (s.has("type")) {
+    std::vector<std::string> names;
+    for (const auto& t : types) names.push_back(t.name);
+    type = s.choice("type", names);
+  }
+  MapReader keys(s, clk);
+  std::shared_ptr<const controllers::ControlLaw> law;
+  for (const auto& t : types)
+    if (type == t.name) law = t.read(keys);
   s.done();
-  return p;
+  return law;
 }
 
 IntegratorParams load_integrator(Map i, const TickClock& clk) {
@@ -423,7 +442,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   sc.tunnel = load_tunnel(r.map("tunnel"), sc.clock);
   sc.envelope = load_envelope(r.map("envelope"), sc.tunnel);
   sc.computer = load_computer(r.map("computer"), sc.clock);
-  sc.sas = load_sas(r.map("sas"));
+  sc.law = load_law(r.map("sas"), sc.clock);
   sc.integrator = load_integrator(r.map("integrator"), sc.clock);
   sc.trim = load_trim(r.map("trim"));
   // Shared chain definitions the variants reuse by YAML alias; read through the variants.

@@ -94,7 +94,19 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"anchor_inside_model", {"cables.rear.anchor1_m=[0.1,0,0]"}, {"cables.rear.anchor1_m", "outside the model"}},
         BadCase{"bad_choice", {"cables.rear.kind=elastic"}, {"cables.rear.kind", "pulley", "elastic"}},
         BadCase{"missing_parent", {"no_such_section.x=1"}, {"no_such_section"}},
-        BadCase{"unknown_imu_in_run", {"run.imus=[ideal,nope]"}, {"run.imus", "nope"}}));
+        BadCase{"unknown_imu_in_run", {"run.imus=[ideal,nope]"}, {"run.imus", "nope"}},
+        BadCase{"unknown_law", {"sas.type=pid"}, {"sas.type", "expected one of: sas", "pid"}},
+        // Without a type the unknown-key hint lists only the law's own keys, as before laws had types.
+        BadCase{"unknown_law_key", {"sas.pitchh=1"}, {"sas.pitchh", "unknown key (expected one of: pitch, roll, yaw, lift, lateral)"}}));
+
+TEST(ControlLaw, TypeDefaultsToTheSas) {
+  // An explicit `type: sas` builds the same law as the default: equal gain matrices.
+  const Scenario a = load_scenario(kDefault), b = load_scenario(kDefault, {"sas.type=sas"});
+  const auto ga = a.law->linear_gains(), gb = b.law->linear_gains();
+  EXPECT_EQ(ga.Ky, gb.Ky);
+  EXPECT_EQ(ga.Ki, gb.Ki);
+  EXPECT_EQ(ga.integrates, gb.integrates);
+}
 
 }  // namespace
 }  // namespace wtsim::sim
