@@ -1,202 +1,80 @@
 #include "controllers/inputs.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
 
+#include "models/common/units.hpp"
+
 namespace wtsim::controllers {
 
-namespace {
+// The signal readers, each in its signal's own file.
+std::shared_ptr<const InputSignal> read_doublet(ParamReader&);
+std::shared_ptr<const InputSignal> read_s3211(ParamReader&);
+std::shared_ptr<const InputSignal> read_mseq(ParamReader&);
 
-constexpr std::uint32_t X(int k) { return std::uint32_t{1} << k; }
-
-// Primitive feedback polynomials p(x), n = 2..31, from the standard maximal-length tap table of
-// P. Alfke, "Efficient Shift Registers, LFSR Counters, and Long Pseudo-Random Sequence Generators",
-// Xilinx XAPP052 (1996), Table 3 (taps n,k ↔ x^n + x^k + 1; trinomials where one exists, else
-// pentanomials); n = 2 is the only primitive quadratic. inputs_test checks that every entry is
-// primitive (the order of x mod p is 2^n − 1) and, for n ≤ 20, that the register really cycles
-// through all 2^n − 1 nonzero states.
-constexpr std::array<std::uint32_t, 32> kPolynomials = {
-    0,
-    0,
-    X(2) | X(1) | X(0),
-    X(3) | X(2) | X(0),
-    X(4) | X(3) | X(0),
-    X(5) | X(3) | X(0),
-    X(6) | X(5) | X(0),
-    X(7) | X(6) | X(0),
-    X(8) | X(6) | X(5) | X(4) | X(0),
-    X(9) | X(5) | X(0),
-    X(10) | X(7) | X(0),
-    X(11) | X(9) | X(0),
-    X(12) | X(6) | X(4) | X(1) | X(0),
-    X(13) | X(4) | X(3) | X(1) | X(0),
-    X(14) | X(5) | X(3) | X(1) | X(0),
-    X(15) | X(14) | X(0),
-    X(16) | X(15) | X(13) | X(4) | X(0),
-    X(17) | X(14) | X(0),
-    X(18) | X(11) | X(0),
-    X(19) | X(6) | X(2) | X(1) | X(0),
-    X(20) | X(17) | X(0),
-    X(21) | X(19) | X(0),
-    X(22) | X(21) | X(0),
-    X(23) | X(18) | X(0),
-    X(24) | X(23) | X(22) | X(17) | X(0),
-    X(25) | X(22) | X(0),
-    X(26) | X(6) | X(2) | X(1) | X(0),
-    X(27) | X(5) | X(2) | X(1) | X(0),
-    X(28) | X(25) | X(0),
-    X(29) | X(27) | X(0),
-    X(30) | X(6) | X(4) | X(1) | X(0),
-    X(31) | X(28) | X(0),
-};
-
-constexpr int kMinBits = 2;
-constexpr int kMaxBits = 31;
-
-void check_register_bits(int n) {
-  if (n < kMinBits || n > kMaxBits) {
-    throw std::invalid_argument("mseq.register_bits must be in " + std::to_string(kMinBits) + ".." +
-                                std::to_string(kMaxBits) + " (got " + std::to_string(n) + ")");
-  }
+const std::vector<InputType>& input_types() {
+  // One line per signal.
+  static const std::vector<InputType> types = {
+      {"doublet", read_doublet, nullptr},
+      {"3211", read_s3211, nullptr},
+      {"mseq", read_mseq, "mseq"},
+  };
+  return types;
 }
 
-void check_mseq(const MseqParams& p) {
-  check_register_bits(p.register_bits);
-  const std::uint64_t limit = std::uint64_t{1} << p.register_bits;
-  if (p.initial_state == 0 || p.initial_state >= limit) {
-    // The all-zero state is the LFSR's fixed point: it would emit zeros forever.
-    throw std::invalid_argument("mseq.initial_state must be nonzero and < 2^" +
-                                std::to_string(p.register_bits) + " = " + std::to_string(limit) +
-                                " (got " + std::to_string(p.initial_state) + ")");
-  }
+ScheduledInput::ScheduledInput(std::shared_ptr<const InputSignal> s, Tick start)
+    : s_(std::move(s)), start_(start) {
+  if (start < 0) throw std::invalid_argument("input start_tick must be >= 0 (got " + std::to_string(start) + ")");
+  if (s_->end() > std::numeric_limits<Tick>::max() - start)
+    throw std::invalid_argument("input does not fit the tick range: start_tick + its length overflows");
+  edges_.reserve(s_->breakpoints().size());
+  for (Tick b : s_->breakpoints()) edges_.push_back(start + b);
 }
 
-std::uint32_t parity(std::uint32_t v) {
-  v ^= v >> 16;
-  v ^= v >> 8;
-  v ^= v >> 4;
-  v ^= v >> 2;
-  v ^= v >> 1;
-  return v & 1u;
-}
-
-}  // namespace
-
-const char* to_string(InputShape s) {
-  switch (s) {
-    case InputShape::doublet: return "doublet";
-    case InputShape::s3211: return "3211";
-    case InputShape::mseq: return "mseq";
-  }
-  return "unknown";
-}
-
-bool parse_input_shape(std::string_view text, InputShape& out) {
-  for (InputShape s : {InputShape::doublet, InputShape::s3211, InputShape::mseq}) {
-    if (text == to_string(s)) {
-      out = s;
-      return true;
-    }
-  }
-  return false;
-}
-
-std::uint32_t mseq_polynomial(int register_bits) {
-  check_register_bits(register_bits);
-  return kPolynomials[static_cast<std::size_t>(register_bits)];
-}
-
-Lfsr::Lfsr(const MseqParams& p) {
-  check_mseq(p);
-  n_ = p.register_bits;
-  taps_ = kPolynomials[static_cast<std::size_t>(n_)] & ~X(n_);
-  state_ = p.initial_state;
-}
-
-std::uint8_t Lfsr::step() {
-  const std::uint32_t out = state_ & 1u;
-  const std::uint32_t feedback = parity(state_ & taps_);  // a_{i+n} = Σ_k c_k a_{i+k} (mod 2)
-  state_ = (state_ >> 1) | (feedback << (n_ - 1));
-  return static_cast<std::uint8_t>(out);
-}
-
-std::vector<std::uint8_t> mseq_bits(const MseqParams& p) {
-  Lfsr lfsr(p);
-  const std::size_t period = (std::size_t{1} << p.register_bits) - 1;
-  std::vector<std::uint8_t> bits(period);
-  for (auto& b : bits) b = lfsr.step();
-  return bits;
-}
-
-TestSignal::TestSignal(const InputParams& p) : params_(p) {
-  if (!std::isfinite(p.amplitude_rad) || p.amplitude_rad == 0.0) {
+PulseTrain::PulseTrain(const std::vector<PulseRun>& runs, double amplitude_rad, Tick pulse_ticks,
+                       double pulse_width_s)
+    : amplitude_rad_(amplitude_rad), pulse_width_s_(pulse_width_s) {
+  if (!std::isfinite(amplitude_rad) || amplitude_rad == 0.0) {
     throw std::invalid_argument("input amplitude_rad must be finite and nonzero (got " +
-                                std::to_string(p.amplitude_rad) + ")");
+                                std::to_string(amplitude_rad) + ")");
   }
-  if (p.pulse_ticks <= 0) {
-    throw std::invalid_argument("input pulse_ticks must be > 0 (got " + std::to_string(p.pulse_ticks) +
-                                ")");
+  if (pulse_ticks <= 0) {
+    throw std::invalid_argument("input pulse_ticks must be > 0 (got " + std::to_string(pulse_ticks) + ")");
   }
-  if (p.start_tick < 0) {
-    throw std::invalid_argument("input start_tick must be >= 0 (got " + std::to_string(p.start_tick) +
-                                ")");
-  }
-
-  // The signal as runs of constant sign, in unit widths w (fig. 17).
-  std::vector<std::pair<std::int64_t, int>> runs;  // (length in w, sign ±1)
-  switch (p.shape) {
-    case InputShape::doublet:
-      runs = {{1, +1}, {1, -1}};
-      break;
-    case InputShape::s3211:
-      runs = {{3, +1}, {2, -1}, {1, +1}, {1, -1}};
-      break;
-    case InputShape::mseq: {
-      Lfsr lfsr(p.mseq);  // validates register_bits and initial_state
-      const std::int64_t period = (std::int64_t{1} << p.mseq.register_bits) - 1;
-      for (std::int64_t i = 0; i < period; ++i) {
-        const int sign = lfsr.step() ? +1 : -1;
-        if (!runs.empty() && runs.back().second == sign) {
-          ++runs.back().first;  // equal bits merge: no edge inside a run
-        } else {
-          runs.emplace_back(1, sign);
-        }
-      }
-      break;
-    }
-    default:
-      throw std::invalid_argument("input shape is not one of doublet, 3211, mseq");
-  }
-
   std::int64_t total_w = 0;
-  for (const auto& r : runs) total_w += r.first;
-  if (total_w > (std::numeric_limits<Tick>::max() - p.start_tick) / p.pulse_ticks) {
-    throw std::invalid_argument(std::string("input ") + to_string(p.shape) +
-                                " does not fit the tick range: start_tick + " + std::to_string(total_w) +
+  for (const auto& r : runs) total_w += r.widths;
+  if (total_w > std::numeric_limits<Tick>::max() / pulse_ticks) {
+    throw std::invalid_argument("input does not fit the tick range: " + std::to_string(total_w) +
                                 " * pulse_ticks overflows");
   }
-
   edges_.reserve(runs.size() + 1);
   levels_.reserve(runs.size());
-  Tick t = p.start_tick;
+  Tick t = 0;
   for (const auto& r : runs) {
     edges_.push_back(t);
-    levels_.push_back(r.second * p.amplitude_rad);  // a negative A flips every level
-    t += r.first * p.pulse_ticks;
+    levels_.push_back(r.sign * amplitude_rad);  // a negative A flips every level
+    t += r.widths * pulse_ticks;
   }
   edges_.push_back(t);
 }
 
-double TestSignal::value(Tick t) const {
+double PulseTrain::value(Tick t) const {
   if (t < edges_.front() || t >= edges_.back()) return 0.0;
   // First edge strictly after t; the level holding at t starts one edge earlier.
   const auto it = std::upper_bound(edges_.begin(), edges_.end(), t);
   return levels_[static_cast<std::size_t>(it - edges_.begin()) - 1];
+}
+
+PulseKeys read_pulse_keys(ParamReader& keys) {
+  PulseKeys k;
+  k.amplitude_rad = keys.num("amplitude_deg", Range::closed(-30.0, 30.0)) * units::kRadPerDeg;
+  if (k.amplitude_rad == 0) keys.fail("amplitude_deg", "a nonzero amplitude", "0");
+  k.width = keys.duration("pulse_width_s", 1);
+  return k;
 }
 
 }  // namespace wtsim::controllers

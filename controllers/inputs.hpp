@@ -1,45 +1,118 @@
 #pragma once
-// Test-input signals of the control-surface response tests (TM-705 sec. 3.2, fig. 17, Table 4):
-// doublet, 3211 and M-sequence (maximum-length binary sequence), each a train of constant levels
-// ±A whose edges fall exactly on the integer tick clock.
+// Test-input signals of the control-surface response tests (TM-705 sec. 3.2, fig. 17, Table 4).
 //
-//   doublet : +A for w, −A for w                         (2 w in all)
-//   3211    : +A for 3w, −A for 2w, +A for w, −A for w    (7 w in all)
+// An InputSignal is a function of its own time (ticks, 0 at its start) that knows its
+// breakpoints: the ticks where it jumps, at which the engine restarts the integrator. Between
+// breakpoints the engine samples it at every event (at least every control period). A signal is
+// one file: its class (or its pulse pattern) and its reader, plus one line in inputs.cpp's list;
+// the config's `input:` takes its name.
+//
+// The Table 4 signals are trains of constant levels ±A whose edges fall on the tick clock:
+//   doublet : +A for w, −A for w                         (2 w in all)         inputs/doublet.cpp
+//   3211    : +A for 3w, −A for 2w, +A for w, −A for w    (7 w in all)         inputs/s3211.cpp
 //   mseq    : one period of an n-bit LFSR m-sequence, each bit one w; bit 1 → +A, bit 0 → −A
-//             ((2^n − 1) w in all)
-//
+//             ((2^n − 1) w in all)                                             inputs/mseq.cpp
 // A negative amplitude flips the whole signal (Table 4: "−4.0" starts with the negative pulse).
-// Before start_tick and from end_tick on the signal is 0. The register length n is not given by
-// the seed (SEED-DIGEST sec. 6, *assumed*); the default of 5 bits gives 31 bits per period.
+// The register length n is not given by the seed (SEED-DIGEST sec. 6, *assumed*); the default of
+// 5 bits gives 31 bits per period.
 //
-// Config (YAML keys, converted to these fields by the loader): shape: doublet|3211|mseq,
-// amplitude_deg, pulse_width_s, start_s, mseq: {register_bits, initial_state}.
+// Config (a case's keys): amplitude_deg, pulse_width_s; mseq also mseq: {register_bits,
+// initial_state} (from the case or case_defaults).
 #include <cstdint>
-#include <string_view>
+#include <memory>
 #include <vector>
 
+#include "controllers/param_reader.hpp"
 #include "models/common/ticks.hpp"
 
 namespace wtsim::controllers {
 
-enum class InputShape { doublet, s3211, mseq };
+class InputSignal {
+ public:
+  virtual ~InputSignal() = default;
+  /// [rad] at tick t of the signal's own time; 0 before 0 and from end() on.
+  virtual double value(Tick t) const = 0;
+  /// Every tick where the value jumps, ascending, no duplicates: the first is 0 (the start), the
+  /// last end() (the return to 0).
+  virtual const std::vector<Tick>& breakpoints() const = 0;
+  /// [rad] signed amplitude and [s] unit pulse width (0 when the signal has none), as the run
+  /// summary reports them.
+  virtual double amplitude_rad() const = 0;
+  virtual double pulse_width_s() const = 0;
+  Tick end() const { return breakpoints().back(); }
+};
 
-/// "doublet", "3211", "mseq".
-const char* to_string(InputShape);
-/// Inverse of to_string; returns false (and leaves `out` alone) for any other text.
-bool parse_input_shape(std::string_view text, InputShape& out);
+/// An entry of the config's `input:` list: the signal's name, its reader (which reads the case's
+/// keys; the caller rejects unread ones) and the nested key holding its own parameters, which
+/// case_defaults may supply (nullptr: none).
+struct InputType {
+  const char* name;
+  std::shared_ptr<const InputSignal> (*read)(ParamReader& case_keys);
+  const char* section;
+};
+
+/// Every signal type, in the order the config's error messages list them.
+const std::vector<InputType>& input_types();
+
+/// A signal placed on the run's tick clock from start_tick on.
+class ScheduledInput {
+ public:
+  /// Throws std::invalid_argument for a negative start or an end beyond the tick range.
+  ScheduledInput(std::shared_ptr<const InputSignal> s, Tick start_tick);
+  /// [rad] at run tick k. O(log breakpoints) for the pulse trains.
+  double value(Tick k) const { return k < start_ ? 0.0 : s_->value(k - start_); }
+  /// [tick] the breakpoints on the run's clock.
+  const std::vector<Tick>& edge_ticks() const { return edges_; }
+  /// [tick] when the signal returns to 0.
+  Tick end_tick() const { return edges_.back(); }
+
+ private:
+  std::shared_ptr<const InputSignal> s_;
+  Tick start_;
+  std::vector<Tick> edges_;
+};
+
+// --- the pulse trains (doublet, 3211, mseq) ---------------------------------------------------
+
+/// A run of equal levels: its length in unit widths and its sign (±1).
+struct PulseRun {
+  std::int64_t widths;
+  int sign;
+};
+
+/// Piecewise-constant levels ±A over runs of unit width w.
+class PulseTrain final : public InputSignal {
+ public:
+  /// Validates (std::invalid_argument naming the field: amplitude_rad finite and nonzero,
+  /// pulse_ticks > 0, the train within the tick range) and precomputes the edges.
+  PulseTrain(const std::vector<PulseRun>& runs, double amplitude_rad, Tick pulse_ticks, double pulse_width_s);
+  double value(Tick t) const override;
+  const std::vector<Tick>& breakpoints() const override { return edges_; }
+  double amplitude_rad() const override { return amplitude_rad_; }
+  double pulse_width_s() const override { return pulse_width_s_; }
+
+ private:
+  double amplitude_rad_, pulse_width_s_;
+  std::vector<Tick> edges_;     // size levels_.size() + 1
+  std::vector<double> levels_;  // [rad] levels_[k] holds on [edges_[k], edges_[k+1])
+};
+
+/// The keys every pulse train reads first: amplitude_deg (nonzero, |A| <= 30 deg) and
+/// pulse_width_s (a whole number of ticks, at least one).
+struct PulseKeys {
+  double amplitude_rad = 0;
+  Duration width;
+};
+PulseKeys read_pulse_keys(ParamReader& case_keys);
+
+std::vector<PulseRun> doublet_runs();  ///< inputs/doublet.cpp
+std::vector<PulseRun> s3211_runs();    ///< inputs/s3211.cpp
+
+// --- the m-sequence (inputs/mseq.cpp) ---------------------------------------------------------
 
 struct MseqParams {
   int register_bits = 5;             ///< [-] LFSR length n, 2..31 (seed silent: *assumed*)
   std::uint32_t initial_state = 1;   ///< [-] register contents at the first bit; nonzero, < 2^n
-};
-
-struct InputParams {
-  InputShape shape = InputShape::doublet;
-  double amplitude_rad = 0.0;  ///< [rad] signed, nonzero; negative flips the whole signal
-  Tick pulse_ticks = 0;        ///< [tick] pulse width (unit width w), > 0
-  Tick start_tick = 0;         ///< [tick] first edge, >= 0
-  MseqParams mseq;             ///< used only when shape == mseq
 };
 
 /// Feedback polynomial p(x) of the built-in n-bit table as a bit mask: bit k set ⇔ the
@@ -71,26 +144,7 @@ class Lfsr {
 /// out-of-range initial state.
 std::vector<std::uint8_t> mseq_bits(const MseqParams&);
 
-/// A test-input signal: piecewise-constant levels between precomputed edges on the tick clock.
-class TestSignal {
- public:
-  /// Validates (std::invalid_argument naming the offending field) and precomputes the edges.
-  explicit TestSignal(const InputParams&);
-
-  /// [rad] the level holding on [edge_k, edge_{k+1}); 0 before start_tick and at/after end_tick.
-  /// O(log edges).
-  double value(Tick t) const;
-  /// [tick] tick at which the signal returns to 0 (the last edge).
-  Tick end_tick() const { return edges_.back(); }
-  /// Every tick where the level changes (start, internal edges, end), ascending, no duplicates:
-  /// a run of equal M-sequence bits has no edge inside it.
-  const std::vector<Tick>& edge_ticks() const { return edges_; }
-  const InputParams& params() const { return params_; }
-
- private:
-  InputParams params_;
-  std::vector<Tick> edges_;     // size levels_.size() + 1
-  std::vector<double> levels_;  // [rad] levels_[k] holds on [edges_[k], edges_[k+1])
-};
+/// One period as runs of equal bits (equal bits merge: no edge inside a run).
+std::vector<PulseRun> mseq_runs(const MseqParams&);
 
 }  // namespace wtsim::controllers

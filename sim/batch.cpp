@@ -80,8 +80,9 @@ std::string summary_csv(const std::vector<BatchRun>& runs) {
   for (const auto& r : runs) {
     const CaseSpec& c = *r.cs;
     const RunSummary& s = r.result.summary;
-    csv.cell(c.id).cell(r.imu).cell(to_string(c.surface)).cell(to_string(c.input))
-        .cell(c.amplitude_rad * units::kDegPerRad).cell(c.pulse_width_s).cell(c.wind_mps).cell(c.wind_end_mps)
+    csv.cell(c.id).cell(r.imu).cell(to_string(c.surface)).cell(c.input)
+        .cell((c.signal ? c.signal->amplitude_rad() : 0.0) * units::kDegPerRad)
+        .cell(c.signal ? c.signal->pulse_width_s() : 0.0).cell(c.wind_mps).cell(c.wind_end_mps)
         .cell(to_string(r.result.status))
         .cell(s.peak_p * units::kDegPerRad).cell(s.peak_q * units::kDegPerRad).cell(s.peak_r * units::kDegPerRad)
         .cell(s.max_offset_m).cell(s.max_attitude * units::kDegPerRad)
@@ -101,19 +102,16 @@ std::string summary_csv(const std::vector<BatchRun>& runs) {
 }  // namespace
 
 TestAxis test_axis(const CaseSpec& c) {
-  switch (c.surface) {
-    case SurfaceSel::aileron: return {"p_deg_s", "p_meas_deg_s", "da_deg"};
-    case SurfaceSel::rudder: return {"r_deg_s", "r_meas_deg_s", "dr_deg"};
-    default: return {"q_deg_s", "q_meas_deg_s", "de_deg"};
-  }
+  if (c.surface == models::kAileron) return {"p_deg_s", "p_meas_deg_s", "da_deg"};
+  if (c.surface == models::kRudder) return {"r_deg_s", "r_meas_deg_s", "dr_deg"};
+  return {"q_deg_s", "q_meas_deg_s", "de_deg"};
 }
 
 RunResult fly(const Scenario& sc, const CaseSpec& c, const models::SuiteParams& imu, std::uint64_t seed,
               const std::string& path, RunTrace& trace, std::string* sha256) {
   trace = RunTrace{};
   trace.dt_s = 1.0 / sc.run.log_rate_hz;
-  if (c.input == InputKind::doublet || c.input == InputKind::s3211 || c.input == InputKind::mseq)
-    trace.input_start_s = c.input_start_s;
+  if (c.signal) trace.input_start_s = c.input_start_s;
   RunResult res;
   try {
     std::optional<io::AtomicFile> file;

@@ -42,16 +42,12 @@ struct ComputerParams {
   int command_bits = 0;           ///< PWM command resolution over ±each surface's limit (0: exact)
 };
 
-enum class SurfaceSel { none, elevator, aileron, rudder };
-enum class InputKind { doublet, s3211, mseq, hold, alpha_sweep };
-
 struct CaseSpec {
   std::string id;                 ///< Table 4 id without '#' and suffix, e.g. "19-03"
   std::string table4_id;          ///< as printed in the memo, e.g. "#19-03"
-  SurfaceSel surface = SurfaceSel::none;
-  InputKind input = InputKind::hold;
-  double amplitude_rad = 0;       ///< [rad] signed
-  double pulse_width_s = 0;       ///< [s]
+  std::optional<models::Surface> surface;  ///< the surface the test input drives (none: static case)
+  std::string input = "hold";     ///< config `input:`: a signal's name (controllers/inputs.hpp), hold, alpha_sweep
+  std::shared_ptr<const controllers::InputSignal> signal;  ///< the test input; null for static cases
   double wind_mps = 35;           ///< [m/s] constant wind, or the ramp's start
   double wind_end_mps = 35;       ///< [m/s] α-sweep end
   double ramp_start_s = 0;        ///< [s]
@@ -61,7 +57,6 @@ struct CaseSpec {
   std::optional<double> sas_on_s;        ///< [s] control back ON at a fixed time (hold cases)
   double input_start_s = 0.9;     ///< [s] first edge of the test input (fig. 18)
   double reengage_after_s = 1.0;  ///< [s] control ON this long after the input ends
-  controllers::MseqParams mseq;
 };
 
 struct RunDefaults {
@@ -123,7 +118,7 @@ struct Scenario {
   std::string config_sha256;  ///< digest of every file read and every override
 };
 
-const char* to_string(SurfaceSel s);
-const char* to_string(InputKind k);
+/// "elevator", "aileron", "rudder", or "none".
+const char* to_string(std::optional<models::Surface> s);
 
 }  // namespace wtsim::sim

@@ -109,15 +109,7 @@ Tick to_ticks_or_throw(const TickClock& c, double s, const char* what) {
   return t;
 }
 
-int surface_index(SurfaceSel s) {
-  switch (s) {
-    case SurfaceSel::elevator: return models::kElevator;
-    case SurfaceSel::aileron: return models::kAileron;
-    case SurfaceSel::rudder: return models::kRudder;
-    case SurfaceSel::none: return -1;
-  }
-  return -1;
-}
+int surface_index(const std::optional<models::Surface>& s) { return s ? static_cast<int>(*s) : -1; }
 
 /// Turbulence: each component a first-order Gauss-Markov process, σ = intensity·V, τ = L/V,
 /// sampled every update_s by its exact discretisation g' = φ g + σ √(1−φ²) n, φ = e^(−Δt/τ),
@@ -231,18 +223,8 @@ RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::Suit
     for (const auto& [p, phase] : suite.event_periods()) sensor_events.push_back({p, phase});
 
     const int surf = surface_index(cs.surface);
-    std::optional<controllers::TestSignal> signal;
-    if (cs.input == InputKind::doublet || cs.input == InputKind::s3211 || cs.input == InputKind::mseq) {
-      controllers::InputParams ip;
-      ip.shape = cs.input == InputKind::doublet ? controllers::InputShape::doublet
-               : cs.input == InputKind::s3211   ? controllers::InputShape::s3211
-                                                : controllers::InputShape::mseq;
-      ip.amplitude_rad = cs.amplitude_rad;
-      ip.pulse_ticks = to_ticks_or_throw(clk, cs.pulse_width_s, "pulse_width_s");
-      ip.start_tick = to_ticks_or_throw(clk, cs.input_start_s, "input_start_s");
-      ip.mseq = cs.mseq;
-      signal.emplace(ip);
-    }
+    std::optional<controllers::ScheduledInput> signal;
+    if (cs.signal) signal.emplace(cs.signal, to_ticks_or_throw(clk, cs.input_start_s, "input_start_s"));
     std::vector<Tick> oneoff;  // ticks where something switches
     Tick off_tick = -1, on_tick = -1, ramp0 = -1, ramp1 = -1;
     if (cs.sas_off_s) { off_tick = to_ticks_or_throw(clk, *cs.sas_off_s, "sas_off_s"); oneoff.push_back(off_tick); }

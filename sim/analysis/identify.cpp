@@ -239,8 +239,8 @@ Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptio
   const models::AirframeParams& af = P.airframe;
   Conditioned c;
   c.rec = &rec;
-  c.group = rec.cs->surface == SurfaceSel::elevator ? Group::longitudinal : Group::lateral;
-  c.input = std::string(to_string(rec.cs->surface)) + " " + to_string(rec.cs->input);  // e.g. "rudder 3211"
+  c.group = rec.cs->surface == models::kElevator ? Group::longitudinal : Group::lateral;
+  c.input = std::string(to_string(rec.cs->surface)) + " " + rec.cs->input;  // e.g. "rudder 3211"
   c.n = rec.n;
   const std::size_t n = rec.n;
   if (n < 50) throw std::invalid_argument(rec.path + ": too short for identification (" + std::to_string(n) + " rows)");
@@ -1099,9 +1099,7 @@ IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
     for (const auto& c : sc.cases)
       if (c.id == case_id) cs = &c;
     if (!cs) { res.warnings.push_back(path.filename().string() + ": case not in the config, skipped"); continue; }
-    if (cs->surface == SurfaceSel::none ||
-        !(cs->input == InputKind::doublet || cs->input == InputKind::s3211 || cs->input == InputKind::mseq))
-      continue;  // static cases carry no test input
+    if (!cs->surface || !cs->signal) continue;  // static cases carry no test input
     if (!sc.imus.count(imu)) { res.warnings.push_back(path.filename().string() + ": variant not in the config, skipped"); continue; }
     if (status.count(stem) && status[stem] != "ok") {
       res.warnings.push_back(path.filename().string() + ": status " + status[stem] + ", skipped");

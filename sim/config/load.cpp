@@ -129,7 +129,8 @@ Tick whole_ticks(Map& m, const std::string& key, double seconds, const TickClock
 /// a signal's own reader gives the same messages as the loader itself.
 class MapReader final : public controllers::ParamReader {
  public:
-  MapReader(Map m, const TickClock& clk) : m_(std::move(m)), clk_(clk) {}
+  /// fallback: where map() looks when `m` lacks the key (a case's case_defaults), or nullptr.
+  MapReader(Map m, const TickClock& clk, Map* fallback = nullptr) : m_(std::move(m)), clk_(clk), fallback_(fallback) {}
   double num(const std::string& key, const controllers::Range& r) override { return m_.num(key, bounds(r)); }
   std::int64_t integer(const std::string& key, std::int64_t lo, std::int64_t hi) override {
     return m_.integer(key, lo, hi);
@@ -139,7 +140,8 @@ class MapReader final : public controllers::ParamReader {
     return {s, whole_ticks(m_, key, s, clk_, static_cast<double>(min_ticks) * clk_.tick_s)};
   }
   std::unique_ptr<controllers::ParamReader> map(const std::string& key) override {
-    return std::make_unique<MapReader>(m_.map(key), clk_);
+    Map& from = m_.has(key) || !fallback_ ? m_ : *fallback_;
+    return std::make_unique<MapReader>(from.map(key), clk_);
   }
   [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& found) override {
     m_.fail(key, expected, found);
@@ -150,6 +152,7 @@ class MapReader final : public controllers::ParamReader {
   static Bounds bounds(const controllers::Range& r) { return {r.lo, r.hi, r.lo_open, r.hi_open}; }
   Map m_;
   const TickClock& clk_;
+  Map* fallback_;
 };
 
 /// Case keys: the case's own value, else case_defaults', else the built-in default.
@@ -162,30 +165,20 @@ struct CaseReader {
   double num(const std::string& k, double def, Bounds b) { return src(k).num(k, def, b); }
 };
 
-/// The response-test keys: amplitude, pulse width, when the input starts and when control
-/// comes back on, and the M-sequence's register.
-void load_response(CaseReader& r, CaseSpec& s, const TickClock& clk) {
-  Map& c = r.c;
-  s.amplitude_rad = c.num("amplitude_deg", Bounds::closed(-30.0, 30.0)) * units::kRadPerDeg;
-  if (s.amplitude_rad == 0) c.fail("amplitude_deg", "a nonzero amplitude", "0");
-  s.pulse_width_s = c.num("pulse_width_s", Bounds::positive());
-  whole_ticks(c, "pulse_width_s", s.pulse_width_s, clk, clk.tick_s);
+/// The response-test keys: the signal's own (its reader's), then when the input starts and when
+/// control comes back on.
+void load_response(CaseReader& r, CaseSpec& s, const controllers::InputType& type, const TickClock& clk) {
+  MapReader keys(r.c, clk, r.defaults);
+  s.signal = type.read(keys);
   s.input_start_s = r.num("input_start_s", Bounds::nonnegative());
   whole_ticks(r.src("input_start_s"), "input_start_s", s.input_start_s, clk);
   s.reengage_after_s = r.num("reengage_after_s", Bounds::nonnegative());
   whole_ticks(r.src("reengage_after_s"), "reengage_after_s", s.reengage_after_s, clk);
-  if (s.input == InputKind::mseq) {
-    Map mm = r.src("mseq").map("mseq");
-    s.mseq.register_bits = static_cast<int>(mm.integer("register_bits", 2, 20));
-    s.mseq.initial_state = static_cast<std::uint32_t>(
-        mm.integer("initial_state", 1, (std::int64_t{1} << s.mseq.register_bits) - 1));
-    mm.done();
-  }
 }
 
 /// Control OFF / ON times; OFF must come before a response test's input.
 void load_sas_times(CaseReader& r, CaseSpec& s, bool response, const TickClock& clk) {
-  if (r.has("sas_off_s") && s.input != InputKind::alpha_sweep) {
+  if (r.has("sas_off_s") && s.input != "alpha_sweep") {
     s.sas_off_s = r.num("sas_off_s", Bounds::nonnegative());
     whole_ticks(r.src("sas_off_s"), "sas_off_s", *s.sas_off_s, clk);
     if (response && *s.sas_off_s > s.input_start_s)
@@ -218,22 +211,27 @@ CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::strin
     c.fail("id", "a case id without spaces, slashes, commas or wildcards (e.g. 19-03)", "\"" + s.id + "\"");
   if (!ids.insert(s.id).second) c.fail("id", "a case id not used by another case", "\"" + s.id + "\" again");
   s.table4_id = c.str("table4", "#" + s.id);
-  const std::string input = c.choice("input", {"doublet", "3211", "mseq", "hold", "alpha_sweep"});
-  s.input = input == "doublet" ? InputKind::doublet : input == "3211" ? InputKind::s3211
-          : input == "mseq" ? InputKind::mseq : input == "hold" ? InputKind::hold : InputKind::alpha_sweep;
-  const bool response = s.input == InputKind::doublet || s.input == InputKind::s3211 || s.input == InputKind::mseq;
+  // A response test names a signal (controllers::input_types()); hold and alpha_sweep are static.
+  std::vector<std::string> inputs;
+  for (const auto& t : controllers::input_types()) inputs.push_back(t.name);
+  inputs.insert(inputs.end(), {"hold", "alpha_sweep"});
+  s.input = c.choice("input", inputs);
+  const controllers::InputType* signal = nullptr;
+  for (const auto& t : controllers::input_types())
+    if (s.input == t.name) signal = &t;
+  const bool response = signal != nullptr;
   const std::string surf = c.choice("surface", response ? "" : "none", {"elevator", "aileron", "rudder", "none"});
   if (surf.empty()) c.fail("surface", "elevator, aileron or rudder for a response test", "nothing");
-  s.surface = surf == "elevator" ? SurfaceSel::elevator : surf == "aileron" ? SurfaceSel::aileron
-            : surf == "rudder" ? SurfaceSel::rudder : SurfaceSel::none;
-  if (response && s.surface == SurfaceSel::none) c.fail("surface", "elevator, aileron or rudder for a response test", "none");
+  if (surf != "none")
+    s.surface = surf == "elevator" ? models::kElevator : surf == "aileron" ? models::kAileron : models::kRudder;
+  if (response && !s.surface) c.fail("surface", "elevator, aileron or rudder for a response test", "none");
   const TickClock& clk = sc.clock;
   s.wind_mps = r.num("wind_mps", Bounds::open(0.0, 100.0));
   s.duration_s = r.num("duration_s", Bounds::positive());
   whole_ticks(r.src("duration_s"), "duration_s", s.duration_s, clk);
-  if (response) load_response(r, s, clk);
+  if (response) load_response(r, s, *signal, clk);
   load_sas_times(r, s, response, clk);
-  if (s.input == InputKind::alpha_sweep) load_ramp(c, s, clk);
+  if (s.input == "alpha_sweep") load_ramp(c, s, clk);
   else s.wind_end_mps = s.wind_mps;
   c.done();
   return s;
@@ -398,7 +396,10 @@ void load_cases(Map& r, Scenario& sc) {
   if (sc.cases.empty()) r.fail("cases", "at least one case", "an empty list");
   if (defaults) {
     // Keys only the response tests use may go unread when every case overrides them.
-    for (const char* k : {"wind_mps", "duration_s", "sas_off_s", "input_start_s", "reengage_after_s", "mseq"})
+    std::vector<std::string> keys = {"wind_mps", "duration_s", "sas_off_s", "input_start_s", "reengage_after_s"};
+    for (const auto& t : controllers::input_types())
+      if (t.section) keys.push_back(t.section);
+    for (const auto& k : keys)
       if (defaults->has(k)) defaults->consume(k);
     defaults->done();
   }
@@ -470,23 +471,12 @@ const char* to_string(FaultKind k) {
   return "?";
 }
 
-const char* to_string(SurfaceSel s) {
-  switch (s) {
-    case SurfaceSel::none: return "none";
-    case SurfaceSel::elevator: return "elevator";
-    case SurfaceSel::aileron: return "aileron";
-    case SurfaceSel::rudder: return "rudder";
-  }
-  return "?";
-}
-
-const char* to_string(InputKind k) {
-  switch (k) {
-    case InputKind::doublet: return "doublet";
-    case InputKind::s3211: return "3211";
-    case InputKind::mseq: return "mseq";
-    case InputKind::hold: return "hold";
-    case InputKind::alpha_sweep: return "alpha_sweep";
+const char* to_string(std::optional<models::Surface> s) {
+  if (!s) return "none";
+  switch (*s) {
+    case models::kElevator: return "elevator";
+    case models::kAileron: return "aileron";
+    case models::kRudder: return "rudder";
   }
   return "?";
 }

@@ -26,8 +26,18 @@ Tick ticks(double seconds) {
   return out;
 }
 
-InputParams make(InputShape shape, double amplitude_deg, double width_s, double start_s) {
-  InputParams p;
+enum class Shape { doublet, s3211, mseq };
+
+struct Params {
+  Shape shape = Shape::doublet;
+  double amplitude_rad = 0;
+  Tick pulse_ticks = 0;
+  Tick start_tick = 0;
+  MseqParams mseq;
+};
+
+Params make(Shape shape, double amplitude_deg, double width_s, double start_s) {
+  Params p;
   p.shape = shape;
   p.amplitude_rad = amplitude_deg * kDeg;
   p.pulse_ticks = ticks(width_s);
@@ -35,12 +45,21 @@ InputParams make(InputShape shape, double amplitude_deg, double width_s, double 
   return p;
 }
 
+/// The signal as the engine places it on the run's clock (pulse width in s at 1 µs ticks).
+ScheduledInput build(const Params& p) {
+  const std::vector<PulseRun> runs = p.shape == Shape::doublet ? doublet_runs()
+                                   : p.shape == Shape::s3211   ? s3211_runs()
+                                                               : mseq_runs(p.mseq);
+  return ScheduledInput(std::make_shared<PulseTrain>(runs, p.amplitude_rad, p.pulse_ticks, p.pulse_ticks * 1e-6),
+                        p.start_tick);
+}
+
 // --- doublet and 3211 -------------------------------------------------------------------------
 
-TEST(TestSignal, DoubletCase19_01) {
+TEST(InputSignal, DoubletCase19_01) {
   // #19-01: elevator doublet, A = +4 deg, w = 0.55 s = 550000 ticks; start 0.9 s = 900000 ticks
   // (the start of fig. 18). Hand: +4 deg on [0.90, 1.45), −4 deg on [1.45, 2.00), 0 from 2.00 s.
-  const TestSignal s(make(InputShape::doublet, 4.0, 0.55, 0.9));
+  const ScheduledInput s = build(make(Shape::doublet, 4.0, 0.55, 0.9));
   EXPECT_EQ(s.edge_ticks(), (std::vector<Tick>{900000, 1450000, 2000000}));
   EXPECT_EQ(s.end_tick(), 2000000);
   EXPECT_EQ(s.value(0), 0.0);
@@ -53,10 +72,10 @@ TEST(TestSignal, DoubletCase19_01) {
   EXPECT_EQ(s.value(5000000), 0.0);
 }
 
-TEST(TestSignal, NegativeDoubletCase20_01StartsWithTheNegativePulse) {
+TEST(InputSignal, NegativeDoubletCase20_01StartsWithTheNegativePulse) {
   // #20-01: rudder doublet, A = −2 deg, w = 0.44 s = 440000 ticks, start 0 (assumed).
   // Hand: −2 deg on [0, 0.44), +2 deg on [0.44, 0.88), 0 from 0.88 s.
-  const TestSignal s(make(InputShape::doublet, -2.0, 0.44, 0.0));
+  const ScheduledInput s = build(make(Shape::doublet, -2.0, 0.44, 0.0));
   EXPECT_EQ(s.edge_ticks(), (std::vector<Tick>{0, 440000, 880000}));
   EXPECT_EQ(s.value(0), -2.0 * kDeg);
   EXPECT_EQ(s.value(439999), -2.0 * kDeg);
@@ -65,11 +84,10 @@ TEST(TestSignal, NegativeDoubletCase20_01StartsWithTheNegativePulse) {
   EXPECT_EQ(s.value(-1), 0.0);
 }
 
-TEST(TestSignal, S3211Case19_03AsInFig18) {
+TEST(InputSignal, S3211Case19_03AsInFig18) {
   // #19-03 / fig. 18: elevator 3211, A = 3 deg, w = 0.30 s = 300000 ticks, start 0.9 s.
   // Hand: +3 on [0.9, 1.8) (3w), −3 on [1.8, 2.4) (2w), +3 on [2.4, 2.7) (w), −3 on [2.7, 3.0) (w).
-  const TestSignal s(make(InputShape::s3211, 3.0, 0.30, 0.9));
-  EXPECT_EQ(s.params().pulse_ticks, 300000);
+  const ScheduledInput s = build(make(Shape::s3211, 3.0, 0.30, 0.9));
   EXPECT_EQ(s.edge_ticks(), (std::vector<Tick>{900000, 1800000, 2400000, 2700000, 3000000}));
   EXPECT_EQ(s.end_tick(), 3000000);
   const double a = 3.0 * kDeg;
@@ -85,10 +103,10 @@ TEST(TestSignal, S3211Case19_03AsInFig18) {
   EXPECT_EQ(s.value(3000000), 0.0);
 }
 
-TEST(TestSignal, S3211Case20_03Durations) {
+TEST(InputSignal, S3211Case20_03Durations) {
   // #20-03: rudder 3211, A = 1.5 deg, w = 0.22 s = 220000 ticks, start 0.5 s (assumed).
   // Hand: durations 3w = 660000, 2w = 440000, w = 220000, w = 220000 ticks; total 7w = 1.54 s.
-  const TestSignal s(make(InputShape::s3211, 1.5, 0.22, 0.5));
+  const ScheduledInput s = build(make(Shape::s3211, 1.5, 0.22, 0.5));
   const auto& e = s.edge_ticks();
   ASSERT_EQ(e.size(), 5u);
   EXPECT_EQ(e[0], 500000);
@@ -99,26 +117,26 @@ TEST(TestSignal, S3211Case20_03Durations) {
   EXPECT_EQ(s.end_tick(), 500000 + 1540000);
 }
 
-TEST(TestSignal, NegativeAmplitudeFlipsTheWholeSignal) {
+TEST(InputSignal, NegativeAmplitudeFlipsTheWholeSignal) {
   // #19-04 is #19-03 with A = −3 deg: same edges, every level negated (Table 4, fig. 17).
-  const TestSignal pos(make(InputShape::s3211, 3.0, 0.30, 0.9));
-  const TestSignal neg(make(InputShape::s3211, -3.0, 0.30, 0.9));
+  const ScheduledInput pos = build(make(Shape::s3211, 3.0, 0.30, 0.9));
+  const ScheduledInput neg = build(make(Shape::s3211, -3.0, 0.30, 0.9));
   EXPECT_EQ(neg.edge_ticks(), pos.edge_ticks());
   EXPECT_EQ(neg.value(900000), -3.0 * kDeg);  // starts with the negative 3w pulse
   for (Tick t = 0; t <= 3100000; t += 1000) EXPECT_EQ(neg.value(t), -pos.value(t)) << "t = " << t;
 
   // Same for the M-sequence of #19-06 against #19-05.
-  InputParams p = make(InputShape::mseq, 2.0, 0.20, 0.0);
-  const TestSignal mpos(p);
+  Params p = make(Shape::mseq, 2.0, 0.20, 0.0);
+  const ScheduledInput mpos = build(p);
   p.amplitude_rad = -p.amplitude_rad;
-  const TestSignal mneg(p);
+  const ScheduledInput mneg = build(p);
   EXPECT_EQ(mneg.edge_ticks(), mpos.edge_ticks());
   for (Tick t = 0; t <= mpos.end_tick(); t += 50000) EXPECT_EQ(mneg.value(t), -mpos.value(t));
 }
 
 // --- M-sequence input -------------------------------------------------------------------------
 
-TEST(TestSignal, MseqThreeBitsByHand) {
+TEST(InputSignal, MseqThreeBitsByHand) {
   // n = 3, p(x) = x^3 + x^2 + 1 ⇒ recurrence a_{i+3} = a_{i+2} ⊕ a_i. initial_state = 1 puts
   // (a0, a1, a2) = (1, 0, 0). Then a3 = 0⊕1 = 1, a4 = a3⊕a1 = 1, a5 = a4⊕a2 = 1, a6 = a5⊕a3 = 0,
   // and a7 = a6⊕a4 = 1 = a0: one period is 1 0 0 1 1 1 0.
@@ -129,9 +147,9 @@ TEST(TestSignal, MseqThreeBitsByHand) {
 
   // #19-05 levels: A = 2 deg, w = 0.2 s = 200000 ticks, start 0. Runs 1 | 00 | 111 | 0 give
   // edges at 0, 1w, 3w, 6w and the end at 7w, levels +A, −A, +A, −A.
-  InputParams p = make(InputShape::mseq, 2.0, 0.20, 0.0);
+  Params p = make(Shape::mseq, 2.0, 0.20, 0.0);
   p.mseq = m;
-  const TestSignal s(p);
+  const ScheduledInput s = build(p);
   EXPECT_EQ(s.edge_ticks(), (std::vector<Tick>{0, 200000, 600000, 1200000, 1400000}));
   EXPECT_EQ(s.value(0), 2.0 * kDeg);
   EXPECT_EQ(s.value(200000), -2.0 * kDeg);
@@ -141,9 +159,9 @@ TEST(TestSignal, MseqThreeBitsByHand) {
   EXPECT_EQ(s.value(1400000), 0.0);
 }
 
-TEST(TestSignal, MseqEachBitIsOnePulseWidth) {
+TEST(InputSignal, MseqEachBitIsOnePulseWidth) {
   // #19-05 with the default 5-bit register: 31 bits of 0.2 s = 6.2 s after start 0.9 s.
-  const TestSignal s(make(InputShape::mseq, 2.0, 0.20, 0.9));
+  const ScheduledInput s = build(make(Shape::mseq, 2.0, 0.20, 0.9));
   const std::vector<std::uint8_t> bits = mseq_bits(MseqParams{});
   ASSERT_EQ(bits.size(), 31u);
   const Tick w = 200000, t0 = 900000;
@@ -363,42 +381,42 @@ TEST(MseqBits, OtherInitialStatesGiveCyclicShifts) {
 
 // --- validation -------------------------------------------------------------------------------
 
-TEST(TestSignal, RejectsInvalidParameters) {
-  const InputParams good = make(InputShape::doublet, 4.0, 0.55, 0.9);
-  EXPECT_NO_THROW(TestSignal{good});
+TEST(InputSignal, RejectsInvalidParameters) {
+  const Params good = make(Shape::doublet, 4.0, 0.55, 0.9);
+  EXPECT_NO_THROW(build(good));
 
-  InputParams p = good;
+  Params p = good;
   p.pulse_ticks = 0;
-  EXPECT_THROW(TestSignal{p}, std::invalid_argument);
+  EXPECT_THROW(build(p), std::invalid_argument);
   p.pulse_ticks = -5;
-  EXPECT_THROW(TestSignal{p}, std::invalid_argument);
+  EXPECT_THROW(build(p), std::invalid_argument);
 
   p = good;
   p.amplitude_rad = 0.0;
-  EXPECT_THROW(TestSignal{p}, std::invalid_argument);
+  EXPECT_THROW(build(p), std::invalid_argument);
   p.amplitude_rad = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THROW(TestSignal{p}, std::invalid_argument);
+  EXPECT_THROW(build(p), std::invalid_argument);
 
   p = good;
   p.start_tick = -1;
-  EXPECT_THROW(TestSignal{p}, std::invalid_argument);
+  EXPECT_THROW(build(p), std::invalid_argument);
 
   p = good;  // 7 w past a start near the end of the tick range overflows
-  p.shape = InputShape::s3211;
+  p.shape = Shape::s3211;
   p.start_tick = std::numeric_limits<Tick>::max() - 10;
-  EXPECT_THROW(TestSignal{p}, std::invalid_argument);
+  EXPECT_THROW(build(p), std::invalid_argument);
 
   p = good;
-  p.shape = InputShape::mseq;
+  p.shape = Shape::mseq;
   for (int n : {0, 1, 32, 100, -3}) {
     p.mseq.register_bits = n;
-    EXPECT_THROW(TestSignal{p}, std::invalid_argument) << "n = " << n;
+    EXPECT_THROW(build(p), std::invalid_argument) << "n = " << n;
     EXPECT_THROW(mseq_bits(p.mseq), std::invalid_argument) << "n = " << n;
     EXPECT_THROW(mseq_polynomial(n), std::invalid_argument) << "n = " << n;
   }
   p.mseq.register_bits = 5;
   p.mseq.initial_state = 0;
-  EXPECT_THROW(TestSignal{p}, std::invalid_argument);
+  EXPECT_THROW(build(p), std::invalid_argument);
   EXPECT_THROW(mseq_bits(p.mseq), std::invalid_argument);
   p.mseq.initial_state = 32;  // = 2^5: does not fit 5 bits
   EXPECT_THROW(mseq_bits(p.mseq), std::invalid_argument);
@@ -406,37 +424,38 @@ TEST(TestSignal, RejectsInvalidParameters) {
   EXPECT_NO_THROW(mseq_bits(p.mseq));
 }
 
-TEST(TestSignal, RejectionMessageNamesTheField) {
-  InputParams p = make(InputShape::mseq, 2.0, 0.2, 0.0);
+TEST(InputSignal, RejectionMessageNamesTheField) {
+  Params p = make(Shape::mseq, 2.0, 0.2, 0.0);
   p.mseq.register_bits = 32;
   try {
-    TestSignal s(p);
+    const ScheduledInput s = build(p);
+    (void)s;
     FAIL() << "no exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("register_bits"), std::string::npos) << e.what();
   }
-  p = make(InputShape::doublet, 2.0, 0.2, 0.0);
+  p = make(Shape::doublet, 2.0, 0.2, 0.0);
   p.pulse_ticks = 0;
   try {
-    TestSignal s(p);
+    const ScheduledInput s = build(p);
+    (void)s;
     FAIL() << "no exception";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("pulse_ticks"), std::string::npos) << e.what();
   }
 }
 
-TEST(InputShape, NamesRoundTrip) {
-  EXPECT_STREQ(to_string(InputShape::doublet), "doublet");
-  EXPECT_STREQ(to_string(InputShape::s3211), "3211");
-  EXPECT_STREQ(to_string(InputShape::mseq), "mseq");
-  for (InputShape s : {InputShape::doublet, InputShape::s3211, InputShape::mseq}) {
-    InputShape back = InputShape::doublet;
-    EXPECT_TRUE(parse_input_shape(to_string(s), back));
-    EXPECT_EQ(back, s);
-  }
-  InputShape untouched = InputShape::mseq;
-  EXPECT_FALSE(parse_input_shape("M-sequence", untouched));
-  EXPECT_EQ(untouched, InputShape::mseq);
+TEST(InputTypes, NamesInTheConfigOrder) {
+  // The config's `input:` names, as the loader's error message lists them; only the m-sequence
+  // has a section of its own (mseq:, which case_defaults may supply).
+  const auto& t = input_types();
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_STREQ(t[0].name, "doublet");
+  EXPECT_STREQ(t[1].name, "3211");
+  EXPECT_STREQ(t[2].name, "mseq");
+  EXPECT_EQ(t[0].section, nullptr);
+  EXPECT_EQ(t[1].section, nullptr);
+  EXPECT_STREQ(t[2].section, "mseq");
 }
 
 }  // namespace

@@ -41,13 +41,14 @@ const CaseSpec& find_case(const Scenario& sc, const std::string& id) {
 }
 
 /// A doublet on one surface with the SAS either on throughout or off from the start.
-Rows fly_doublet(Scenario sc, SurfaceSel surface, bool sas_off, const char* rate) {
+Rows fly_doublet(Scenario sc, models::Surface surface, bool sas_off, const char* rate) {
   sc.tunnel.turbulence.intensity = 0;  // a clean perturbation: the input alone
   sc.envelope.guard_fraction = 1.0;    // never re-engage early
   CaseSpec c = find_case(sc, "19-01");
   c.surface = surface;
-  c.amplitude_rad = 1.0 * M_PI / 180;
-  c.pulse_width_s = 0.2;
+  Tick w = 0;
+  EXPECT_TRUE(sc.clock.to_ticks(0.2, w));  // 0.2 s: whole ticks
+  c.signal = std::make_shared<controllers::PulseTrain>(controllers::doublet_runs(), 1.0 * M_PI / 180, w, 0.2);
   c.duration_s = 12;
   c.sas_off_s.reset();
   if (sas_off) { c.sas_off_s = 0.0; c.reengage_after_s = 100; }
@@ -65,8 +66,8 @@ TEST(Simulation, PerturbationDecaysWithSasOnAndNotWithItOff) {
   // by at least e^(-0.2·2π·0.5·8) ≈ 0.007, so 10 % is a loose bound. With it off some mode is
   // unstable or has damping < 0.05, so its response after 8 s is still a sizeable fraction.
   {
-    const Rows on = fly_doublet(sc, SurfaceSel::elevator, false, "q_deg_s");
-    const Rows off = fly_doublet(sc, SurfaceSel::elevator, true, "q_deg_s");
+    const Rows on = fly_doublet(sc, models::kElevator, false, "q_deg_s");
+    const Rows off = fly_doublet(sc, models::kElevator, true, "q_deg_s");
     const double on_early = on.rms("q_deg_s", 0.9, 3.0), on_late = on.rms("q_deg_s", 9.0, 12.0);
     const double off_early = off.rms("q_deg_s", 0.9, 3.0), off_late = off.rms("q_deg_s", 9.0, 12.0);
     EXPECT_LT(on_late, 0.1 * on_early) << "SAS on: " << on_early << " -> " << on_late;
@@ -76,7 +77,7 @@ TEST(Simulation, PerturbationDecaysWithSasOnAndNotWithItOff) {
     // Lateral-directional: with the SAS off the default airframe is stable (README "SAS design":
     // the unstable governed mode is heave-pitch), so only the SAS-on decay is asserted: governed
     // lateral modes have damping >= 0.28, the yaw response after 8 s is well below 10 %.
-    const Rows on = fly_doublet(sc, SurfaceSel::rudder, false, "r_deg_s");
+    const Rows on = fly_doublet(sc, models::kRudder, false, "r_deg_s");
     const double on_ratio = on.rms("r_deg_s", 9.0, 12.0) / on.rms("r_deg_s", 0.9, 3.0);
     EXPECT_LT(on_ratio, 0.1) << "yaw-rate decay, SAS on";
   }

@@ -400,9 +400,11 @@ TEST(LinearVsNonlinear, LeastDampedGovernedModeFromASimulatedDoublet) {
   ASSERT_EQ(cs.wind_mps, V);
   cs.sas_off_s.reset();  // SAS on throughout
   cs.sas_on_s.reset();
-  cs.surface = yaw ? SurfaceSel::rudder : SurfaceSel::elevator;
-  cs.amplitude_rad = 0.2 * kDeg;
-  cs.pulse_width_s = 0.1;
+  cs.surface = yaw ? models::kRudder : models::kElevator;
+  const double amplitude_rad = 0.2 * kDeg, pulse_width_s = 0.1;
+  Tick w = 0;
+  ASSERT_TRUE(sc.clock.to_ticks(pulse_width_s, w));
+  cs.signal = std::make_shared<controllers::PulseTrain>(controllers::doublet_runs(), amplitude_rad, w, pulse_width_s);
   cs.duration_s = 12;
   Rows rows;
   const RunResult res = simulate(sc, cs, sc.imus.at("ideal"), 1, &rows);
@@ -411,7 +413,7 @@ TEST(LinearVsNonlinear, LeastDampedGovernedModeFromASimulatedDoublet) {
   // The free response starts when the doublet ends (input_start + 2 w = 1.1 s); the fit starts
   // 0.4 s later, when the servo lags (−44 1/s closed loop) have decayed by e^−17. Samples every
   // 50 ms (20 Hz, far above the 0.85 Hz of the fastest mode left) to 12 s.
-  const double t_end_input = cs.input_start_s + 2 * cs.pulse_width_s, t0 = t_end_input + 0.4, dt = 0.05;
+  const double t_end_input = cs.input_start_s + 2 * pulse_width_s, t0 = t_end_input + 0.4, dt = 0.05;
   const std::size_t it = rows.idx("t_s"), iy = rows.idx(column);
   std::vector<double> y_nl;
   for (const auto& r : rows.rows) {
@@ -449,8 +451,8 @@ TEST(LinearVsNonlinear, LeastDampedGovernedModeFromASimulatedDoublet) {
       const double kk = (t - t0) / dt;
       if (kk > -1e-6 && std::fabs(kk - std::round(kk)) < 1e-6) y_lin.push_back((p.lm.C.row(out) * x.head(kN))(0) / kDeg);
       const double u = t + 1e-9 < cs.input_start_s ? 0
-                       : t + 1e-9 < cs.input_start_s + cs.pulse_width_s ? cs.amplitude_rad
-                       : t + 1e-9 < t_end_input ? -cs.amplitude_rad : 0;
+                       : t + 1e-9 < cs.input_start_s + pulse_width_s ? amplitude_rad
+                       : t + 1e-9 < t_end_input ? -amplitude_rad : 0;
       x = Ed.topLeftCorner(n, n) * x + Ed.topRightCorner(n, 1) * u;
     }
   }

@@ -17,18 +17,18 @@ const std::string kDefault = WTSIM_SOURCE_DIR "/config/table4.yaml";
 
 TEST(DefaultConfig, EveryTable4CaseWithTheMemosAmplitudeAndWidth) {
   // SEED-DIGEST.md section 7, transcribed independently of config/table4.yaml.
-  const std::map<std::string, std::tuple<SurfaceSel, InputKind, double, double>> table4 = {
-      {"19-01", {SurfaceSel::elevator, InputKind::doublet, 4.0, 0.55}}, {"19-02", {SurfaceSel::elevator, InputKind::doublet, -4.0, 0.55}},
-      {"23-01", {SurfaceSel::elevator, InputKind::doublet, 4.0, 0.55}}, {"19-03", {SurfaceSel::elevator, InputKind::s3211, 3.0, 0.30}},
-      {"19-04", {SurfaceSel::elevator, InputKind::s3211, -3.0, 0.30}}, {"23-02", {SurfaceSel::elevator, InputKind::s3211, 3.0, 0.30}},
-      {"19-05", {SurfaceSel::elevator, InputKind::mseq, 2.0, 0.20}}, {"19-06", {SurfaceSel::elevator, InputKind::mseq, -2.0, 0.20}},
-      {"20-09", {SurfaceSel::elevator, InputKind::mseq, 2.0, 0.20}}, {"23-03", {SurfaceSel::elevator, InputKind::mseq, 2.0, 0.20}},
-      {"20-01", {SurfaceSel::rudder, InputKind::doublet, -2.0, 0.44}}, {"20-02", {SurfaceSel::rudder, InputKind::doublet, 2.0, 0.44}},
-      {"23-04", {SurfaceSel::rudder, InputKind::doublet, -2.0, 0.44}}, {"20-03", {SurfaceSel::rudder, InputKind::s3211, 1.5, 0.22}},
-      {"20-04", {SurfaceSel::rudder, InputKind::s3211, -1.5, 0.22}}, {"20-05", {SurfaceSel::rudder, InputKind::s3211, 1.5, 0.22}},
-      {"20-06", {SurfaceSel::rudder, InputKind::s3211, -1.5, 0.22}}, {"23-05", {SurfaceSel::rudder, InputKind::s3211, 1.5, 0.22}},
-      {"23-06", {SurfaceSel::rudder, InputKind::mseq, 1.5, 0.22}}, {"20-07", {SurfaceSel::aileron, InputKind::doublet, 2.0, 0.22}},
-      {"20-08", {SurfaceSel::aileron, InputKind::doublet, -2.0, 0.22}}};
+  const std::map<std::string, std::tuple<models::Surface, std::string, double, double>> table4 = {
+      {"19-01", {models::kElevator, "doublet", 4.0, 0.55}}, {"19-02", {models::kElevator, "doublet", -4.0, 0.55}},
+      {"23-01", {models::kElevator, "doublet", 4.0, 0.55}}, {"19-03", {models::kElevator, "3211", 3.0, 0.30}},
+      {"19-04", {models::kElevator, "3211", -3.0, 0.30}}, {"23-02", {models::kElevator, "3211", 3.0, 0.30}},
+      {"19-05", {models::kElevator, "mseq", 2.0, 0.20}}, {"19-06", {models::kElevator, "mseq", -2.0, 0.20}},
+      {"20-09", {models::kElevator, "mseq", 2.0, 0.20}}, {"23-03", {models::kElevator, "mseq", 2.0, 0.20}},
+      {"20-01", {models::kRudder, "doublet", -2.0, 0.44}}, {"20-02", {models::kRudder, "doublet", 2.0, 0.44}},
+      {"23-04", {models::kRudder, "doublet", -2.0, 0.44}}, {"20-03", {models::kRudder, "3211", 1.5, 0.22}},
+      {"20-04", {models::kRudder, "3211", -1.5, 0.22}}, {"20-05", {models::kRudder, "3211", 1.5, 0.22}},
+      {"20-06", {models::kRudder, "3211", -1.5, 0.22}}, {"23-05", {models::kRudder, "3211", 1.5, 0.22}},
+      {"23-06", {models::kRudder, "mseq", 1.5, 0.22}}, {"20-07", {models::kAileron, "doublet", 2.0, 0.22}},
+      {"20-08", {models::kAileron, "doublet", -2.0, 0.22}}};
   const Scenario sc = load_scenario(kDefault);
   std::map<std::string, const CaseSpec*> by_id;
   for (const auto& c : sc.cases) by_id[c.id] = &c;
@@ -38,8 +38,9 @@ TEST(DefaultConfig, EveryTable4CaseWithTheMemosAmplitudeAndWidth) {
     const CaseSpec& c = *by_id[id];
     EXPECT_EQ(c.surface, std::get<0>(want)) << id;
     EXPECT_EQ(c.input, std::get<1>(want)) << id;
-    EXPECT_NEAR(c.amplitude_rad * 180 / M_PI, std::get<2>(want), 1e-12) << id;
-    EXPECT_NEAR(c.pulse_width_s, std::get<3>(want), 1e-12) << id;
+    ASSERT_NE(c.signal, nullptr) << id;
+    EXPECT_NEAR(c.signal->amplitude_rad() * 180 / M_PI, std::get<2>(want), 1e-12) << id;
+    EXPECT_NEAR(c.signal->pulse_width_s(), std::get<3>(want), 1e-12) << id;
   }
   for (const char* id : {"21-1", "21-2", "21-3"}) ASSERT_TRUE(by_id.count(id)) << id;
   EXPECT_NEAR(by_id["21-1"]->wind_mps, 30.0, 1e-12);
@@ -47,7 +48,7 @@ TEST(DefaultConfig, EveryTable4CaseWithTheMemosAmplitudeAndWidth) {
   EXPECT_NEAR(by_id["21-3"]->wind_mps, 40.0, 1e-12);
   for (const char* id : {"21-4", "22-1", "22-2"}) {
     ASSERT_TRUE(by_id.count(id)) << id;
-    EXPECT_EQ(by_id[id]->input, InputKind::alpha_sweep);
+    EXPECT_EQ(by_id[id]->input, "alpha_sweep");
     EXPECT_NEAR(by_id[id]->wind_mps, 40.4, 1e-12);
     EXPECT_NEAR(by_id[id]->wind_end_mps, 30.0, 1e-12);
   }
