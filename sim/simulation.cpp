@@ -109,15 +109,7 @@ Tick to_ticks_or_throw(const TickClock& c, double s, const char* what) {
   return t;
 }
 
-int surface_index(SurfaceSel s) {
-  switch (s) {
-    case SurfaceSel::elevator: return models::kElevator;
-    case SurfaceSel::aileron: return models::kAileron;
-    case SurfaceSel::rudder: return models::kRudder;
-    case SurfaceSel::none: return -1;
-  }
-  return -1;
-}
+int surface_index(const std::optional<models::Surface>& s) { return s ? static_cast<int>(*s) : -1; }
 
 /// Turbulence: each component a first-order Gauss-Markov process, σ = intensity·V, τ = L/V,
 /// sampled every update_s by its exact discretisation g' = φ g + σ √(1−φ²) n, φ = e^(−Δt/τ),
@@ -231,18 +223,8 @@ RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::Suit
     for (const auto& [p, phase] : suite.event_periods()) sensor_events.push_back({p, phase});
 
     const int surf = surface_index(cs.surface);
-    std::optional<controllers::TestSignal> signal;
-    if (cs.input == InputKind::doublet || cs.input == InputKind::s3211 || cs.input == InputKind::mseq) {
-      controllers::InputParams ip;
-      ip.shape = cs.input == InputKind::doublet ? controllers::InputShape::doublet
-               : cs.input == InputKind::s3211   ? controllers::InputShape::s3211
-                                                : controllers::InputShape::mseq;
-      ip.amplitude_rad = cs.amplitude_rad;
-      ip.pulse_ticks = to_ticks_or_throw(clk, cs.pulse_width_s, "pulse_width_s");
-      ip.start_tick = to_ticks_or_throw(clk, cs.input_start_s, "input_start_s");
-      ip.mseq = cs.mseq;
-      signal.emplace(ip);
-    }
+    std::optional<controllers::ScheduledInput> signal;
+    if (cs.signal) signal.emplace(cs.signal, to_ticks_or_throw(clk, cs.input_start_s, "input_start_s"));
     std::vector<Tick> oneoff;  // ticks where something switches
     Tick off_tick = -1, on_tick = -1, ramp0 = -1, ramp1 = -1;
     if (cs.sas_off_s) { off_tick = to_ticks_or_throw(clk, *cs.sas_off_s, "sas_off_s"); oneoff.push_back(off_tick); }
@@ -270,22 +252,20 @@ RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::Suit
     PlantSystem sys(sc.plant, faults, deadline);
     sys.inputs.surface_cmd = tr.surfaces;
     sys.inputs.wind_mps = cs.wind_mps;
-    controllers::SasReference ref;
-    ref.schedule.push_back({cs.wind_mps, tr.surfaces, tr.euler(1)});
+    controllers::TrimSchedule ref;
+    ref.points.push_back({cs.wind_mps, tr.surfaces, tr.euler(1)});
     if (cs.wind_end_mps != cs.wind_mps) {
       // Trim schedule over the sweep: 1 m/s apart is far finer than the trim curve's curvature.
       const int n = std::max(2, static_cast<int>(std::ceil(std::fabs(cs.wind_end_mps - cs.wind_mps))) + 1);
       for (int i = 1; i < n; ++i) {
         const double V = cs.wind_mps + (cs.wind_end_mps - cs.wind_mps) * i / (n - 1);
         const TrimResult ti = trim(sc, V);
-        ref.schedule.push_back({V, ti.surfaces, ti.euler(1)});
+        ref.points.push_back({V, ti.surfaces, ti.euler(1)});
       }
-      std::sort(ref.schedule.begin(), ref.schedule.end(),
+      std::sort(ref.points.begin(), ref.points.end(),
                 [](const auto& a, const auto& b) { return a.wind_mps < b.wind_mps; });
     }
-    ref.psi_ref = 0;
-    ref.p_ref_T = Eigen::Vector3d(0, 0, 0);
-    controllers::SasState sas_state;
+    controllers::LawState law_state = sc.law->initial_state();
     bool sas_on = true;
     Eigen::Vector3d computer_out = tr.surfaces;  // held D/A output of the control computer
     std::deque<std::pair<Tick, Eigen::Vector3d>> pending;  // outputs waiting for the computation delay
@@ -384,7 +364,7 @@ RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::Suit
         if (throw_fault && t_now >= throw_fault->at_s)
           throw std::runtime_error("injected fault: the control law threw at t=" + std::to_string(t_now) + " s");
         // With the SAS off the computer holds the trim deflections of the record's start.
-        const Eigen::Vector3d cmd = sas_on ? controllers::sas_step(sc.sas, ref, sas_state, suite.read(), wind_at(k), dt_control)
+        const Eigen::Vector3d cmd = sas_on ? sc.law->step(ref, law_state, suite.read(), wind_at(k), dt_control)
                                            : tr.surfaces;
         if (delay_ticks == 0) computer_out = cmd;
         else pending.emplace_back(k + delay_ticks, cmd);

@@ -108,23 +108,6 @@ models::ActuatorParams load_actuator(Map m) {
   return a;
 }
 
-controllers::AxisGains load_axis(Map m) {
-  controllers::AxisGains g;
-  g.k_rate_s = m.num("k_rate_s");
-  g.k_attitude = m.num("k_attitude");
-  m.done();
-  return g;
-}
-
-controllers::PositionLoop load_position_loop(Map m) {
-  controllers::PositionLoop L;
-  L.k_p_rad_m = m.num("k_p_rad_m");
-  L.k_i_rad_m_s = m.num("k_i_rad_m_s");
-  L.cmd_limit_rad = m.num("cmd_limit_deg", Bounds::open_closed(0.0, 90.0)) * units::kRadPerDeg;
-  m.done();
-  return L;
-}
-
 std::string loaded_dir(const std::string& path) {
   const auto slash = path.find_last_of('/');
   return slash == std::string::npos ? std::string(".") : path.substr(0, slash);
@@ -142,6 +125,36 @@ Tick whole_ticks(Map& m, const std::string& key, double seconds, const TickClock
   return t;
 }
 
+/// The loader's side of controllers::ParamReader: each call is one strict Map read, so a law's or
+/// a signal's own reader gives the same messages as the loader itself.
+class MapReader final : public controllers::ParamReader {
+ public:
+  /// fallback: where map() looks when `m` lacks the key (a case's case_defaults), or nullptr.
+  MapReader(Map m, const TickClock& clk, Map* fallback = nullptr) : m_(std::move(m)), clk_(clk), fallback_(fallback) {}
+  double num(const std::string& key, const controllers::Range& r) override { return m_.num(key, bounds(r)); }
+  std::int64_t integer(const std::string& key, std::int64_t lo, std::int64_t hi) override {
+    return m_.integer(key, lo, hi);
+  }
+  controllers::Duration duration(const std::string& key, Tick min_ticks) override {
+    const double s = m_.num(key, min_ticks >= 1 ? Bounds::positive() : Bounds::nonnegative());
+    return {s, whole_ticks(m_, key, s, clk_, static_cast<double>(min_ticks) * clk_.tick_s)};
+  }
+  std::unique_ptr<controllers::ParamReader> map(const std::string& key) override {
+    Map& from = m_.has(key) || !fallback_ ? m_ : *fallback_;
+    return std::make_unique<MapReader>(from.map(key), clk_);
+  }
+  [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& found) override {
+    m_.fail(key, expected, found);
+  }
+  void done() override { m_.done(); }
+
+ private:
+  static Bounds bounds(const controllers::Range& r) { return {r.lo, r.hi, r.lo_open, r.hi_open}; }
+  Map m_;
+  const TickClock& clk_;
+  Map* fallback_;
+};
+
 /// Case keys: the case's own value, else case_defaults', else the built-in default.
 struct CaseReader {
   Map c;
@@ -152,30 +165,20 @@ struct CaseReader {
   double num(const std::string& k, double def, Bounds b) { return src(k).num(k, def, b); }
 };
 
-/// The response-test keys: amplitude, pulse width, when the input starts and when control
-/// comes back on, and the M-sequence's register.
-void load_response(CaseReader& r, CaseSpec& s, const TickClock& clk) {
-  Map& c = r.c;
-  s.amplitude_rad = c.num("amplitude_deg", Bounds::closed(-30.0, 30.0)) * units::kRadPerDeg;
-  if (s.amplitude_rad == 0) c.fail("amplitude_deg", "a nonzero amplitude", "0");
-  s.pulse_width_s = c.num("pulse_width_s", Bounds::positive());
-  whole_ticks(c, "pulse_width_s", s.pulse_width_s, clk, clk.tick_s);
+/// The response-test keys: the signal's own (its reader's), then when the input starts and when
+/// control comes back on.
+void load_response(CaseReader& r, CaseSpec& s, const controllers::InputType& type, const TickClock& clk) {
+  MapReader keys(r.c, clk, r.defaults);
+  s.signal = type.read(keys);
   s.input_start_s = r.num("input_start_s", Bounds::nonnegative());
   whole_ticks(r.src("input_start_s"), "input_start_s", s.input_start_s, clk);
   s.reengage_after_s = r.num("reengage_after_s", Bounds::nonnegative());
   whole_ticks(r.src("reengage_after_s"), "reengage_after_s", s.reengage_after_s, clk);
-  if (s.input == InputKind::mseq) {
-    Map mm = r.src("mseq").map("mseq");
-    s.mseq.register_bits = static_cast<int>(mm.integer("register_bits", 2, 20));
-    s.mseq.initial_state = static_cast<std::uint32_t>(
-        mm.integer("initial_state", 1, (std::int64_t{1} << s.mseq.register_bits) - 1));
-    mm.done();
-  }
 }
 
 /// Control OFF / ON times; OFF must come before a response test's input.
 void load_sas_times(CaseReader& r, CaseSpec& s, bool response, const TickClock& clk) {
-  if (r.has("sas_off_s") && s.input != InputKind::alpha_sweep) {
+  if (r.has("sas_off_s") && s.input != "alpha_sweep") {
     s.sas_off_s = r.num("sas_off_s", Bounds::nonnegative());
     whole_ticks(r.src("sas_off_s"), "sas_off_s", *s.sas_off_s, clk);
     if (response && *s.sas_off_s > s.input_start_s)
@@ -208,22 +211,27 @@ CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::strin
     c.fail("id", "a case id without spaces, slashes, commas or wildcards (e.g. 19-03)", "\"" + s.id + "\"");
   if (!ids.insert(s.id).second) c.fail("id", "a case id not used by another case", "\"" + s.id + "\" again");
   s.table4_id = c.str("table4", "#" + s.id);
-  const std::string input = c.choice("input", {"doublet", "3211", "mseq", "hold", "alpha_sweep"});
-  s.input = input == "doublet" ? InputKind::doublet : input == "3211" ? InputKind::s3211
-          : input == "mseq" ? InputKind::mseq : input == "hold" ? InputKind::hold : InputKind::alpha_sweep;
-  const bool response = s.input == InputKind::doublet || s.input == InputKind::s3211 || s.input == InputKind::mseq;
+  // A response test names a signal (controllers::input_types()); hold and alpha_sweep are static.
+  std::vector<std::string> inputs;
+  for (const auto& t : controllers::input_types()) inputs.push_back(t.name);
+  inputs.insert(inputs.end(), {"hold", "alpha_sweep"});
+  s.input = c.choice("input", inputs);
+  const controllers::InputType* signal = nullptr;
+  for (const auto& t : controllers::input_types())
+    if (s.input == t.name) signal = &t;
+  const bool response = signal != nullptr;
   const std::string surf = c.choice("surface", response ? "" : "none", {"elevator", "aileron", "rudder", "none"});
   if (surf.empty()) c.fail("surface", "elevator, aileron or rudder for a response test", "nothing");
-  s.surface = surf == "elevator" ? SurfaceSel::elevator : surf == "aileron" ? SurfaceSel::aileron
-            : surf == "rudder" ? SurfaceSel::rudder : SurfaceSel::none;
-  if (response && s.surface == SurfaceSel::none) c.fail("surface", "elevator, aileron or rudder for a response test", "none");
+  if (surf != "none")
+    s.surface = surf == "elevator" ? models::kElevator : surf == "aileron" ? models::kAileron : models::kRudder;
+  if (response && !s.surface) c.fail("surface", "elevator, aileron or rudder for a response test", "none");
   const TickClock& clk = sc.clock;
   s.wind_mps = r.num("wind_mps", Bounds::open(0.0, 100.0));
   s.duration_s = r.num("duration_s", Bounds::positive());
   whole_ticks(r.src("duration_s"), "duration_s", s.duration_s, clk);
-  if (response) load_response(r, s, clk);
+  if (response) load_response(r, s, *signal, clk);
   load_sas_times(r, s, response, clk);
-  if (s.input == InputKind::alpha_sweep) load_ramp(c, s, clk);
+  if (s.input == "alpha_sweep") load_ramp(c, s, clk);
   else s.wind_end_mps = s.wind_mps;
   c.done();
   return s;
@@ -289,15 +297,24 @@ ComputerParams load_computer(Map c, const TickClock& clk) {
   return p;
 }
 
-controllers::SasParams load_sas(Map s) {
-  controllers::SasParams p;
-  p.pitch = load_axis(s.map("pitch"));
-  p.roll = load_axis(s.map("roll"));
-  p.yaw = load_axis(s.map("yaw"));
-  p.lift = load_position_loop(s.map("lift"));
-  p.lateral = load_position_loop(s.map("lateral"));
+/// The control law: `type:` (default: the first of controllers::law_types(), sas) picks the
+/// law, whose own reader takes the other keys.
+std::shared_ptr<const controllers::ControlLaw> load_law(Map s, const TickClock& clk) {
+  const auto& types = controllers::law_types();
+  std::string type = types.front().name;
+  // Asked for only when present, so that without it the keys an unknown-key error lists are the
+  // law's own, as they were before laws had a type.
+  if (s.has("type")) {
+    std::vector<std::string> names;
+    for (const auto& t : types) names.push_back(t.name);
+    type = s.choice("type", names);
+  }
+  MapReader keys(s, clk);
+  std::shared_ptr<const controllers::ControlLaw> law;
+  for (const auto& t : types)
+    if (type == t.name) law = t.read(keys);
   s.done();
-  return p;
+  return law;
 }
 
 IntegratorParams load_integrator(Map i, const TickClock& clk) {
@@ -379,7 +396,10 @@ void load_cases(Map& r, Scenario& sc) {
   if (sc.cases.empty()) r.fail("cases", "at least one case", "an empty list");
   if (defaults) {
     // Keys only the response tests use may go unread when every case overrides them.
-    for (const char* k : {"wind_mps", "duration_s", "sas_off_s", "input_start_s", "reengage_after_s", "mseq"})
+    std::vector<std::string> keys = {"wind_mps", "duration_s", "sas_off_s", "input_start_s", "reengage_after_s"};
+    for (const auto& t : controllers::input_types())
+      if (t.section) keys.push_back(t.section);
+    for (const auto& k : keys)
       if (defaults->has(k)) defaults->consume(k);
     defaults->done();
   }
@@ -423,7 +443,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   sc.tunnel = load_tunnel(r.map("tunnel"), sc.clock);
   sc.envelope = load_envelope(r.map("envelope"), sc.tunnel);
   sc.computer = load_computer(r.map("computer"), sc.clock);
-  sc.sas = load_sas(r.map("sas"));
+  sc.law = load_law(r.map("sas"), sc.clock);
   sc.integrator = load_integrator(r.map("integrator"), sc.clock);
   sc.trim = load_trim(r.map("trim"));
   // Shared chain definitions the variants reuse by YAML alias; read through the variants.
@@ -451,23 +471,12 @@ const char* to_string(FaultKind k) {
   return "?";
 }
 
-const char* to_string(SurfaceSel s) {
-  switch (s) {
-    case SurfaceSel::none: return "none";
-    case SurfaceSel::elevator: return "elevator";
-    case SurfaceSel::aileron: return "aileron";
-    case SurfaceSel::rudder: return "rudder";
-  }
-  return "?";
-}
-
-const char* to_string(InputKind k) {
-  switch (k) {
-    case InputKind::doublet: return "doublet";
-    case InputKind::s3211: return "3211";
-    case InputKind::mseq: return "mseq";
-    case InputKind::hold: return "hold";
-    case InputKind::alpha_sweep: return "alpha_sweep";
+const char* to_string(std::optional<models::Surface> s) {
+  if (!s) return "none";
+  switch (*s) {
+    case models::kElevator: return "elevator";
+    case models::kAileron: return "aileron";
+    case models::kRudder: return "rudder";
   }
   return "?";
 }
