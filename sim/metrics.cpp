@@ -4,13 +4,11 @@
 #include <cmath>
 #include <optional>
 
+#include "models/common/butterworth.hpp"
+
 namespace wtsim::sim {
 
 namespace {
-
-struct Biquad {
-  double b0, b1, b2, a1, a2;
-};
 
 /// A biquad's direct-form state, started in the steady state of its first sample so a step at
 /// t = 0 does not ring.
@@ -45,15 +43,9 @@ class BandPassRun {
   BiquadRun hp_, lp_;
 };
 
-/// 2nd-order Butterworth by the bilinear transform, K = tan(π f / fs) (prewarped).
+/// 2nd-order Butterworth by the bilinear transform, prewarped (models/common/butterworth.hpp).
 Biquad butter2(double f, double fs, bool highpass) {
-  const double K = std::tan(M_PI * f / fs), q = M_SQRT2, n = 1 + q * K + K * K;
-  Biquad b;
-  if (highpass) { b.b0 = 1 / n; b.b1 = -2 / n; b.b2 = 1 / n; }
-  else { b.b0 = K * K / n; b.b1 = 2 * K * K / n; b.b2 = K * K / n; }
-  b.a1 = 2 * (K * K - 1) / n;
-  b.a2 = (1 - q * K + K * K) / n;
-  return b;
+  return butterworth_biquads(2, f, fs, highpass ? Pass::high : Pass::low).front();
 }
 
 /// Running mean square.

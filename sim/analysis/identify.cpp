@@ -1,5 +1,6 @@
 #include "sim/analysis/identify.hpp"
 #include "models/common/units.hpp"
+#include "models/common/butterworth.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -108,21 +109,10 @@ Record read_record(const std::string& path) {
 /// transient.
 std::vector<double> lowpass(const std::vector<double>& x, double fs_hz, double fc_hz) {
   if (x.size() < 3 || !(fc_hz > 0) || fc_hz >= 0.5 * fs_hz) return x;
-  const double K = std::tan(M_PI * fc_hz / fs_hz);
-  struct Bq { double b0, b1, b2, a1, a2; };
-  Bq s[2];
-  const double zeta[2] = {std::cos(M_PI / 8), std::cos(3 * M_PI / 8)};
-  for (int i = 0; i < 2; ++i) {
-    const double norm = 1.0 / (1 + 2 * zeta[i] * K + K * K);
-    s[i].b0 = K * K * norm;
-    s[i].b1 = 2 * s[i].b0;
-    s[i].b2 = s[i].b0;
-    s[i].a1 = 2 * (K * K - 1) * norm;
-    s[i].a2 = (1 - 2 * zeta[i] * K + K * K) * norm;
-  }
+  const std::vector<Biquad> s = butterworth_biquads(4, fc_hz, fs_hz, Pass::low);
   auto pass = [&](std::vector<double>& y) {
     const double y0 = y.front();  // unit DC gain: the deviation from y0 starts at rest
-    for (const Bq& b : s) {
+    for (const Biquad& b : s) {
       double z1 = 0, z2 = 0;  // direct form II transposed
       for (double& v : y) {
         const double in = v - y0;
