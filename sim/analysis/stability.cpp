@@ -110,9 +110,20 @@ std::vector<ModeRow> continuous_modes(const Scenario& sc, const LinearModel& lm,
   return rows;
 }
 
-std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, const std::string& imu) {
-  const auto ch = channel_dynamics(sc.imus.at(imu));
-  const double tick = sc.clock.tick_s, Tc = sc.computer.period_s;
+namespace {
+
+/// Where each part of the sampled loop's state sits, and the step counts on the base step:
+/// [plant 15 | filter states | holds (9) | delay registers | integrators (2) | u (3)].
+struct SampledLayout {
+  double base = 0;                 ///< [s] base step
+  long Nc = 0, Lp = 0;             ///< computer period and common period, in base steps
+  std::vector<long> Nh, D;         ///< per channel: hold period (0: none) and delay, in base steps
+  std::vector<int> f_off, r_off;   ///< per channel: first filter state (−1: none), first register
+  int nxa = 0, o_h = 0, o_i = 0, o_u = 0, N = 0;
+};
+
+SampledLayout sampled_layout(const std::vector<ChannelDynamics>& ch, double tick, double Tc) {
+  SampledLayout L;
   // Base step: divides the computer period, every hold and every latency (0.5 ms at the finest, so
   // an 8.3 ms serial frame rounds to 8.5 ms: the README says so).
   double base = Tc;
@@ -120,38 +131,52 @@ std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, co
     if (c.hold_s > 0) base = gcd_time(base, c.hold_s, tick);
     if (c.latency_s > 0) base = gcd_time(base, std::max(std::round(c.latency_s / 0.0005) * 0.0005, 0.0005), tick);
   }
-  base = std::max(base, 0.0005);
-  const long Nc = steps(Tc, base);
-  long Lp = Nc;
-  std::vector<long> Nh(kP), D(kP);
+  L.base = base = std::max(base, 0.0005);
+  L.Nc = steps(Tc, base);
+  L.Lp = L.Nc;
+  L.Nh.assign(kP, 0);
+  L.D.assign(kP, 0);
   for (int i = 0; i < kP; ++i) {
-    Nh[i] = ch[i].hold_s > 0 ? std::max(1L, steps(ch[i].hold_s, base)) : 0;
-    D[i] = steps(ch[i].latency_s, base);
-    if (Nh[i] > 0) Lp = std::lcm(Lp, Nh[i]);
+    L.Nh[i] = ch[i].hold_s > 0 ? std::max(1L, steps(ch[i].hold_s, base)) : 0;
+    L.D[i] = steps(ch[i].latency_s, base);
+    if (L.Nh[i] > 0) L.Lp = std::lcm(L.Lp, L.Nh[i]);
   }
-  // Layout: [plant 15 | filter states | holds (9) | delay registers | integrators (2) | u (3)]
   int nf = 0;
-  std::vector<int> f_off(kP, -1);
+  L.f_off.assign(kP, -1);
   for (int i = 0; i < kP; ++i)
     if (!ch[i].filters.empty()) {
-      f_off[i] = kN + nf;
+      L.f_off[i] = kN + nf;
       for (const auto& f : ch[i].filters) nf += static_cast<int>(f.A.rows());
     }
-  const int nxa = kN + nf, o_h = nxa;
-  int o_r = o_h + kP, nr = 0;
-  std::vector<int> r_off(kP);
-  for (int i = 0; i < kP; ++i) { r_off[i] = o_r + nr; nr += static_cast<int>(D[i]); }
-  const int o_i = o_r + nr, o_u = o_i + 2, N = o_u + kM;
+  L.nxa = kN + nf;
+  L.o_h = L.nxa;
+  const int o_r = L.o_h + kP;
+  int nr = 0;
+  L.r_off.assign(kP, 0);
+  for (int i = 0; i < kP; ++i) { L.r_off[i] = o_r + nr; nr += static_cast<int>(L.D[i]); }
+  L.o_i = o_r + nr;
+  L.o_u = L.o_i + 2;
+  L.N = L.o_u + kM;
+  return L;
+}
 
-  // Continuous part (plant + filters), exact ZOH discretisation over the base step.
+/// The continuous part (plant + filters), exact ZOH discretisation over the base step, and what
+/// each channel's sampler sees of it.
+struct ContinuousPart {
+  Eigen::MatrixXd Phi, Gam, Cy;
+};
+
+ContinuousPart continuous_part(const LinearModel& lm, const std::vector<ChannelDynamics>& ch, const SampledLayout& L) {
+  const int nxa = L.nxa;
   Eigen::MatrixXd Aa = Eigen::MatrixXd::Zero(nxa, nxa), Ba = Eigen::MatrixXd::Zero(nxa, kM);
   Aa.topLeftCorner(kN, kN) = lm.A;
   Ba.topRows(kN) = lm.B;
-  Eigen::MatrixXd Cy = Eigen::MatrixXd::Zero(kP, nxa);  // what each channel's sampler sees
+  ContinuousPart c;
+  c.Cy = Eigen::MatrixXd::Zero(kP, nxa);
   for (int i = 0; i < kP; ++i) {
-    if (f_off[i] < 0) { Cy.row(i).head(kN) = lm.C.row(i); continue; }
+    if (L.f_off[i] < 0) { c.Cy.row(i).head(kN) = lm.C.row(i); continue; }
     // Cascade: the first filter takes the plant output, each next one the previous output.
-    int o = f_off[i];
+    int o = L.f_off[i];
     Eigen::RowVectorXd in = Eigen::RowVectorXd::Zero(nxa);
     in.head(kN) = lm.C.row(i);
     for (const auto& f : ch[i].filters) {
@@ -162,78 +187,98 @@ std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, co
       in.segment(o, n) = f.C;
       o += n;
     }
-    Cy.row(i) = in;
+    c.Cy.row(i) = in;
   }
   Eigen::MatrixXd E = Eigen::MatrixXd::Zero(nxa + kM, nxa + kM);
-  E.topLeftCorner(nxa, nxa) = Aa * base;
-  E.topRightCorner(nxa, kM) = Ba * base;
+  E.topLeftCorner(nxa, nxa) = Aa * L.base;
+  E.topRightCorner(nxa, kM) = Ba * L.base;
   const Eigen::MatrixXd Ed = E.exp();
-  const Eigen::MatrixXd Phi = Ed.topLeftCorner(nxa, nxa), Gam = Ed.topRightCorner(nxa, kM);
+  c.Phi = Ed.topLeftCorner(nxa, nxa);
+  c.Gam = Ed.topRightCorner(nxa, kM);
+  return c;
+}
 
-  Eigen::MatrixXd Ky, Ki;
-  sas_gain_matrices(sc.sas, Ky, Ki);
-  auto step_matrix = [&](long n) {
-    Eigen::MatrixXd M = Eigen::MatrixXd::Identity(N, N);
-    // a) holds due at this step take the channel's current value
-    Eigen::MatrixXd H = Eigen::MatrixXd::Identity(N, N);
-    for (int i = 0; i < kP; ++i)
-      if (Nh[i] > 0 && n % Nh[i] == 0) { H.row(o_h + i).setZero(); H.block(o_h + i, 0, 1, nxa) = Cy.row(i); }
-    // the value each channel passes on (held or direct), as a row over the state after a)
-    auto pass = [&](int i) {
-      Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(N);
-      if (Nh[i] > 0) r(o_h + i) = 1; else r.head(nxa) = Cy.row(i);
-      return r;
-    };
-    auto meas = [&](int i) {
-      if (D[i] == 0) return pass(i);
-      Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(N);
-      r(r_off[i] + D[i] - 1) = 1;
-      return r;
-    };
-    M = H;
-    // b) the computer samples: u = Ky y + Ki (I + e Tc), I += e Tc (controllers/sas.cpp)
-    if (n % Nc == 0) {
-      Eigen::MatrixXd Y(kP, N);
-      for (int i = 0; i < kP; ++i) Y.row(i) = meas(i);
-      Eigen::MatrixXd C = Eigen::MatrixXd::Identity(N, N);
-      Eigen::MatrixXd Ipos(2, N);
-      Ipos.row(0) = Y.row(8);
-      Ipos.row(1) = Y.row(7);
-      Eigen::MatrixXd Inew = Eigen::MatrixXd::Zero(2, N);
-      Inew.block(0, o_i, 2, 2) = Eigen::Matrix2d::Identity();
-      Inew += Tc * Ipos;
-      C.block(o_i, 0, 2, N) = Inew;
-      C.block(o_u, 0, kM, N) = Ky * Y + Ki * Inew;
-      M = C * M;
-    }
-    // c) delay lines shift: r[0] takes the passed value, r[d] the previous r[d-1]
-    Eigen::MatrixXd S = Eigen::MatrixXd::Identity(N, N);
-    for (int i = 0; i < kP; ++i)
-      for (long d = D[i] - 1; d >= 0; --d) {
-        S.row(r_off[i] + d).setZero();
-        if (d == 0) S.row(r_off[i]) = pass(i);
-        else S(r_off[i] + d, r_off[i] + d - 1) = 1;
-      }
-    M = S * M;
+/// One base step n of the sampled loop as a matrix on the whole state.
+class SampledStep {
+ public:
+  SampledStep(const Scenario& sc, const SampledLayout& L, const ContinuousPart& c) : sc_(sc), L_(L), c_(c) {
+    sas_gain_matrices(sc.sas, Ky_, Ki_);
+  }
+
+  Eigen::MatrixXd operator()(long n) const {
+    Eigen::MatrixXd M = holds(n);
+    if (n % L_.Nc == 0) M = computer() * M;
+    M = shift() * M;
     // d) the plant and filters over the base step with the held command
-    Eigen::MatrixXd P = Eigen::MatrixXd::Identity(N, N);
-    P.topLeftCorner(nxa, nxa) = Phi;
-    P.block(0, o_u, nxa, kM) = Gam;
+    Eigen::MatrixXd P = Eigen::MatrixXd::Identity(L_.N, L_.N);
+    P.topLeftCorner(L_.nxa, L_.nxa) = c_.Phi;
+    P.block(0, L_.o_u, L_.nxa, kM) = c_.Gam;
     return Eigen::MatrixXd(P * M);
-  };
-  Eigen::MatrixXd Mon = Eigen::MatrixXd::Identity(N, N);
-  for (long n = 0; n < Lp; ++n) Mon = step_matrix(n) * Mon;
-  // States that feed nothing back would be neutral modes: the holds of channels without a hold
-  // and zero-gain integrators. Pin them.
-  for (int i = 0; i < kP; ++i)
-    if (Nh[i] == 0) Mon.row(o_h + i).setZero();
-  if (sc.sas.lift.k_i_rad_m_s == 0) { Mon.row(o_i).setZero(); }
-  if (sc.sas.lateral.k_i_rad_m_s == 0) { Mon.row(o_i + 1).setZero(); }
+  }
 
-  const double P = static_cast<double>(Lp) * base;
+ private:
+  /// a) holds due at this step take the channel's current value
+  Eigen::MatrixXd holds(long n) const {
+    Eigen::MatrixXd H = Eigen::MatrixXd::Identity(L_.N, L_.N);
+    for (int i = 0; i < kP; ++i)
+      if (L_.Nh[i] > 0 && n % L_.Nh[i] == 0) {
+        H.row(L_.o_h + i).setZero();
+        H.block(L_.o_h + i, 0, 1, L_.nxa) = c_.Cy.row(i);
+      }
+    return H;
+  }
+  /// the value each channel passes on (held or direct), as a row over the state after a)
+  Eigen::RowVectorXd pass(int i) const {
+    Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(L_.N);
+    if (L_.Nh[i] > 0) r(L_.o_h + i) = 1; else r.head(L_.nxa) = c_.Cy.row(i);
+    return r;
+  }
+  /// what the computer reads of channel i: the passed value, or the end of its delay line
+  Eigen::RowVectorXd meas(int i) const {
+    if (L_.D[i] == 0) return pass(i);
+    Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(L_.N);
+    r(L_.r_off[i] + L_.D[i] - 1) = 1;
+    return r;
+  }
+  /// b) the computer samples: u = Ky y + Ki (I + e Tc), I += e Tc (controllers/sas.cpp)
+  Eigen::MatrixXd computer() const {
+    const int N = L_.N;
+    Eigen::MatrixXd Y(kP, N);
+    for (int i = 0; i < kP; ++i) Y.row(i) = meas(i);
+    Eigen::MatrixXd C = Eigen::MatrixXd::Identity(N, N);
+    Eigen::MatrixXd Ipos(2, N);
+    Ipos.row(0) = Y.row(8);
+    Ipos.row(1) = Y.row(7);
+    Eigen::MatrixXd Inew = Eigen::MatrixXd::Zero(2, N);
+    Inew.block(0, L_.o_i, 2, 2) = Eigen::Matrix2d::Identity();
+    Inew += sc_.computer.period_s * Ipos;
+    C.block(L_.o_i, 0, 2, N) = Inew;
+    C.block(L_.o_u, 0, kM, N) = Ky_ * Y + Ki_ * Inew;
+    return C;
+  }
+  /// c) delay lines shift: r[0] takes the passed value, r[d] the previous r[d-1]
+  Eigen::MatrixXd shift() const {
+    Eigen::MatrixXd S = Eigen::MatrixXd::Identity(L_.N, L_.N);
+    for (int i = 0; i < kP; ++i)
+      for (long d = L_.D[i] - 1; d >= 0; --d) {
+        S.row(L_.r_off[i] + d).setZero();
+        if (d == 0) S.row(L_.r_off[i]) = pass(i);
+        else S(L_.r_off[i] + d, L_.r_off[i] + d - 1) = 1;
+      }
+    return S;
+  }
+
+  const Scenario& sc_;
+  const SampledLayout& L_;
+  const ContinuousPart& c_;
+  Eigen::MatrixXd Ky_, Ki_;
+};
+
+/// Eigenvalues of the monodromy matrix over the common period P, as mode rows.
+std::vector<ModeRow> monodromy_rows(const Eigen::MatrixXd& Mon, double P, const std::string& imu) {
   Eigen::EigenSolver<Eigen::MatrixXd> es(Mon);
   std::vector<ModeRow> rows;
-  for (int i = 0; i < N; ++i) {
+  for (int i = 0; i < Mon.rows(); ++i) {
     const cd z = es.eigenvalues()(i);
     if (std::abs(z) < 1e-8) continue;  // delay registers: deadbeat, nothing to report
     if (z.imag() < -1e-12) continue;
@@ -246,6 +291,24 @@ std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, co
     rows.push_back(r);
   }
   return rows;
+}
+
+}  // namespace
+
+std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, const std::string& imu) {
+  const auto ch = channel_dynamics(sc.imus.at(imu));
+  const SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
+  const ContinuousPart c = continuous_part(lm, ch, L);
+  const SampledStep step(sc, L, c);
+  Eigen::MatrixXd Mon = Eigen::MatrixXd::Identity(L.N, L.N);
+  for (long n = 0; n < L.Lp; ++n) Mon = step(n) * Mon;
+  // States that feed nothing back would be neutral modes: the holds of channels without a hold
+  // and zero-gain integrators. Pin them.
+  for (int i = 0; i < kP; ++i)
+    if (L.Nh[i] == 0) Mon.row(L.o_h + i).setZero();
+  if (sc.sas.lift.k_i_rad_m_s == 0) { Mon.row(L.o_i).setZero(); }
+  if (sc.sas.lateral.k_i_rad_m_s == 0) { Mon.row(L.o_i + 1).setZero(); }
+  return monodromy_rows(Mon, static_cast<double>(L.Lp) * L.base, imu);
 }
 
 std::vector<MarginRow> margins(const Scenario& sc, const LinearModel& lm, const std::string& imu, bool sampled) {
