@@ -25,28 +25,30 @@ namespace wtsim::sim {
 
 namespace {
 
-/// Writes the time history (when given a file) and keeps the test axis for the metrics.
-class RunSink final : public RowSink {
+/// Writes the time history, in the file's units, to a CSV file.
+class CsvRows final : public RowSink {
  public:
-  RunSink(io::AtomicFile* f, const TestAxis& axis, RunTrace& trace) : axis_(axis), trace_(trace) {
-    if (f) csv_.emplace(*f);
+  explicit CsvRows(io::AtomicFile& f) : csv_(f) {}
+  void begin(const std::vector<std::string>& columns) override { csv_.header(columns); }
+  void row(const double* v, std::size_t n) override { csv_.row(v, n); }
+
+ private:
+  io::CsvWriter csv_;
+};
+
+/// Keeps the test axis, in SI units, for the metrics.
+class TraceRows final : public SiRowSink {
+ public:
+  TraceRows(const TestAxis& axis, RunTrace& trace) : axis_(axis), trace_(trace) {}
+  void begin(const RecordLayout& layout) override {
+    t_ = layout.index(Col::t); rate_ = layout.index(axis_.rate); meas_ = layout.index(axis_.meas);
+    surf_ = layout.index(axis_.surface); sas_ = layout.index(Col::sas_on);
   }
-  void begin(const std::vector<std::string>& columns) override {
-    if (csv_) csv_->header(columns);
-    auto idx = [&](const std::string& n) {
-      const auto it = std::find(columns.begin(), columns.end(), n);
-      if (it == columns.end()) throw std::logic_error("no column " + n);
-      return static_cast<std::size_t>(it - columns.begin());
-    };
-    t_ = idx("t_s"); rate_ = idx(axis_.rate); meas_ = idx(axis_.meas); surf_ = idx(axis_.surface); sas_ = idx("sas_on");
-  }
-  void row(const double* v, std::size_t n) override {
-    if (csv_) csv_->row(v, n);
-    trace_.push(v[t_], v[rate_] * units::kRadPerDeg, v[meas_] * units::kRadPerDeg, v[surf_] * units::kRadPerDeg, v[sas_] != 0);
+  void row(const double* si, std::size_t) override {
+    trace_.push(si[t_], si[rate_], si[meas_], si[surf_], si[sas_] != 0);
   }
 
  private:
-  std::optional<io::CsvWriter> csv_;
   TestAxis axis_;
   RunTrace& trace_;
   std::size_t t_ = 0, rate_ = 0, meas_ = 0, surf_ = 0, sas_ = 0;
@@ -102,9 +104,9 @@ std::string summary_csv(const std::vector<BatchRun>& runs) {
 
 TestAxis test_axis(const CaseSpec& c) {
   switch (c.surface) {
-    case SurfaceSel::aileron: return {"p_deg_s", "p_meas_deg_s", "da_deg"};
-    case SurfaceSel::rudder: return {"r_deg_s", "r_meas_deg_s", "dr_deg"};
-    default: return {"q_deg_s", "q_meas_deg_s", "de_deg"};
+    case SurfaceSel::aileron: return {Col::p, Col::p_meas, Col::da};
+    case SurfaceSel::rudder: return {Col::r, Col::r_meas, Col::dr};
+    default: return {Col::q, Col::q_meas, Col::de};
   }
 }
 
@@ -119,8 +121,10 @@ RunResult fly(const Scenario& sc, const CaseSpec& c, const models::SuiteParams& 
     std::optional<io::AtomicFile> file;
     // Run files: atomic under their final names; the summary and manifest are also made durable.
     if (!path.empty()) file.emplace(path, io::AtomicFile::Durability::atomic);
-    RunSink sink(file ? &*file : nullptr, test_axis(c), trace);
-    res = simulate(sc, c, imu, seed, &sink);
+    std::optional<CsvRows> csv;
+    if (file) csv.emplace(*file);
+    TraceRows metrics(test_axis(c), trace);
+    res = simulate(sc, c, imu, seed, csv ? &*csv : nullptr, &metrics);
     // The record up to a failure is still worth keeping: it shows what went wrong.
     if (file) {
       const std::string h = file->commit();

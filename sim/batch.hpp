@@ -43,8 +43,8 @@ struct BatchRun {
 };
 
 /// The test axis of a case: the rate and surface its input excites (elevator → q, aileron → p,
-/// rudder → r; static cases → q). Column names of the time history.
-struct TestAxis { std::string rate, meas, surface; };
+/// rudder → r; static cases → q). Columns of the recorder table.
+struct TestAxis { Col rate, meas, surface; };
 TestAxis test_axis(const CaseSpec& c);
 
 /// Flies one run, writing its time history to `path` (empty: no file) and capturing its trace.

@@ -161,21 +161,10 @@ models::SensorTruth truth_of(double t, const PlantState& x, const models::PlantO
 
 }  // namespace
 
-std::vector<std::string> time_history_columns(const Scenario& sc) {
-  std::vector<std::string> c = {
-      "t_s", "x_m", "y_m", "z_m", "phi_deg", "theta_deg", "psi_deg", "p_deg_s", "q_deg_s", "r_deg_s",
-      "alpha_deg", "beta_deg", "airspeed_mps", "wind_mps", "de_deg", "da_deg", "dr_deg",
-      "de_cmd_deg", "da_cmd_deg", "dr_cmd_deg", "input_deg", "sas_on",
-      "p_meas_deg_s", "q_meas_deg_s", "r_meas_deg_s", "ax_meas_g", "ay_meas_g", "az_meas_g",
-      "phi_meas_deg", "theta_meas_deg", "psi_meas_deg", "x_meas_m", "y_meas_m", "z_meas_m",
-      "ax_g", "ay_g", "az_g"};
-  for (const auto& cab : sc.plant.cables) c.push_back("T_" + cab.name + "_N");
-  c.push_back("slack");
-  return c;
-}
+std::vector<std::string> time_history_columns(const Scenario& sc) { return RecordLayout(sc.plant).names(); }
 
 RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::SuiteParams& imu,
-                   std::uint64_t seed, RowSink* sink) {
+                   std::uint64_t seed, RowSink* sink, SiRowSink* si_sink) {
   RunResult res;
   double t_now = 0;
   std::optional<PlantSystem::Clock::time_point> deadline;
@@ -312,9 +301,10 @@ RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::Suit
     };
 
     std::unique_ptr<Integrator> integ = make_integrator(sc.integrator, sys, sx::kSize, 0.0, x.data());
-    const auto columns = time_history_columns(sc);
-    std::vector<double> row(columns.size());
-    if (sink) sink->begin(columns);
+    const RecordLayout layout(sc.plant);
+    const std::size_t slack_col = layout.index(Col::slack);
+    Recorder recorder(layout, sink, si_sink);
+    recorder.begin();
 
     double xdot[sx::kSize];
     models::PlantOutputs po;
@@ -401,27 +391,8 @@ RunResult simulate(const Scenario& sc_in, const CaseSpec& cs, const models::Suit
       // 6. Log row and summary.
       const double V = wind_at(k);
       if (log.due(k) || k == end_tick) {
-        const Eigen::Vector3d& eu = truth.euler;
-        const auto& m = suite.read();
-        std::size_t j = 0;
-        auto put = [&](double v) { row[j++] = v; };
-        put(t_now); put(x(0)); put(x(1)); put(x(2));
-        put(eu(0) * units::kDegPerRad); put(eu(1) * units::kDegPerRad); put(eu(2) * units::kDegPerRad);
-        put(x(sx::w) * units::kDegPerRad); put(x(sx::w + 1) * units::kDegPerRad); put(x(sx::w + 2) * units::kDegPerRad);
-        put(po.air.alpha * units::kDegPerRad); put(po.air.beta * units::kDegPerRad); put(po.air.airspeed); put(V);
-        for (int i = 0; i < 3; ++i) put(x(sx::d + i) * units::kDegPerRad);
-        for (int i = 0; i < 3; ++i) put(applied_out(i) * units::kDegPerRad);
-        put(input_now * units::kDegPerRad); put(sas_on ? 1.0 : 0.0);
-        for (int i = 0; i < 3; ++i) put(m.rate_B(i) * units::kDegPerRad);
-        for (int i = 0; i < 3; ++i) put(m.accel_B(i) / units::kStandardGravity);
-        put(m.phi * units::kDegPerRad); put(m.theta * units::kDegPerRad); put(m.psi * units::kDegPerRad);
-        for (int i = 0; i < 3; ++i) put(m.p_T(i));
-        for (int i = 0; i < 3; ++i) put(truth.f_cm_B(i) / units::kStandardGravity);
-        bool slack = false;
-        for (const auto& c : po.cables) { put(c.tension_N); slack = slack || c.slack; }
-        put(slack ? 1.0 : 0.0);
-        if (slack) ++res.summary.slack_samples;
-        if (sink) sink->row(row.data(), j);
+        const Instant at{t_now, x, po, truth, suite.read(), applied_out, input_now, sas_on, V};
+        if (recorder.record(at)[slack_col] != 0) ++res.summary.slack_samples;
       }
       auto& S = res.summary;
       S.peak_p = std::max(S.peak_p, std::fabs(x(sx::w)));

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/recorder.hpp"
 #include "sim/scenario.hpp"
 #include "sim/trim.hpp"
 
@@ -33,20 +34,14 @@ struct RunResult {
   long resets = 0;       ///< integrator restarts at discontinuities
 };
 
-/// Receives the time history, one row per log tick, columns as named by begin().
-class RowSink {
- public:
-  virtual ~RowSink() = default;
-  virtual void begin(const std::vector<std::string>& columns) = 0;
-  virtual void row(const double* values, std::size_t n) = 0;
-};
-
-/// Names of the time-history columns for a scenario (cable tensions are T_<cable>_N).
+/// Names of the time-history columns for a scenario (cable tensions are T_<cable>_N): the
+/// recorder table's (sim/recorder.hpp).
 std::vector<std::string> time_history_columns(const Scenario& sc);
 
-/// Never throws for a failure inside the run: it becomes the status. `sink` may be null.
+/// Never throws for a failure inside the run: it becomes the status. `sink` receives the rows in
+/// the file's units, `si_sink` the same rows in SI; either may be null.
 RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuiteParams& imu,
-                   std::uint64_t seed, RowSink* sink);
+                   std::uint64_t seed, RowSink* sink, SiRowSink* si_sink = nullptr);
 
 /// The wind speed [m/s] a case starts at.
 inline double initial_wind(const CaseSpec& cs) { return cs.wind_mps; }

@@ -61,6 +61,12 @@ struct Record {
     return it->second;
   }
   bool has(const std::string& name) const { return col.count(name) > 0; }
+  /// A column of the recorder table in SI units (the file holds it in the table's unit).
+  std::vector<double> si(const ColumnDef& d) const {
+    std::vector<double> v = at(d.name);
+    for (double& x : v) x = to_si(d.unit, x);
+    return v;
+  }
 };
 
 Record read_record(const std::string& path) {
@@ -244,23 +250,19 @@ Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptio
   c.n = rec.n;
   const std::size_t n = rec.n;
   if (n < 50) throw std::invalid_argument(rec.path + ": too short for identification (" + std::to_string(n) + " rows)");
-  c.t = rec.at("t_s");
+  c.t = rec.at(column(Col::t).name);
   c.dt = (c.t.back() - c.t.front()) / double(n - 1);
   const double fs = 1.0 / c.dt, fc = o.lowpass_hz;
-  auto scaled = [&](const char* name, double k) {
-    std::vector<double> v = rec.at(name);
-    for (double& x : v) x *= k;
-    return v;
-  };
-  c.p_m = scaled("p_meas_deg_s", units::kRadPerDeg); c.q_m = scaled("q_meas_deg_s", units::kRadPerDeg); c.r_m = scaled("r_meas_deg_s", units::kRadPerDeg);
-  std::vector<double> ax_m = scaled("ax_meas_g", units::kStandardGravity);
-  c.ay_m = scaled("ay_meas_g", units::kStandardGravity); c.az_m = scaled("az_meas_g", units::kStandardGravity);
-  c.phi_m = scaled("phi_meas_deg", units::kRadPerDeg); c.theta_m = scaled("theta_meas_deg", units::kRadPerDeg); c.psi_m = scaled("psi_meas_deg", units::kRadPerDeg);
-  std::vector<double> x_m = rec.at("x_meas_m");
-  c.y_m = rec.at("y_meas_m"); c.z_m = rec.at("z_meas_m");
-  c.de = scaled("de_deg", units::kRadPerDeg); c.da = scaled("da_deg", units::kRadPerDeg); c.dr = scaled("dr_deg", units::kRadPerDeg);
-  c.wind = rec.at("wind_mps");
-  const std::vector<double>& sas = rec.at("sas_on");
+  auto si = [&](Col id) { return rec.si(column(id)); };
+  c.p_m = si(Col::p_meas); c.q_m = si(Col::q_meas); c.r_m = si(Col::r_meas);
+  std::vector<double> ax_m = si(Col::ax_meas);
+  c.ay_m = si(Col::ay_meas); c.az_m = si(Col::az_meas);
+  c.phi_m = si(Col::phi_meas); c.theta_m = si(Col::theta_meas); c.psi_m = si(Col::psi_meas);
+  std::vector<double> x_m = si(Col::x_meas);
+  c.y_m = si(Col::y_meas); c.z_m = si(Col::z_meas);
+  c.de = si(Col::de); c.da = si(Col::da); c.dr = si(Col::dr);
+  c.wind = si(Col::wind);
+  const std::vector<double>& sas = rec.at(column(Col::sas_on).name);
   // One time base: each recorded value put back at the instant its chain sampled it
   // (models::chain_timing: holds, latencies, line filters), then interpolated onto the record's
   // rows. Uncorrected, the tracker's 20 ms hold put about 8 ms of heave velocity into the front
@@ -284,8 +286,9 @@ Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptio
   c.des = lp(c.de); c.das = lp(c.da); c.drs = lp(c.dr);
   const std::vector<double> Vs = lp(c.wind);
   std::vector<std::vector<double>> Ts;
-  for (const auto& cab : P.cables) {
-    const std::string name = "T_" + cab.name + "_N";
+  const RecordLayout layout(P);
+  for (std::size_t i = 0; i < P.cables.size(); ++i) {
+    const std::string& name = layout.columns()[layout.index(Col::tension, i)].name;
     Ts.push_back(rec.has(name) ? lp(rec.at(name)) : std::vector<double>(n, kNaN));
   }
   c.vx = derivative(c.xs, c.dt); c.vy = derivative(c.ys, c.dt); c.vz = derivative(c.zs, c.dt);
@@ -388,8 +391,8 @@ Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptio
   auto exclude_near = [&](std::size_t k) {
     for (long j = std::max(0L, long(k) - guard); j <= std::min(long(n) - 1, long(k) + guard); ++j) c.usable[j] = 0;
   };
-  if (rec.has("slack")) {
-    const std::vector<double>& sl = rec.at("slack");
+  if (rec.has(column(Col::slack).name)) {
+    const std::vector<double>& sl = rec.at(column(Col::slack).name);
     for (std::size_t k = 0; k < n; ++k)
       if (sl[k] != 0) exclude_near(k);
   }
