@@ -11,6 +11,7 @@
 #include "models/common/ticks.hpp"
 #include "models/plant.hpp"
 #include "models/sensors/suite.hpp"
+#include "sim/faults.hpp"
 #include "sim/integrator.hpp"
 
 namespace wtsim::sim {
@@ -70,25 +71,6 @@ struct RunDefaults {
   double timeout_s = 0;                     ///< [s] wall-clock limit per run; 0 = none
 };
 
-/// Deliberate faults, for testing that a batch contains a failing run (config `faults:`, README
-/// "Contained failures"). Each names one case; every other case flies untouched.
-enum class FaultKind {
-  rhs_nan,          ///< the right-hand side returns NaN in `state` from `at_s` on
-  rhs_error,        ///< the right-hand side reports an unrecoverable error from `at_s` on
-  step_limit,       ///< the integrator may take one step per advance
-  impossible_tolerance,  ///< rtol far below the double precision
-  trim_fail,        ///< the trim gets one Newton iteration and a tolerance it cannot meet
-  envelope,         ///< the position limit shrinks to 1 mm
-  controller_throw, ///< the control law throws std::runtime_error from `at_s` on
-  slow_rhs,         ///< every right-hand side evaluation also sleeps 1 ms (for run.timeout_s)
-};
-struct FaultParams {
-  std::string case_id;
-  FaultKind kind = FaultKind::rhs_nan;
-  double at_s = 0;   ///< [s] when a time-dependent fault starts
-  int state = 11;    ///< plant state index for rhs_nan (11 = q)
-};
-const char* to_string(FaultKind k);
 
 /// The default trade study of `wtsim sweep` (quantisation bits × update period of a base variant).
 struct SweepDefaults {
@@ -117,7 +99,7 @@ struct Scenario {
   std::vector<CaseSpec> cases;
   RunDefaults run;
   SweepDefaults sweep;
-  std::vector<FaultParams> faults;  ///< empty in every real config
+  std::vector<FaultParams> faults;  ///< test-only (sim/faults.hpp); empty in every real config
   std::string source;         ///< the root config file
   std::string config_sha256;  ///< digest of every file read and every override
 };

@@ -1,0 +1,127 @@
+#include "sim/schedule.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "models/common/units.hpp"
+#include "models/plant.hpp"
+
+namespace wtsim::sim {
+
+namespace {
+
+int surface_index(SurfaceSel s) {
+  switch (s) {
+    case SurfaceSel::elevator: return models::kElevator;
+    case SurfaceSel::aileron: return models::kAileron;
+    case SurfaceSel::rudder: return models::kRudder;
+    case SurfaceSel::none: return -1;
+  }
+  return -1;
+}
+
+/// The test input of a case, for the shapes that have one.
+std::optional<controllers::TestSignal> test_signal(const TickClock& clk, const CaseSpec& cs) {
+  if (cs.input != InputKind::doublet && cs.input != InputKind::s3211 && cs.input != InputKind::mseq)
+    return std::nullopt;
+  controllers::InputParams ip;
+  ip.shape = cs.input == InputKind::doublet ? controllers::InputShape::doublet
+           : cs.input == InputKind::s3211   ? controllers::InputShape::s3211
+                                            : controllers::InputShape::mseq;
+  ip.amplitude_rad = cs.amplitude_rad;
+  ip.pulse_ticks = to_ticks_or_throw(clk, cs.pulse_width_s, "pulse_width_s");
+  ip.start_tick = to_ticks_or_throw(clk, cs.input_start_s, "input_start_s");
+  ip.mseq = cs.mseq;
+  return controllers::TestSignal(ip);
+}
+
+}  // namespace
+
+Tick to_ticks_or_throw(const TickClock& c, double s, const char* what) {
+  Tick t;
+  if (!c.to_ticks(s, t))
+    throw std::invalid_argument(std::string(what) + " (" + std::to_string(s) +
+                                " s) is not a whole number of ticks");
+  return t;
+}
+
+Schedule make_schedule(const TickClock& clk, const CaseSpec& cs, const EnvelopeParams& envelope) {
+  Schedule s;
+  s.end = to_ticks_or_throw(clk, cs.duration_s, "duration_s");
+  s.envelope = envelope;
+  s.wind_begin_mps = cs.wind_mps;
+  s.wind_end_mps = cs.wind_end_mps;
+  s.signal = test_signal(clk, cs);
+  s.surface = surface_index(cs.surface);
+  std::vector<Tick>& sw = s.switches;
+  if (cs.sas_off_s) sw.push_back(s.sas_off = to_ticks_or_throw(clk, *cs.sas_off_s, "sas_off_s"));
+  if (cs.sas_on_s) sw.push_back(s.sas_on = to_ticks_or_throw(clk, *cs.sas_on_s, "sas_on_s"));
+  if (s.signal) {
+    for (Tick e : s.signal->edge_ticks()) sw.push_back(e);
+    // An input flown with the SAS off: control comes back a set time after the input ends.
+    if (cs.sas_off_s)
+      sw.push_back(s.sas_on = s.signal->end_tick() + to_ticks_or_throw(clk, cs.reengage_after_s, "reengage_after_s"));
+  }
+  if (cs.ramp_duration_s > 0) {
+    s.ramp_begin = to_ticks_or_throw(clk, cs.ramp_start_s, "ramp_start_s");
+    s.ramp_end = s.ramp_begin + to_ticks_or_throw(clk, cs.ramp_duration_s, "ramp_duration_s");
+    // The rate from the durations in seconds, as the ramp is specified.
+    s.ramp_rate_mps2 = (cs.wind_end_mps - cs.wind_mps) / cs.ramp_duration_s;
+    sw.push_back(s.ramp_begin);
+    sw.push_back(s.ramp_end);
+  }
+  sw.push_back(s.end);
+  std::sort(sw.begin(), sw.end());
+  sw.erase(std::unique(sw.begin(), sw.end()), sw.end());
+  return s;
+}
+
+double Schedule::wind_at(Tick k) const {
+  if (ramp_begin < 0 || k <= ramp_begin) return wind_begin_mps;
+  if (k >= ramp_end) return wind_end_mps;
+  return wind_begin_mps + (wind_end_mps - wind_begin_mps) * double(k - ramp_begin) / double(ramp_end - ramp_begin);
+}
+
+Tick Schedule::next_switch(Tick k) const {
+  const auto it = std::upper_bound(switches.begin(), switches.end(), k);
+  return it == switches.end() ? end : std::min(end, *it);
+}
+
+std::string Schedule::breach(const Eigen::Vector3d& pos, const Eigen::Vector3d& att, double t_s) const {
+  static const char* const pn[3] = {"x", "y", "z"};
+  static const char* const an[3] = {"phi", "theta", "psi"};
+  const EnvelopeParams& env = envelope;
+  for (int i = 0; i < 3; ++i) {
+    const bool p_out = std::fabs(pos(i)) > env.position_limit_m(i);
+    if (!p_out && !(std::fabs(att(i)) > env.attitude_limit(i))) continue;
+    std::string m = p_out
+        ? std::string("|") + pn[i] + "| = " + std::to_string(std::fabs(pos(i))) + " m beyond " +
+              std::to_string(env.position_limit_m(i)) + " m"
+        : std::string("|") + an[i] + " - trim| = " + std::to_string(std::fabs(att(i)) * units::kDegPerRad) +
+              " deg beyond " + std::to_string(env.attitude_limit(i) * units::kDegPerRad) + " deg";
+    return m + " at t=" + std::to_string(t_s) + " s";
+  }
+  return {};
+}
+
+bool Schedule::guard_trips(const Eigen::Vector3d& pos, const Eigen::Vector3d& att) const {
+  bool near = false;
+  for (int i = 0; i < 3; ++i)
+    near = near || std::fabs(pos(i)) > envelope.guard_fraction * envelope.position_limit_m(i) ||
+           std::fabs(att(i)) > envelope.guard_fraction * envelope.attitude_limit(i);
+  return near;
+}
+
+void switch_sas(const Schedule& s, Tick k, double t_s, const Eigen::Vector3d& pos, const Eigen::Vector3d& att,
+                SasEngagement& e) {
+  if (k == s.sas_off) e.engaged = false;
+  if (k == s.sas_on && !e.engaged) { e.engaged = true; e.reengage_s = t_s; }
+  if (!e.engaged && k > s.sas_off && s.guard_trips(pos, att)) {
+    e.engaged = true;
+    e.guard_reengaged = true;
+    e.reengage_s = t_s;
+  }
+}
+
+}  // namespace wtsim::sim

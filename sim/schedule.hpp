@@ -1,0 +1,69 @@
+#pragma once
+// The case schedule on the tick clock (DESIGN.md "The control computer and the test schedule"):
+// trimmed with control ON → control OFF at sas_off_s → the test input on one surface → control
+// back ON at sas_on_s, or reengage_after_s after the input ends, or at once when the envelope
+// guard trips; the α-sweep's wind ramp; the envelope's hard limits, which end the run.
+// A const description built once per run (make_schedule) and the little state it switches
+// (SasEngagement). Every time is an integer tick; only the wind ramp's value is in seconds.
+#include <Eigen/Dense>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "controllers/inputs.hpp"
+#include "models/common/ticks.hpp"
+#include "sim/scenario.hpp"
+
+namespace wtsim::sim {
+
+struct Schedule {
+  Tick end = 0;                 ///< [tick] the record's last tick
+  Tick sas_off = -1;            ///< [tick] control OFF (−1: stays ON)
+  Tick sas_on = -1;             ///< [tick] control back ON by time (−1: only by the guard)
+  Tick ramp_begin = -1;         ///< [tick] wind ramp start (−1: constant wind)
+  Tick ramp_end = -1;           ///< [tick] wind ramp end
+  double wind_begin_mps = 0;    ///< [m/s] the case's wind, the ramp's start
+  double wind_end_mps = 0;      ///< [m/s] the ramp's end
+  double ramp_rate_mps2 = 0;    ///< [m/s²] dV/dt along the ramp
+  std::optional<controllers::TestSignal> signal;  ///< the test input (none in hold and sweep cases)
+  int surface = -1;             ///< the surface index the input is added to (−1: none)
+  std::vector<Tick> switches;   ///< [tick] where an input steps or a mode switches: ascending, unique, ends at `end`
+  EnvelopeParams envelope;      ///< the hard limits and the guard's fraction of them
+
+  /// [m/s] the tunnel speed at tick k: constant, then linear along the ramp.
+  double wind_at(Tick k) const;
+  /// The wind ramp starts or ends at k: its rate changes there.
+  bool ramp_switch(Tick k) const { return k == ramp_begin || k == ramp_end; }
+  /// [m/s²] dV/dt from a ramp switch at k until the next one.
+  double wind_rate_from(Tick k) const { return k == ramp_begin && ramp_end > ramp_begin ? ramp_rate_mps2 : 0.0; }
+  /// [rad] the test input at tick k (0 without one).
+  double input_at(Tick k) const { return signal ? signal->value(k) : 0.0; }
+  /// [tick] the first switch after k (`end` when none is left).
+  Tick next_switch(Tick k) const;
+  /// Empty while the CM position p_T [m] and the attitude's deviation from trim att [rad] are
+  /// inside the hard limits; else which limit, by how much, at t_s.
+  std::string breach(const Eigen::Vector3d& p_T, const Eigen::Vector3d& att, double t_s) const;
+  /// Some |p_T| or |att| component is beyond guard_fraction × its limit.
+  bool guard_trips(const Eigen::Vector3d& p_T, const Eigen::Vector3d& att) const;
+};
+
+/// The schedule of a case on the clock. Throws std::invalid_argument naming a time that is not a
+/// whole number of ticks, or a test input the signal rejects.
+Schedule make_schedule(const TickClock& clock, const CaseSpec& cs, const EnvelopeParams& envelope);
+
+/// Whether the SAS is engaged, and how it came back.
+struct SasEngagement {
+  bool engaged = true;           ///< trimmed with control ON
+  bool guard_reengaged = false;  ///< the envelope guard brought it back early
+  double reengage_s = -1;        ///< [s] when it came back ON (−1: never switched)
+};
+
+/// The schedule's switches at tick k (time t_s): OFF at sas_off, ON at sas_on, and while OFF
+/// (after the OFF tick) ON at once when the guard trips.
+void switch_sas(const Schedule& s, Tick k, double t_s, const Eigen::Vector3d& p_T, const Eigen::Vector3d& att,
+                SasEngagement& e);
+
+/// [tick] a duration on the clock; std::invalid_argument naming `what` when it is not whole.
+Tick to_ticks_or_throw(const TickClock& c, double s, const char* what);
+
+}  // namespace wtsim::sim
