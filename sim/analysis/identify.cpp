@@ -240,134 +240,146 @@ std::vector<double> align_to_sample_times(const std::vector<double>& t, const st
 
 namespace {
 
-Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptions& o) {
-  const models::PlantParams& P = sc.plant;
-  const models::AirframeParams& af = P.airframe;
-  Conditioned c;
-  c.rec = &rec;
-  c.group = rec.cs->surface == SurfaceSel::elevator ? Group::longitudinal : Group::lateral;
-  c.input = std::string(to_string(rec.cs->surface)) + " " + to_string(rec.cs->input);  // e.g. "rudder 3211"
-  c.n = rec.n;
-  const std::size_t n = rec.n;
-  if (n < 50) throw std::invalid_argument(rec.path + ": too short for identification (" + std::to_string(n) + " rows)");
-  c.t = rec.at(column(Col::t).name);
-  c.dt = (c.t.back() - c.t.front()) / double(n - 1);
-  const double fs = 1.0 / c.dt, fc = o.lowpass_hz;
+/// What conditioning needs beyond the Conditioned record: the signals it does not keep.
+struct Intermediates {
+  std::vector<double> ax_m, x_m;        // raw axial specific force [m/s²] and x position [m]
+  std::vector<double> axs, ays, azs;    // smoothed specific force at the accelerometers
+  std::vector<double> Vs;               // smoothed tunnel speed
+  std::vector<std::vector<double>> Ts;  // smoothed load-cell tensions (NaN without a column)
+  std::vector<double> pd, qd, rd;       // body angular accelerations
+  std::vector<Vector3d> f_cm;           // specific force at the CM
+};
+
+/// The measured signals in SI units (the recorder table's units undone), each put back at the
+/// instant its chain sampled it (models::chain_timing: holds, latencies, line filters), then
+/// interpolated onto the record's rows. Uncorrected, the tracker's 20 ms hold put about 8 ms of
+/// heave velocity into the front cable's force and biased CL_de by a third with real instruments
+/// (README "Identification").
+void read_measurements(const models::SuiteParams& v, const Record& rec, Conditioned& c, Intermediates& w) {
   auto si = [&](Col id) { return rec.si(column(id)); };
   c.p_m = si(Col::p_meas); c.q_m = si(Col::q_meas); c.r_m = si(Col::r_meas);
-  std::vector<double> ax_m = si(Col::ax_meas);
+  w.ax_m = si(Col::ax_meas);
   c.ay_m = si(Col::ay_meas); c.az_m = si(Col::az_meas);
   c.phi_m = si(Col::phi_meas); c.theta_m = si(Col::theta_meas); c.psi_m = si(Col::psi_meas);
-  std::vector<double> x_m = si(Col::x_meas);
+  w.x_m = si(Col::x_meas);
   c.y_m = si(Col::y_meas); c.z_m = si(Col::z_meas);
   c.de = si(Col::de); c.da = si(Col::da); c.dr = si(Col::dr);
   c.wind = si(Col::wind);
-  const std::vector<double>& sas = rec.at(column(Col::sas_on).name);
-  // One time base: each recorded value put back at the instant its chain sampled it
-  // (models::chain_timing: holds, latencies, line filters), then interpolated onto the record's
-  // rows. Uncorrected, the tracker's 20 ms hold put about 8 ms of heave velocity into the front
-  // cable's force and biased CL_de by a third with real instruments (README "Identification").
-  {
-    const models::SuiteParams& v = sc.imus.at(rec.imu);
-    const models::ChainTiming gyro = models::chain_timing(v.gyro), acc = models::chain_timing(v.accel);
-    const models::ChainTiming vg = models::chain_timing(v.vertical_gyro), pos = models::chain_timing(v.position);
-    const models::ChainTiming head = models::chain_timing(v.heading);
-    for (auto* x : {&c.p_m, &c.q_m, &c.r_m}) *x = align_to_sample_times(c.t, *x, gyro);
-    for (auto* x : {&ax_m, &c.ay_m, &c.az_m}) *x = align_to_sample_times(c.t, *x, acc);
-    for (auto* x : {&c.phi_m, &c.theta_m}) *x = align_to_sample_times(c.t, *x, vg);
-    c.psi_m = align_to_sample_times(c.t, c.psi_m, head);
-    for (auto* x : {&x_m, &c.y_m, &c.z_m}) *x = align_to_sample_times(c.t, *x, pos);
-  }
+  const models::ChainTiming gyro = models::chain_timing(v.gyro), acc = models::chain_timing(v.accel);
+  const models::ChainTiming vg = models::chain_timing(v.vertical_gyro), pos = models::chain_timing(v.position);
+  const models::ChainTiming head = models::chain_timing(v.heading);
+  for (auto* x : {&c.p_m, &c.q_m, &c.r_m}) *x = align_to_sample_times(c.t, *x, gyro);
+  for (auto* x : {&w.ax_m, &c.ay_m, &c.az_m}) *x = align_to_sample_times(c.t, *x, acc);
+  for (auto* x : {&c.phi_m, &c.theta_m}) *x = align_to_sample_times(c.t, *x, vg);
+  c.psi_m = align_to_sample_times(c.t, c.psi_m, head);
+  for (auto* x : {&w.x_m, &c.y_m, &c.z_m}) *x = align_to_sample_times(c.t, *x, pos);
+}
+
+/// Zero-phase smoothing at lowpass_hz, velocities and angular accelerations by central
+/// differences, and the specific force moved from the accelerometers at r_acc to the CM:
+/// f_acc = f_cm + ω̇ × r + ω × (ω × r).
+void smooth(const Scenario& sc, const Record& rec, const Vector3d& r_acc, double fc, Conditioned& c,
+            Intermediates& w) {
+  const std::size_t n = c.n;
+  const double fs = 1.0 / c.dt;
   auto lp = [&](const std::vector<double>& v) { return lowpass(v, fs, fc); };
   c.ps = lp(c.p_m); c.qs = lp(c.q_m); c.rs = lp(c.r_m);
-  const std::vector<double> axs = lp(ax_m), ays = lp(c.ay_m), azs = lp(c.az_m);
+  w.axs = lp(w.ax_m); w.ays = lp(c.ay_m); w.azs = lp(c.az_m);
   c.phis = lp(c.phi_m); c.thetas = lp(c.theta_m); c.psis = lp(c.psi_m);
-  c.xs = lp(x_m); c.ys = lp(c.y_m); c.zs = lp(c.z_m);
+  c.xs = lp(w.x_m); c.ys = lp(c.y_m); c.zs = lp(c.z_m);
   c.des = lp(c.de); c.das = lp(c.da); c.drs = lp(c.dr);
-  const std::vector<double> Vs = lp(c.wind);
-  std::vector<std::vector<double>> Ts;
-  const RecordLayout layout(P);
-  for (std::size_t i = 0; i < P.cables.size(); ++i) {
+  w.Vs = lp(c.wind);
+  const RecordLayout layout(sc.plant);
+  for (std::size_t i = 0; i < sc.plant.cables.size(); ++i) {
     const std::string& name = layout.columns()[layout.index(Col::tension, i)].name;
-    Ts.push_back(rec.has(name) ? lp(rec.at(name)) : std::vector<double>(n, kNaN));
+    w.Ts.push_back(rec.has(name) ? lp(rec.at(name)) : std::vector<double>(n, kNaN));
   }
   c.vx = derivative(c.xs, c.dt); c.vy = derivative(c.ys, c.dt); c.vz = derivative(c.zs, c.dt);
-  const std::vector<double> pd = derivative(c.ps, c.dt), qd = derivative(c.qs, c.dt), rd = derivative(c.rs, c.dt);
+  w.pd = derivative(c.ps, c.dt); w.qd = derivative(c.qs, c.dt); w.rd = derivative(c.rs, c.dt);
+  w.f_cm.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vector3d wb(c.ps[k], c.qs[k], c.rs[k]), wdot(w.pd[k], w.qd[k], w.rd[k]);
+    w.f_cm[k] = Vector3d(w.axs[k], w.ays[k], w.azs[k]) - wdot.cross(r_acc) - wb.cross(wb.cross(r_acc));
+  }
+}
 
-  const models::SuiteParams& suite = sc.imus.at(rec.imu);
-  const Vector3d r_acc = suite.accel.location_B;
+/// R_TB of row k from the smoothed attitude.
+Eigen::Matrix3d rotation_at(const Conditioned& c, std::size_t k) {
+  const Eigen::Vector4d qv = models::quaternion_from_euler(c.phis[k], c.thetas[k], c.psis[k]);
+  return models::rotation_TB(qv.data());
+}
+
+/// x̂ = x_int + LP(x_meas − x_int) at blend_hz, x_int the integral of `rate` by the trapezoidal
+/// rule with its end correction (Euler-Maclaurin), h²/12 (ẋ'_k−1 − ẋ'_k), fourth order: the plain
+/// rule would smooth x by about h² ẍ/4 against the tracker.
+void blend(std::vector<double>& meas, const std::vector<double>& rate, double dt, double blend_hz) {
+  const std::size_t n = meas.size();
+  std::vector<double> integ(n), diff(n);
+  const std::vector<double> rate_dot = derivative(rate, dt);
+  integ[0] = meas[0];
+  for (std::size_t k = 1; k < n; ++k)
+    integ[k] = integ[k - 1] + 0.5 * dt * (rate[k - 1] + rate[k]) + dt * dt / 12 * (rate_dot[k - 1] - rate_dot[k]);
+  for (std::size_t k = 0; k < n; ++k) diff[k] = meas[k] - integ[k];
+  diff = lowpass(diff, 1.0 / dt, blend_hz);
+  for (std::size_t k = 0; k < n; ++k) meas[k] = integ[k] + diff[k];
+}
+
+/// Flight-path reconstruction by complementary blending (data compatibility): the rig's
+/// instruments (VG, heading, tracker) below blend_hz, the IMU's integrated rates and specific
+/// force above it. Attitude from the 3-2-1 kinematics
+///   φ̇ = p + tan θ (q sin φ + r cos φ), θ̇ = q cos φ − r sin φ, ψ̇ = (q sin φ + r cos φ) / cos θ;
+/// velocity from v̇_T = R_TB f_cm + g_T. The position stays the tracker's (smoothed): blending it
+/// too moved the fixed front cable's 4000 N/m along-cable spring more than it helped.
+void blend_flight_path(const models::PlantParams& P, double blend_hz, Conditioned& c, const Intermediates& w) {
+  const std::size_t n = c.n;
+  std::vector<double> phid(n), thd(n), psid(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double sp = std::sin(c.phis[k]), cp = std::cos(c.phis[k]);
+    const double qs = c.qs[k] * sp + c.rs[k] * cp;
+    phid[k] = c.ps[k] + std::tan(c.thetas[k]) * qs;
+    thd[k] = c.qs[k] * cp - c.rs[k] * sp;
+    psid[k] = qs / std::cos(c.thetas[k]);
+  }
+  blend(c.phis, phid, c.dt, blend_hz); blend(c.thetas, thd, c.dt, blend_hz); blend(c.psis, psid, c.dt, blend_hz);
+  std::vector<double> axT(n), ayT(n), azT(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vector3d a = rotation_at(c, k) * w.f_cm[k] + P.gravity_T;
+    axT[k] = a(0); ayT[k] = a(1); azT[k] = a(2);
+  }
+  blend(c.vx, axT, c.dt, blend_hz); blend(c.vy, ayT, c.dt, blend_hz); blend(c.vz, azT, c.dt, blend_hz);
+}
+
+/// Air data and the aerodynamic coefficients the reconstructed motion implies, row by row:
+/// Newton m f_cm = F_aero + F_cable (gravity is not a specific force), Euler about the CM.
+void aero_coefficients(const Scenario& sc, const Intermediates& w, Conditioned& c) {
+  const models::PlantParams& P = sc.plant;
+  const models::AirframeParams& af = P.airframe;
   const Vector3d r_ref = af.from_cm(af.moment_ref_datum_B);
   const Eigen::Matrix3d& I = af.inertia_B;
   const double m = af.mass_kg, rho = P.aero.air_density_kg_m3;
-  // Specific force at the CM from the accelerometers at r_acc: f_acc = f_cm + ω̇ × r + ω × (ω × r).
-  std::vector<Vector3d> f_cm(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const Vector3d w(c.ps[k], c.qs[k], c.rs[k]), wdot(pd[k], qd[k], rd[k]);
-    f_cm[k] = Vector3d(axs[k], ays[k], azs[k]) - wdot.cross(r_acc) - w.cross(w.cross(r_acc));
-  }
-  auto rotation = [&](std::size_t k) {
-    const Eigen::Vector4d qv = models::quaternion_from_euler(c.phis[k], c.thetas[k], c.psis[k]);
-    return models::rotation_TB(qv.data());
-  };
-  // Flight-path reconstruction by complementary blending (data compatibility): the rig's instruments (VG,
-  // heading, tracker) below blend_hz, the IMU's integrated rates and specific force above it,
-  //   x̂ = x_int + LP(x_meas − x_int),
-  // LP the zero-phase Butterworth at blend_hz. Attitude from the 3-2-1 kinematics
-  //   φ̇ = p + tan θ (q sin φ + r cos φ), θ̇ = q cos φ − r sin φ, ψ̇ = (q sin φ + r cos φ) / cos θ;
-  // velocity from v̇_T = R_TB f_cm + g_T. The position stays the tracker's (smoothed): blending it
-  // too moved the fixed front cable's 4000 N/m along-cable spring more than it helped.
-  if (o.blend_hz > 0) {
-    auto blend = [&](std::vector<double>& meas, const std::vector<double>& rate) {
-      // Trapezoidal rule with its end correction (Euler-Maclaurin), h²/12 (ẋ'_k−1 − ẋ'_k), fourth
-      // order: the plain rule would smooth x by about h² ẍ/4 against the tracker.
-      std::vector<double> integ(n), diff(n);
-      const std::vector<double> rate_dot = derivative(rate, c.dt);
-      integ[0] = meas[0];
-      for (std::size_t k = 1; k < n; ++k)
-        integ[k] = integ[k - 1] + 0.5 * c.dt * (rate[k - 1] + rate[k]) + c.dt * c.dt / 12 * (rate_dot[k - 1] - rate_dot[k]);
-      for (std::size_t k = 0; k < n; ++k) diff[k] = meas[k] - integ[k];
-      diff = lowpass(diff, fs, o.blend_hz);
-      for (std::size_t k = 0; k < n; ++k) meas[k] = integ[k] + diff[k];
-    };
-    std::vector<double> phid(n), thd(n), psid(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      const double sp = std::sin(c.phis[k]), cp = std::cos(c.phis[k]);
-      const double qs = c.qs[k] * sp + c.rs[k] * cp;
-      phid[k] = c.ps[k] + std::tan(c.thetas[k]) * qs;
-      thd[k] = c.qs[k] * cp - c.rs[k] * sp;
-      psid[k] = qs / std::cos(c.thetas[k]);
-    }
-    blend(c.phis, phid); blend(c.thetas, thd); blend(c.psis, psid);
-    std::vector<double> axT(n), ayT(n), azT(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      const Vector3d a = rotation(k) * f_cm[k] + P.gravity_T;
-      axT[k] = a(0); ayT[k] = a(1); azT[k] = a(2);
-    }
-    blend(c.vx, axT); blend(c.vy, ayT); blend(c.vz, azT);
-  }
+  const std::size_t n = c.n;
   for (auto* v : {&c.alpha, &c.beta, &c.airspeed, &c.phat, &c.qhat, &c.rhat, &c.CL, &c.CD, &c.CY, &c.Cl, &c.Cm, &c.Cn})
     v->assign(n, 0.0);
   for (std::size_t k = 0; k < n; ++k) {
-    const Eigen::Matrix3d R = rotation(k);
+    const Eigen::Matrix3d R = rotation_at(c, k);
     const Vector3d p_T(c.xs[k], c.ys[k], c.zs[k]), v_T(c.vx[k], c.vy[k], c.vz[k]);
-    const Vector3d w(c.ps[k], c.qs[k], c.rs[k]), wdot(pd[k], qd[k], rd[k]);
+    const Vector3d wb(c.ps[k], c.qs[k], c.rs[k]), wdot(w.pd[k], w.qd[k], w.rd[k]);
     // Air-relative velocity: the air moves along −x_T at the tunnel speed (plant.cpp).
-    const Vector3d v_air_B = R.transpose() * (v_T + Vector3d(Vs[k], 0, 0));
+    const Vector3d v_air_B = R.transpose() * (v_T + Vector3d(w.Vs[k], 0, 0));
     const models::AirData air = models::air_data(v_air_B);
     c.alpha[k] = air.alpha; c.beta[k] = air.beta; c.airspeed[k] = air.airspeed;
     const double V = std::max(air.airspeed, 1e-3);
-    c.phat[k] = w(0) * af.span_m / (2 * V);
-    c.qhat[k] = w(1) * af.chord_m / (2 * V);
-    c.rhat[k] = w(2) * af.span_m / (2 * V);
+    c.phat[k] = wb(0) * af.span_m / (2 * V);
+    c.qhat[k] = wb(1) * af.chord_m / (2 * V);
+    c.rhat[k] = wb(2) * af.span_m / (2 * V);
     Vector3d F_cable_T = Vector3d::Zero(), M_cable_B = Vector3d::Zero();
     for (std::size_t i = 0; i < P.cables.size(); ++i) {
-      const models::CableLoad L = cable_from_measurements(P.cables[i], p_T, v_T, R, w, Ts[i][k]);
+      const models::CableLoad L = cable_from_measurements(P.cables[i], p_T, v_T, R, wb, w.Ts[i][k]);
       F_cable_T += L.F_T;
       M_cable_B += L.M_B;
     }
-    // Newton: m f_cm = F_aero + F_cable (gravity is not a specific force). Euler about the CM.
-    const Vector3d F_aero = m * f_cm[k] - R.transpose() * F_cable_T;
-    const Vector3d M_aero = I * wdot + w.cross(I * w) - M_cable_B;
+    const Vector3d F_aero = m * w.f_cm[k] - R.transpose() * F_cable_T;
+    const Vector3d M_aero = I * wdot + wb.cross(I * wb) - M_cable_B;
     const Vector3d M_ref = M_aero - r_ref.cross(F_aero);  // about the moment reference point
     const double qS = 0.5 * rho * V * V * af.area_m2;
     const double ca = std::cos(air.alpha), sa = std::sin(air.alpha);
@@ -382,10 +394,13 @@ Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptio
   c.alphadot = derivative(c.alpha, c.dt);
   c.adhat.assign(n, 0.0);
   for (std::size_t k = 0; k < n; ++k) c.adhat[k] = c.alphadot[k] * af.chord_m / (2 * std::max(c.airspeed[k], 1e-3));
+}
 
-  // Samples near a slack cable (the load model does not hold there) or a saturated gyro or
-  // accelerometer (its output no longer follows the motion) are not used; the guard covers the
-  // low-pass filter's spread of the defect.
+/// Samples near a slack cable (the load model does not hold there) or a saturated gyro or
+/// accelerometer (its output no longer follows the motion) are not used; the guard covers the
+/// low-pass filter's spread of the defect.
+void mark_usable(const models::SuiteParams& suite, const Record& rec, const Intermediates& w, Conditioned& c) {
+  const std::size_t n = c.n;
   c.usable.assign(n, 1);
   const long guard = std::lround(0.15 / c.dt);
   auto exclude_near = [&](std::size_t k) {
@@ -400,9 +415,14 @@ Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptio
   auto at_limit = [](double v, double sat) { return sat > 0 && std::fabs(v) >= 0.999 * sat; };
   for (std::size_t k = 0; k < n; ++k)
     if (at_limit(c.p_m[k], sat_gyro) || at_limit(c.q_m[k], sat_gyro) || at_limit(c.r_m[k], sat_gyro) ||
-        at_limit(ax_m[k], sat_acc) || at_limit(c.ay_m[k], sat_acc) || at_limit(c.az_m[k], sat_acc))
+        at_limit(w.ax_m[k], sat_acc) || at_limit(c.ay_m[k], sat_acc) || at_limit(c.az_m[k], sat_acc))
       exclude_near(k);
-  // Windows: from before the SAS goes OFF to after it is back ON.
+}
+
+/// Windows: from before the SAS goes OFF to after it is back ON.
+void set_windows(const Record& rec, const IdentifyOptions& o, Conditioned& c) {
+  const std::size_t n = c.n;
+  const std::vector<double>& sas = rec.at(column(Col::sas_on).name);
   std::size_t k_off = n, k_on = n;
   for (std::size_t k = 1; k < n; ++k)
     if (sas[k] == 0 && sas[k - 1] != 0) { k_off = k; break; }
@@ -415,6 +435,26 @@ Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptio
   c.ee1 = clip(long(k_on) + std::lround(o.after_on_s / c.dt));
   c.oe0 = c.ee0;
   c.oe1 = clip(long(k_on) + std::lround(o.oe_after_on_s / c.dt));
+}
+
+Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptions& o) {
+  Conditioned c;
+  c.rec = &rec;
+  c.group = rec.cs->surface == SurfaceSel::elevator ? Group::longitudinal : Group::lateral;
+  c.input = std::string(to_string(rec.cs->surface)) + " " + to_string(rec.cs->input);  // e.g. "rudder 3211"
+  c.n = rec.n;
+  const std::size_t n = rec.n;
+  if (n < 50) throw std::invalid_argument(rec.path + ": too short for identification (" + std::to_string(n) + " rows)");
+  c.t = rec.at(column(Col::t).name);
+  c.dt = (c.t.back() - c.t.front()) / double(n - 1);
+  const models::SuiteParams& suite = sc.imus.at(rec.imu);
+  Intermediates w;
+  read_measurements(suite, rec, c, w);
+  smooth(sc, rec, suite.accel.location_B, o.lowpass_hz, c, w);
+  if (o.blend_hz > 0) blend_flight_path(sc.plant, o.blend_hz, c, w);
+  aero_coefficients(sc, w, c);
+  mark_usable(suite, rec, w, c);
+  set_windows(rec, o, c);
   return c;
 }
 
