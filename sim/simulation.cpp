@@ -4,14 +4,12 @@
 #include <cmath>
 #include <optional>
 
-#include "models/common/units.hpp"
 #include "sim/run_model.hpp"
 #include "sim/sundials.hpp"
 
 namespace wtsim::sim {
 
 namespace sx = models::sx;
-using models::PlantState;
 
 const char* to_string(RunStatus s) {
   switch (s) {
