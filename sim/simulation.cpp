@@ -88,8 +88,8 @@ struct Observation {
   int nonfinite = -1;  ///< the first non-finite state or derivative (−1: none)
 };
 
-Observation observe(const RunModel& m, const RunState& s, double t) {
-  Observation ob;
+/// Fills `ob` (kept across events so its cable list is not reallocated at each one).
+void observe(const RunModel& m, const RunState& s, double t, Observation& ob) {
   double xdot[sx::kSize];
   models::plant_derivatives(m.plant(), t, s.x.data(), s.inputs, xdot, &ob.po);
   ob.truth.t_s = t;
@@ -100,9 +100,9 @@ Observation observe(const RunModel& m, const RunState& s, double t) {
   ob.truth.euler = models::euler_321(ob.po.R_TB);
   ob.truth.p_T = s.x.segment<3>(sx::p);
   ob.att = ob.truth.euler - m.trim.euler;
+  ob.nonfinite = -1;
   for (int i = 0; i < sx::kSize && ob.nonfinite < 0; ++i)
     if (!std::isfinite(s.x(i)) || !std::isfinite(xdot[i])) ob.nonfinite = i;
-  return ob;
 }
 
 /// The schedule at this event: SAS switches, the wind ramp's and the gust's knots (which
@@ -216,10 +216,11 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
     Recorder rec(m.layout, sink, si_sink);
     const std::size_t slack_col = m.layout.index(Col::slack);
     rec.begin();
+    Observation ob;
     for (;;) {
       t = m.clock().seconds(s.k);
       // 1. Truth at this instant (the state is continuous; inputs are those held until now).
-      const Observation ob = observe(m, s, t);
+      observe(m, s, t, ob);
       if (ob.nonfinite >= 0)
         return stopped(res, RunStatus::nonfinite,
                        std::string("state ") + kStateNames[ob.nonfinite] + " non-finite at t=" + std::to_string(t) + " s", t);
