@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "models/common/random.hpp"
@@ -70,6 +71,7 @@ struct RateTableColumns {
 
 RateTableColumns header_columns(const std::string& path, const io::CsvRecord& header, RateTableData& d) {
   RateTableColumns cols;
+  std::set<std::string> sensors;  // a set, not a search of d.names: 60,000 columns take 10 s that way
   for (std::size_t i = 0; i < header.fields.size(); ++i) {
     const std::string h(io::trim_blanks(header.fields[i]));
     const auto loc = path + ":1:" + std::to_string(header.columns[i]);
@@ -81,7 +83,7 @@ RateTableColumns header_columns(const std::string& path, const io::CsvRecord& he
     else if (h == "y_deg_s") take(cols.iy);
     else if (h == "z_deg_s") take(cols.iz);
     else if (h.size() > 2 && h.compare(h.size() - 2, 2, "_V") == 0) {
-      if (std::find(d.names.begin(), d.names.end(), h.substr(0, h.size() - 2)) != d.names.end())
+      if (!sensors.insert(h.substr(0, h.size() - 2)).second)
         throw CalibrationError(loc + ": column \"" + h + "\" appears twice");
       cols.vcols.push_back(static_cast<int>(i));
       d.names.push_back(h.substr(0, h.size() - 2));
