@@ -254,7 +254,8 @@ std::optional<double> parse_number(std::string_view field, bool finite_only) {
   const std::string t(trim_blanks(field));  // strtod needs the terminating NUL
   char* end = nullptr;
   const double x = std::strtod(t.c_str(), &end);
-  if (t.empty() || *end != '\0' || t.find_first_of("xXpP") != std::string::npos) return std::nullopt;
+  // end must reach the string's end, not an embedded NUL (where strtod also stops).
+  if (t.empty() || end != t.data() + t.size() || t.find_first_of("xXpP") != std::string::npos) return std::nullopt;
   if (finite_only && !std::isfinite(x)) return std::nullopt;
   return x;
 }

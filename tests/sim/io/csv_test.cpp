@@ -255,6 +255,7 @@ TEST(CsvReader, NumbersAreWholeFields) {
   EXPECT_EQ(parse_number("-0", true), 0.0);
   for (const char* bad : {"", " ", "1x", "0x1A", "1,2", "1 2", "abc", "1e"})
     EXPECT_FALSE(parse_number(bad, false)) << bad;
+  EXPECT_FALSE(parse_number(std::string_view("0\0", 2), true)) << "an embedded NUL is not the end";
   EXPECT_FALSE(parse_number("nan", true));
   EXPECT_FALSE(parse_number("-inf", true));
   EXPECT_TRUE(std::isnan(*parse_number("nan", false))) << "what CsvWriter writes for NaN";
