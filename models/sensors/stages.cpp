@@ -277,9 +277,9 @@ class Serial final : public Stage {
   std::deque<std::pair<Tick, Vec>> queue_;
 };
 
-class Computer final : public Stage {
+class ComputerInput final : public Stage {
  public:
-  explicit Computer(const ComputerParams& p) : p_(p) {
+  explicit ComputerInput(const ComputerInputParams& p) : p_(p) {
     if (p.adc_bits > 0) adc_ = quantizer_from_bits(p.adc_bits, p.adc_range_V, Coding::twos_complement, Rounding::nearest);
   }
   void initialise(const Vec& in, const StageContext&) override { out_ = map(in); }
@@ -293,7 +293,7 @@ class Computer final : public Stage {
     if (p_.offset.size()) a -= p_.offset;
     return p_.C.size() ? Vec(p_.C.lazyProduct(a)) : a;
   }
-  ComputerParams p_;
+  ComputerInputParams p_;
   QuantizerParams adc_;
 };
 
@@ -440,7 +440,7 @@ std::unique_ptr<Stage> make_stage(const StageParams& sp, const TickClock& clock,
         else if constexpr (std::is_same_v<T, OutputParams>) return std::make_unique<Output>(p, clock);
         else if constexpr (std::is_same_v<T, AnalogParams>) return std::make_unique<Analog>(p, clock, seed);
         else if constexpr (std::is_same_v<T, SerialParams>) return std::make_unique<Serial>(p, clock);
-        else return std::make_unique<Computer>(p);
+        else return std::make_unique<ComputerInput>(p);
       },
       sp);
 }

@@ -108,8 +108,9 @@ struct SerialParams {
 };
 
 /// The control computer's input: A/D (bits over ±range, volts), then calibration compensation
-/// of eq. 15, x = C (λ − Δ), C = F⁻¹ (pseudo-inverse when q > 3).
-struct ComputerParams {
+/// of eq. 15, x = C (λ − Δ), C = F⁻¹ (pseudo-inverse when q > 3). (sim/scenario.hpp's
+/// ComputerParams is the computer's timing; this is what it reads.)
+struct ComputerInputParams {
   int adc_bits = 0;          ///< 0: no A/D (a digital input)
   double adc_range_V = 10;   ///< [V] ± full scale
   Mat C;                     ///< [SI per signal unit] n_out × q (empty: identity)
@@ -117,7 +118,7 @@ struct ComputerParams {
 };
 
 using StageParams = std::variant<IdealParams, FogParams, ErrorModelParams, OutputParams, AnalogParams,
-                                 SerialParams, ComputerParams>;
+                                 SerialParams, ComputerInputParams>;
 
 /// Extra inputs some stages use besides their input signal.
 struct StageContext {

@@ -277,7 +277,7 @@ std::string simulate_rate_table(const Scenario& sc, const std::string& imu, cons
   // The variant's gyro chain up to its analog output (the computer stage is the rig's own A/D
   // here), then the calibration rig: NF 4th-order low-pass and the PC-98's A/D.
   models::ChainParams cp = suite.gyro;
-  while (!cp.stages.empty() && std::holds_alternative<ss::ComputerParams>(cp.stages.back())) cp.stages.pop_back();
+  while (!cp.stages.empty() && std::holds_alternative<ss::ComputerInputParams>(cp.stages.back())) cp.stages.pop_back();
   bool volts = false;
   for (const auto& s : cp.stages)
     if (const auto* o = std::get_if<ss::OutputParams>(&s); o && o->dac_V_per_unit.size()) volts = true;
@@ -288,7 +288,7 @@ std::string simulate_rate_table(const Scenario& sc, const std::string& imu, cons
   nf.cutoff_hz = p.filter_hz;
   nf.period_s = 0.001;
   cp.stages.push_back(nf);
-  ss::ComputerParams adc;
+  ss::ComputerInputParams adc;
   adc.adc_bits = p.adc_bits;
   adc.adc_range_V = p.adc_range_V;
   cp.stages.push_back(adc);

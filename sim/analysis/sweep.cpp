@@ -30,7 +30,7 @@ models::SuiteParams derive_variant(const models::SuiteParams& base, int bits, do
       o->period_s = update_s;
     }
     if (auto* a = std::get_if<ss::AnalogParams>(&st); a && a->family == ss::FilterFamily::none) a->period_s = update_s;
-    if (auto* c = std::get_if<ss::ComputerParams>(&st); c && c->adc_bits > 0) c->adc_bits = std::max(c->adc_bits, bits);
+    if (auto* c = std::get_if<ss::ComputerInputParams>(&st); c && c->adc_bits > 0) c->adc_bits = std::max(c->adc_bits, bits);
   }
   if (!found) throw std::invalid_argument("sweep: the base variant's gyro chain has no output stage");
   return v;

@@ -191,7 +191,7 @@ ss::StageParams load_serial(Map& s, const Unit& u, const Flow& f) {
 }
 
 ss::StageParams load_computer(Map& s, const Unit& u, Flow& f, const std::string& dir) {
-  ss::ComputerParams p;
+  ss::ComputerInputParams p;
   if (s.has("adc")) {
     if (!f.volts) s.fail("adc", "an A/D only on an analog (volts) signal", "a digital signal");
     Map a = s.map("adc");

@@ -53,8 +53,8 @@ OutputParams dac() {
   o.dac_offset_V = table3_delta();
   return o;
 }
-ComputerParams compensation() {
-  ComputerParams c;
+ComputerInputParams compensation() {
+  ComputerInputParams c;
   c.C = kDeg * table3_F().completeOrthogonalDecomposition().pseudoInverse();
   c.offset = table3_delta();
   return c;

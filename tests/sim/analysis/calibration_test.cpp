@@ -528,7 +528,7 @@ TEST(CalibrationYaml, FileLoadsIntoTheComputerStage) {
   ASSERT_TRUE(c.has_compensation);
   const std::string path = write_temp("wtsim_cal_pipeline.yaml", calibration_yaml(c));
   const Scenario sc = load_scenario(kDefault, {"imus.fog_analog_eq15.gyro.stages[4].compensation={calibration_file: " + path + "}"});
-  const auto& comp = std::get<ss::ComputerParams>(sc.imus.at("fog_analog_eq15").gyro.stages.back());
+  const auto& comp = std::get<ss::ComputerInputParams>(sc.imus.at("fog_analog_eq15").gyro.stages.back());
   ASSERT_EQ(comp.C.rows(), 3);
   ASSERT_EQ(comp.C.cols(), 3);
   // C [rad/s per V] = compensation [deg/s per V] · π/180; 9 digits in the file: 1e-8 relative.

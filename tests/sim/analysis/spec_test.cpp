@@ -24,7 +24,7 @@ Scenario one_variant(double period_s, int bits, double saturation_deg_s) {
   o.quantizer = ss::quantizer_from_bits(bits, 100 * kDeg, ss::Coding::sign_magnitude, ss::Rounding::nearest);
   o.saturation = saturation_deg_s * kDeg;
   o.dac_V_per_unit = ss::Vec::Constant(3, 0.05 / kDeg);
-  ss::ComputerParams c;
+  ss::ComputerInputParams c;
   c.C = ss::Mat::Identity(3, 3) * (kDeg / 0.05);
   c.offset = ss::Vec::Zero(3);
   s.gyro.stages = {o, c};

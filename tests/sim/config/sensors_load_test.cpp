@@ -17,8 +17,8 @@ namespace ss = models::sensors;
 const std::string kDefault = WTSIM_SOURCE_DIR "/config/table4.yaml";
 constexpr double kDeg = M_PI / 180;
 
-const ss::ComputerParams& computer_of(const Scenario& sc, const std::string& imu) {
-  return std::get<ss::ComputerParams>(sc.imus.at(imu).gyro.stages.back());
+const ss::ComputerInputParams& computer_of(const Scenario& sc, const std::string& imu) {
+  return std::get<ss::ComputerInputParams>(sc.imus.at(imu).gyro.stages.back());
 }
 
 TEST(SensorsLoad, CalibrationFileGivesTheComputerItsMatrix) {
