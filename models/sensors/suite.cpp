@@ -14,22 +14,11 @@ Eigen::Vector3d specific_force_at(const SensorTruth& t, const Eigen::Vector3d& r
 ChainTiming chain_timing(const ChainParams& chain) {
   ChainTiming c;
   for (const auto& sp : chain.stages) {
-    if (const auto* f = std::get_if<sensors::FogParams>(&sp)) {
-      c.hold_s = std::max(c.hold_s, f->period_s);
-    } else if (const auto* o = std::get_if<sensors::OutputParams>(&sp)) {
-      c.hold_s = std::max(c.hold_s, o->period_s);
-      c.after_s += o->latency_s;
-    } else if (const auto* a = std::get_if<sensors::AnalogParams>(&sp)) {
-      c.hold_s = std::max(c.hold_s, a->period_s);
-      if (a->family != sensors::FilterFamily::none) {
-        // H(s) = C (sI − A)⁻¹ B: H(0) = −C A⁻¹ B, H'(0) = −C A⁻² B, so τ = −C A⁻² B / C A⁻¹ B.
-        const sensors::StateSpace ss = sensors::lowpass(a->family, a->order, a->cutoff_hz);
-        const sensors::Vec x1 = ss.A.partialPivLu().solve(ss.B), x2 = ss.A.partialPivLu().solve(x1);
-        c.before_s += -(ss.C * x2)(0) / (ss.C * x1)(0) + 0.5 * a->period_s;
-      }
-    } else if (const auto* r = std::get_if<sensors::SerialParams>(&sp)) {
-      c.after_s += r->bytes_per_frame * r->bits_per_byte / r->baud;
-    }
+    const sensors::StageTiming t = sensors::timing_of(sp);
+    c.hold_s = std::max(c.hold_s, t.hold_s);
+    c.after_s += t.latency_s;
+    c.after_s += t.transit_s;
+    c.before_s += t.group_delay_s;
   }
   return c;
 }

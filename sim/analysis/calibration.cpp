@@ -277,10 +277,10 @@ std::string simulate_rate_table(const Scenario& sc, const std::string& imu, cons
   // The variant's gyro chain up to its analog output (the computer stage is the rig's own A/D
   // here), then the calibration rig: NF 4th-order low-pass and the PC-98's A/D.
   models::ChainParams cp = suite.gyro;
-  while (!cp.stages.empty() && std::holds_alternative<ss::ComputerInputParams>(cp.stages.back())) cp.stages.pop_back();
+  while (!cp.stages.empty() && ss::conversion_of(cp.stages.back()) == ss::Conversion::computer_input) cp.stages.pop_back();
   bool volts = false;
   for (const auto& s : cp.stages)
-    if (const auto* o = std::get_if<ss::OutputParams>(&s); o && o->dac_V_per_unit.size()) volts = true;
+    if (ss::conversion_of(s) == ss::Conversion::dac) volts = true;
   if (!volts) throw CalibrationError("variant " + imu + " has no analog (D/A) gyro output to calibrate");
   ss::AnalogParams nf;
   nf.family = ss::FilterFamily::butterworth;

@@ -172,8 +172,7 @@ models::CableLoad cable_from_measurements(const models::CableParams& c, const Ve
 double chain_saturation(const models::ChainParams& ch) {
   double sat = 0;
   for (const auto& st : ch.stages)
-    if (const auto* op = std::get_if<models::sensors::OutputParams>(&st); op && op->saturation > 0)
-      sat = sat > 0 ? std::min(sat, op->saturation) : op->saturation;
+    if (const double s = models::sensors::saturation_of(st); s > 0) sat = sat > 0 ? std::min(sat, s) : s;
   return sat;
 }
 

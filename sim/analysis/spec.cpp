@@ -25,7 +25,7 @@ struct Probe {
   Probe(const ChainParams& p, const TickClock& c) : params(p), clock(c) {
     grid = std::max<Tick>(1, c.nearest(kGridTicks * 1e-6));
     for (std::size_t i = 0; i < p.stages.size(); ++i)
-      if (const auto* o = std::get_if<models::sensors::OutputParams>(&p.stages[i]); o && o->dac_V_per_unit.size())
+      if (models::sensors::conversion_of(p.stages[i]) == models::sensors::Conversion::dac)
         dac_stage = static_cast<int>(i);
   }
 

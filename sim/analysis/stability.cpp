@@ -38,21 +38,15 @@ double gcd_time(double a, double b, double tick) {
 std::vector<ChannelDynamics> channel_dynamics(const models::SuiteParams& s) {
   auto of = [](const models::ChainParams& c) {
     ChannelDynamics d;
-    double serial = 0;
+    double transit = 0;  // frame transits, added after the other delays
     for (const auto& st : c.stages) {
-      if (const auto* f = std::get_if<ss::FogParams>(&st)) d.hold_s = std::max(d.hold_s, f->period_s);
-      if (const auto* o = std::get_if<ss::OutputParams>(&st)) {
-        d.hold_s = std::max(d.hold_s, o->period_s);
-        d.latency_s += o->latency_s;
-      }
-      if (const auto* a = std::get_if<ss::AnalogParams>(&st); a && a->family != ss::FilterFamily::none) {
-        d.filters.push_back(ss::lowpass(a->family, a->order, a->cutoff_hz));
-        // The simulated line advances on its input held over its step: half a step of lag.
-        d.latency_s += a->period_s / 2;
-      }
-      if (const auto* se = std::get_if<ss::SerialParams>(&st)) serial += se->bytes_per_frame * se->bits_per_byte / se->baud;
+      const ss::LinearDynamics l = ss::linear_dynamics_of(st);
+      d.hold_s = std::max(d.hold_s, l.hold_s);
+      d.latency_s += l.delay_s;
+      if (l.filter) d.filters.push_back(*l.filter);
+      transit += l.transit_s;
     }
-    d.latency_s += serial;
+    d.latency_s += transit;
     return d;
   };
   const ChannelDynamics g = of(s.gyro), vg = of(s.vertical_gyro), h = of(s.heading), p = of(s.position);

@@ -18,19 +18,14 @@ models::SuiteParams derive_variant(const models::SuiteParams& base, int bits, do
   v.name = name;
   v.description = base.name + " with " + std::to_string(bits) + "-bit output every " + std::to_string(update_s * 1000) + " ms";
   bool found = false;
+  ss::Retiming r;
+  r.bits = bits;
+  r.update_s = update_s;
   for (auto& st : v.gyro.stages) {
-    if (auto* f = std::get_if<ss::FogParams>(&st); f && f->period_s > 0) f->period_s = update_s;
-    if (auto* e = std::get_if<ss::ErrorModelParams>(&st); e && e->period_s > 0) e->period_s = update_s;
-    if (auto* o = std::get_if<ss::OutputParams>(&st)) {
-      found = true;
-      const double range = o->quantizer.range;
-      if (!(range > 0)) throw std::invalid_argument("sweep: the base variant's gyro output has no bits over a range to change");
-      o->quantizer = ss::quantizer_from_bits(bits, range, o->quantizer.coding, o->quantizer.rounding);
-      if (o->latency_s > 0) o->latency_s = update_s;
-      o->period_s = update_s;
-    }
-    if (auto* a = std::get_if<ss::AnalogParams>(&st); a && a->family == ss::FilterFamily::none) a->period_s = update_s;
-    if (auto* c = std::get_if<ss::ComputerInputParams>(&st); c && c->adc_bits > 0) c->adc_bits = std::max(c->adc_bits, bits);
+    const ss::Retimed done = ss::retime_of(st, r);
+    if (done == ss::Retimed::output_without_range)
+      throw std::invalid_argument("sweep: the base variant's gyro output has no bits over a range to change");
+    if (done == ss::Retimed::output) found = true;
   }
   if (!found) throw std::invalid_argument("sweep: the base variant's gyro chain has no output stage");
   return v;

@@ -2,6 +2,8 @@
 #include "models/common/units.hpp"
 
 #include <cmath>
+#include <utility>
+#include <variant>
 
 #include "sim/io/csv.hpp"
 
@@ -65,7 +67,25 @@ struct Flow {
   bool compensated = false;
 };
 
-ss::StageParams load_fog(Map& s, const Unit& u, const Flow& f) {
+/// What a stage's reader gets besides its own map: the chain's unit, the signal so far (which it
+/// updates), the clock and the config's folder (for files it names).
+struct StageInput {
+  const Unit& u;
+  Flow& f;
+  const TickClock& clock;
+  const std::string& dir;
+};
+
+/// The reader of one stage type, picked by overload on the params type; every alternative of
+/// StageParams needs one (kStageReaders below does not compile without it).
+template <class T>
+struct Tag {};
+
+ss::StageParams load(Map&, StageInput&, Tag<ss::IdealParams>) { return ss::IdealParams{}; }
+
+ss::StageParams load(Map& s, StageInput& in, Tag<ss::FogParams>) {
+  const Unit& u = in.u;
+  const Flow& f = in.f;
   if (u.suffix != "deg_s") s.fail("type", "fog_phase_modulated only in a gyro chain", "it in a " + u.suffix + " chain");
   if (f.volts || f.q != 3) s.fail("type", "fog_phase_modulated as the chain's first stage", "it after other stages");
   ss::FogParams p;
@@ -81,7 +101,9 @@ ss::StageParams load_fog(Map& s, const Unit& u, const Flow& f) {
   return p;
 }
 
-ss::StageParams load_error(Map& s, const Unit& u, Flow& f) {
+ss::StageParams load(Map& s, StageInput& in, Tag<ss::ErrorModelParams>) {
+  const Unit& u = in.u;
+  Flow& f = in.f;
   if (f.volts) s.fail("type", "error_model before the D/A stage", "it after the D/A");
   ss::ErrorModelParams p;
   const long n = f.q;
@@ -120,7 +142,10 @@ ss::StageParams load_error(Map& s, const Unit& u, Flow& f) {
   return p;
 }
 
-ss::StageParams load_output(Map& s, const Unit& u, Flow& f, const TickClock& clock) {
+ss::StageParams load(Map& s, StageInput& in, Tag<ss::OutputParams>) {
+  const Unit& u = in.u;
+  Flow& f = in.f;
+  const TickClock& clock = in.clock;
   if (f.volts) s.fail("type", "one output stage per chain, before any line", "a second one after the D/A");
   ss::OutputParams p;
   p.period_s = s.num("period_s", 0.0, Bounds::nonnegative());
@@ -162,7 +187,8 @@ ss::StageParams load_output(Map& s, const Unit& u, Flow& f, const TickClock& clo
   return p;
 }
 
-ss::StageParams load_analog(Map& s, const Flow& f) {
+ss::StageParams load(Map& s, StageInput& in, Tag<ss::AnalogParams>) {
+  const Flow& f = in.f;
   if (!f.volts) s.fail("type", "an analog line after a D/A stage (output with dac:)", "no D/A before it");
   ss::AnalogParams p;
   p.noise_V_rtHz = s.num("noise_V_rtHz", 0.0, Bounds::nonnegative());
@@ -180,7 +206,9 @@ ss::StageParams load_analog(Map& s, const Flow& f) {
   return p;
 }
 
-ss::StageParams load_serial(Map& s, const Unit& u, const Flow& f) {
+ss::StageParams load(Map& s, StageInput& in, Tag<ss::SerialParams>) {
+  const Unit& u = in.u;
+  const Flow& f = in.f;
   if (f.volts) s.fail("type", "a serial line on a digital signal (no D/A before it)", "a D/A before it");
   ss::SerialParams p;
   p.baud = s.num("baud", Bounds::closed(50.0, 1e9));
@@ -190,7 +218,10 @@ ss::StageParams load_serial(Map& s, const Unit& u, const Flow& f) {
   return p;
 }
 
-ss::StageParams load_computer(Map& s, const Unit& u, Flow& f, const std::string& dir) {
+ss::StageParams load(Map& s, StageInput& in, Tag<ss::ComputerInputParams>) {
+  const Unit& u = in.u;
+  Flow& f = in.f;
+  const std::string& dir = in.dir;
   ss::ComputerInputParams p;
   if (s.has("adc")) {
     if (!f.volts) s.fail("adc", "an A/D only on an analog (volts) signal", "a digital signal");
@@ -252,6 +283,25 @@ ss::StageParams load_computer(Map& s, const Unit& u, Flow& f, const std::string&
   return p;
 }
 
+/// The loader's type list: one reader per alternative of StageParams, in its order, under the
+/// alternative's YAML name (kType).
+struct StageReader {
+  const char* type;
+  ss::StageParams (*read)(Map&, StageInput&);
+};
+
+template <std::size_t... I>
+std::vector<StageReader> stage_readers(std::index_sequence<I...>) {
+  return {StageReader{std::variant_alternative_t<I, ss::StageParams>::kType, [](Map& s, StageInput& in) {
+    return load(s, in, Tag<std::variant_alternative_t<I, ss::StageParams>>{});
+  }}...};
+}
+
+const std::vector<StageReader>& stage_types() {
+  static const std::vector<StageReader> r = stage_readers(std::make_index_sequence<std::variant_size_v<ss::StageParams>>{});
+  return r;
+}
+
 models::ChainParams load_chain(Map m, models::ChainQuantity q, const TickClock& clock,
                                const models::AirframeParams& af, const std::string& dir) {
   models::ChainParams c;
@@ -259,20 +309,18 @@ models::ChainParams load_chain(Map m, models::ChainQuantity q, const TickClock& 
   const Unit u = unit_of(q);
   if (q == models::ChainQuantity::specific_force) c.location_B = af.from_cm(m.vec3("location_m", af.cm_datum_B));
   Flow f{u.channels};
+  StageInput in{u, f, clock, dir};
   if (m.has("type")) {  // shorthand: {type: ideal}
     m.choice("type", {"ideal"});
     m.done();
     return c;
   }
   for (Map s : m.map_list("stages")) {
-    const std::string t = s.choice("type", {"ideal", "fog_phase_modulated", "error_model", "output", "analog", "serial", "computer"});
-    if (t == "ideal") c.stages.push_back(ss::IdealParams{});
-    else if (t == "fog_phase_modulated") c.stages.push_back(load_fog(s, u, f));
-    else if (t == "error_model") c.stages.push_back(load_error(s, u, f));
-    else if (t == "output") c.stages.push_back(load_output(s, u, f, clock));
-    else if (t == "analog") c.stages.push_back(load_analog(s, f));
-    else if (t == "serial") c.stages.push_back(load_serial(s, u, f));
-    else c.stages.push_back(load_computer(s, u, f, dir));
+    std::vector<std::string> names;
+    for (const StageReader& r : stage_types()) names.emplace_back(r.type);
+    const std::string t = s.choice("type", names);
+    for (const StageReader& r : stage_types())
+      if (t == r.type) c.stages.push_back(r.read(s, in));
     // Periods must fit the clock: check here so the error names the key.
     if (s.has("period_s")) {
       Tick tk;

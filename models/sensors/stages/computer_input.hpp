@@ -1,0 +1,31 @@
+#pragma once
+// Stage `computer`: the control computer's input: A/D (bits over ±range, volts), then the
+// calibration compensation of eq. 15, x = C (λ − Δ), C = F⁻¹ (pseudo-inverse when q > 3).
+// (sim/scenario.hpp's ComputerParams is the computer's timing; this is what it reads.)
+#include <algorithm>
+
+#include "models/sensors/stage.hpp"
+
+namespace wtsim::models::sensors {
+
+struct ComputerInputParams {
+  static constexpr const char* kType = "computer";
+  int adc_bits = 0;          ///< 0: no A/D (a digital input)
+  double adc_range_V = 10;   ///< [V] ± full scale
+  Mat C;                     ///< [SI per signal unit] n_out × q (empty: identity)
+  Vec offset;                ///< [signal unit] q, Δ subtracted before C
+};
+
+std::unique_ptr<Stage> make_runtime(const ComputerInputParams& p, const TickClock& clock, std::uint64_t seed);
+/// Read at every computer sample: no hold or delay of its own.
+inline StageTiming timing(const ComputerInputParams&) { return {}; }
+inline LinearDynamics linear_dynamics(const ComputerInputParams&) { return {}; }
+inline double saturation(const ComputerInputParams&) { return 0; }
+inline Conversion conversion(const ComputerInputParams&) { return Conversion::computer_input; }
+/// An A/D keeps at least the output's word length.
+inline Retimed retime(ComputerInputParams& p, const Retiming& r) {
+  if (p.adc_bits > 0) p.adc_bits = std::max(p.adc_bits, r.bits);
+  return Retimed::other;
+}
+
+}  // namespace wtsim::models::sensors
