@@ -435,5 +435,43 @@ TEST(SerialStage, FrameArrivesExactlyOneLatencyLater) {
   EXPECT_EQ(wrong, 0) << "ticks with the wrong value around the change";
 }
 
+// Traits (models/sensors/stage.hpp), read through the StageParams visitors.
+TEST(StageTraits, SerialFrameIsItsTransitAndNothingElse) {
+  // 8 bytes of 10 bits at 9600 baud: 80 / 9600 s on the line, no hold, no latency, no filter.
+  SerialParams sp;
+  const StageParams p = sp;
+  const StageTiming t = timing_of(p);
+  EXPECT_DOUBLE_EQ(t.transit_s, 80 / 9600.0) << "transit [s]";
+  EXPECT_EQ(t.hold_s, 0) << "hold [s]";
+  EXPECT_EQ(t.latency_s, 0) << "latency [s]";
+  const LinearDynamics d = linear_dynamics_of(p);
+  EXPECT_DOUBLE_EQ(d.transit_s, 80 / 9600.0) << "loop-model transit [s]";
+  EXPECT_FALSE(d.filter.has_value()) << "loop-model filter";
+  EXPECT_STREQ(type_name(p), "serial");
+}
+
+TEST(StageTraits, OutputRetimesItsBitsAndPeriodAndSaysItIsTheOutput) {
+  // 8 bits over ±100 deg/s, 5 ms update, 5 ms latency, retimed to 12 bits at 1 ms: LSB 100/2^11
+  // deg/s, period and latency 1 ms. The same output given by an LSB has no range to requantise.
+  OutputParams o;
+  o.quantizer = quantizer_from_bits(8, 100 * kDeg, Coding::sign_magnitude, Rounding::nearest);
+  o.period_s = 0.005;
+  o.latency_s = 0.005;
+  StageParams p = o;
+  Retiming r;
+  r.bits = 12;
+  r.update_s = 0.001;
+  EXPECT_EQ(retime_of(p, r), Retimed::output);
+  const auto& q = std::get<OutputParams>(p);
+  EXPECT_DOUBLE_EQ(q.quantizer.lsb, 100 * kDeg / 2048) << "LSB [rad/s]";
+  EXPECT_EQ(q.period_s, 0.001) << "period [s]";
+  EXPECT_EQ(q.latency_s, 0.001) << "latency [s]";
+  OutputParams by_lsb;
+  by_lsb.quantizer = quantizer_from_lsb(0.01, 0, Rounding::nearest);
+  StageParams p2 = by_lsb;
+  EXPECT_EQ(retime_of(p2, r), Retimed::output_without_range);
+  EXPECT_EQ(conversion_of(p2), Conversion::none) << "no dac: digital output";
+}
+
 }  // namespace
 }  // namespace wtsim::models::sensors
