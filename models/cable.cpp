@@ -4,19 +4,33 @@
 
 namespace wtsim::models {
 
-CableLoad cable_load(const CableParams& c, const Eigen::Vector3d& p_T, const Eigen::Vector3d& v_T,
-                     const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& w_B) {
+CableGeometry cable_geometry(const CableParams& c, const Eigen::Vector3d& p_T, const Eigen::Vector3d& v_T,
+                             const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& w_B) {
   const Eigen::Vector3d r_T = R_TB * c.attach_B;
   const Eigen::Vector3d P = p_T + r_T;                       // attachment point in T
   const Eigen::Vector3d Pdot = v_T + R_TB * w_B.cross(c.attach_B);
   const Eigen::Vector3d d1 = c.anchor1_T - P, d2 = c.anchor2_T - P;
-  const double l1 = d1.norm(), l2 = d2.norm();
+  CableGeometry g;
+  g.l1 = d1.norm();
+  g.l2 = d2.norm();
   // A segment of zero length has no direction; the config check keeps anchors off the model,
   // and the envelope guard stops a run long before an anchor is reached.
-  const Eigen::Vector3d e1 = l1 > 1e-9 ? Eigen::Vector3d(d1 / l1) : Eigen::Vector3d::Zero();
-  const Eigen::Vector3d e2 = l2 > 1e-9 ? Eigen::Vector3d(d2 / l2) : Eigen::Vector3d::Zero();
-  const double l1dot = -e1.dot(Pdot), l2dot = -e2.dot(Pdot);  // segments shorten as P moves toward anchors
+  g.e1 = g.l1 > 1e-9 ? Eigen::Vector3d(d1 / g.l1) : Eigen::Vector3d::Zero();
+  g.e2 = g.l2 > 1e-9 ? Eigen::Vector3d(d2 / g.l2) : Eigen::Vector3d::Zero();
+  g.l1dot = -g.e1.dot(Pdot);  // segments shorten as P moves toward anchors
+  g.l2dot = -g.e2.dot(Pdot);
+  return g;
+}
 
+Eigen::Vector3d cable_moment_B(const CableParams& c, const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& F_T) {
+  return c.attach_B.cross(R_TB.transpose() * F_T);
+}
+
+CableLoad cable_load(const CableParams& c, const Eigen::Vector3d& p_T, const Eigen::Vector3d& v_T,
+                     const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& w_B) {
+  const CableGeometry g = cable_geometry(c, p_T, v_T, R_TB, w_B);
+  const double l1 = g.l1, l2 = g.l2, l1dot = g.l1dot, l2dot = g.l2dot;
+  const Eigen::Vector3d &e1 = g.e1, &e2 = g.e2;
   CableLoad out;
   if (c.kind == CableKind::pulley) {
     const double T = c.pretension_N + c.stiffness_N_m * (l1 + l2 - c.rest_length1_m) +
@@ -32,7 +46,7 @@ CableLoad cable_load(const CableParams& c, const Eigen::Vector3d& p_T, const Eig
     out.tension_N = 0.5 * (t1 + t2);
     out.F_T = t1 * e1 + t2 * e2;
   }
-  out.M_B = c.attach_B.cross(R_TB.transpose() * out.F_T);
+  out.M_B = cable_moment_B(c, R_TB, out.F_T);
   return out;
 }
 

@@ -35,6 +35,19 @@ struct CableLoad {
 };
 
 /// p_T, v_T: CM position and velocity in T; R_TB: body-to-tunnel rotation; w_B: body rates.
+/// Where the cable's attachment point is relative to its two anchors: the unit vectors from the
+/// point toward each anchor, the segments' lengths [m] and their rates [m/s] (negative as the point
+/// moves toward an anchor). A segment of zero length has no direction (e = 0).
+struct CableGeometry {
+  Eigen::Vector3d e1, e2;
+  double l1 = 0, l2 = 0, l1dot = 0, l2dot = 0;
+};
+CableGeometry cable_geometry(const CableParams& c, const Eigen::Vector3d& p_T, const Eigen::Vector3d& v_T,
+                             const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& w_B);
+
+/// The moment [N m] about the CM, body axes, of the force F_T [N] (tunnel axes) at the attachment.
+Eigen::Vector3d cable_moment_B(const CableParams& c, const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& F_T);
+
 CableLoad cable_load(const CableParams& c, const Eigen::Vector3d& p_T, const Eigen::Vector3d& v_T,
                      const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& w_B);
 

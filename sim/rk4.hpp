@@ -1,7 +1,7 @@
 #pragma once
 // One step of the classical fourth-order Runge-Kutta method (Kutta 1901; Hairer, Nørsett & Wanner,
-// "Solving ODEs I", Table 1.2), for the engine's fixed-step integrator and the bare-physics
-// benchmark:
+// "Solving ODEs I", Table 1.2), for the engine's fixed-step integrator, identification's
+// output-error model and the bare-physics benchmark:
 //   k1 = f(t, y),  k2 = f(t + h/2, y + h/2 k1),  k3 = f(t + h/2, y + h/2 k2),  k4 = f(t + h, y + h k3)
 //   y <- y + h/6 (k1 + 2 (k2 + k3) + k4)
 #include <cstddef>

@@ -7,8 +7,13 @@ namespace wtsim::models {
 
 using sensors::Vec;
 
+Eigen::Vector3d specific_force_at(const Eigen::Vector3d& f_cm_B, const Eigen::Vector3d& w_B,
+                                  const Eigen::Vector3d& w_dot_B, const Eigen::Vector3d& r_B) {
+  return f_cm_B + w_dot_B.cross(r_B) + w_B.cross(w_B.cross(r_B));
+}
+
 Eigen::Vector3d specific_force_at(const SensorTruth& t, const Eigen::Vector3d& r) {
-  return t.f_cm_B + t.w_dot_B.cross(r) + t.w_B.cross(t.w_B.cross(r));
+  return specific_force_at(t.f_cm_B, t.w_B, t.w_dot_B, r);
 }
 
 ChainTiming chain_timing(const ChainParams& chain) {

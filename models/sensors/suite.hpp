@@ -52,6 +52,12 @@ struct ChainTiming {
 };
 ChainTiming chain_timing(const ChainParams& chain);
 
+/// The rigid-body transfer of specific force [m/s²] from the CM to a point r_B [m] from it:
+/// f(r) = f_cm + ω̇ × r + ω × (ω × r), body axes. With −r_B it is the exact inverse (IEEE negation
+/// is exact), which is how identification takes the CM's specific force from an accelerometer's.
+Eigen::Vector3d specific_force_at(const Eigen::Vector3d& f_cm_B, const Eigen::Vector3d& w_B,
+                                  const Eigen::Vector3d& w_dot_B, const Eigen::Vector3d& r_B);
+
 /// Specific force at a point r_B fixed in the body: f_cm + ω̇ × r + ω × (ω × r).
 Eigen::Vector3d specific_force_at(const SensorTruth& t, const Eigen::Vector3d& r_B);
 

@@ -25,6 +25,7 @@
 #include "sim/config/load.hpp"
 #include "sim/io/csv.hpp"
 #include "sim/io/files.hpp"
+#include "sim/rk4.hpp"
 #include "sim/run_dir.hpp"
 #include "sim/thread_pool.hpp"
 
@@ -151,22 +152,17 @@ std::vector<double> derivative(const std::vector<double>& y, double h) {
 models::CableLoad cable_from_measurements(const models::CableParams& c, const Vector3d& p_T, const Vector3d& v_T,
                                           const Eigen::Matrix3d& R_TB, const Vector3d& w_B, double T_meas) {
   if (!std::isfinite(T_meas)) return models::cable_load(c, p_T, v_T, R_TB, w_B);
-  const Vector3d P = p_T + R_TB * c.attach_B;
-  const Vector3d Pdot = v_T + R_TB * w_B.cross(c.attach_B);
-  const Vector3d d1 = c.anchor1_T - P, d2 = c.anchor2_T - P;
-  const double l1 = d1.norm(), l2 = d2.norm();
-  const Vector3d e1 = d1 / l1, e2 = d2 / l2;
+  const models::CableGeometry g = models::cable_geometry(c, p_T, v_T, R_TB, w_B);
   models::CableLoad out;
   out.tension_N = T_meas;
   if (c.kind == models::CableKind::pulley) {
-    out.F_T = T_meas * (e1 + e2);
+    out.F_T = T_meas * (g.e1 + g.e2);
   } else {
-    const double l1dot = -e1.dot(Pdot), l2dot = -e2.dot(Pdot);
-    const double diff = c.stiffness_N_m * (l1 - l2 - c.rest_length1_m + c.rest_length2_m) +
-                        c.damping_N_s_m * (l1dot - l2dot);
-    out.F_T = (T_meas + 0.5 * diff) * e1 + (T_meas - 0.5 * diff) * e2;
+    const double diff = c.stiffness_N_m * (g.l1 - g.l2 - c.rest_length1_m + c.rest_length2_m) +
+                        c.damping_N_s_m * (g.l1dot - g.l2dot);
+    out.F_T = (T_meas + 0.5 * diff) * g.e1 + (T_meas - 0.5 * diff) * g.e2;
   }
-  out.M_B = c.attach_B.cross(R_TB.transpose() * out.F_T);
+  out.M_B = models::cable_moment_B(c, R_TB, out.F_T);
   return out;
 }
 
@@ -284,7 +280,7 @@ void smooth(const Scenario& sc, const Record& rec, const Vector3d& r_acc, double
   w.f_cm.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const Vector3d wb(c.ps[k], c.qs[k], c.rs[k]), wdot(w.pd[k], w.qd[k], w.rd[k]);
-    w.f_cm[k] = Vector3d(w.axs[k], w.ays[k], w.azs[k]) - wdot.cross(r_acc) - wb.cross(wb.cross(r_acc));
+    w.f_cm[k] = models::specific_force_at(Vector3d(w.axs[k], w.ays[k], w.azs[k]), wb, wdot, -r_acc);
   }
 }
 
@@ -709,17 +705,22 @@ class OeModel {
   /// Simulated outputs over c's output-error window, ny per sample, appended to y.
   void simulate(const Conditioned& c, std::vector<double>& y) const {
     Eigen::VectorXd s = initial(c);
+    const std::size_t n = static_cast<std::size_t>(s.size());
     const double h = c.dt;
-    std::vector<double> out(ax_.ny);
+    std::vector<double> out(ax_.ny), work(5 * n);
     for (std::size_t k = c.oe0; k < c.oe1; ++k) {
       const double u = double(k);
-      VectorXd k1 = rhs(c, u, s, out.data());
+      if (k + 1 == c.oe1) {  // the last sample: its outputs only
+        rhs(c, u, s, out.data());
+        y.insert(y.end(), out.begin(), out.end());
+        break;
+      }
+      // One RK4 step over a sample interval, the stage time in samples (u + c); the outputs are
+      // those of the first stage, at the sample itself.
+      rk4_step(n, h, s.data(), work.data(), [&](double f, const double* x, double* kx) {
+        Eigen::Map<VectorXd>(kx, s.size()) = rhs(c, u + f, Eigen::Map<const VectorXd>(x, s.size()), f == 0 ? out.data() : nullptr);
+      });
       y.insert(y.end(), out.begin(), out.end());
-      if (k + 1 == c.oe1) break;
-      const VectorXd k2 = rhs(c, u + 0.5, s + 0.5 * h * k1, nullptr);
-      const VectorXd k3 = rhs(c, u + 0.5, s + 0.5 * h * k2, nullptr);
-      const VectorXd k4 = rhs(c, u + 1.0, s + h * k3, nullptr);
-      s += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
     }
   }
   /// The measured outputs over the same window.
@@ -774,7 +775,7 @@ class OeModel {
     }
     if (out) {
       const Vector3d wv(w[0], w[1], w[2]);
-      const Vector3d f_acc = po.specific_force_B + po.w_dot_B.cross(r_acc_) + wv.cross(wv.cross(r_acc_));
+      const Vector3d f_acc = models::specific_force_at(po.specific_force_B, wv, po.w_dot_B, r_acc_);
       if (ax_.group == Group::longitudinal) { out[0] = w[1]; out[1] = eu[1]; out[2] = pos[2]; out[3] = f_acc(2); }
       else { out[0] = w[0]; out[1] = w[2]; out[2] = eu[0]; out[3] = eu[2]; out[4] = pos[1]; out[5] = f_acc(1); }
     }
