@@ -60,6 +60,40 @@ ss::Mat channels_matrix(Map& m, const std::string& key, int rows, int cols) {
   return M;
 }
 
+/// An optional key given in the chain's config unit; absent, the struct's default `def_si` (SI).
+/// The key is asked for either way: the unknown-key message lists every key asked, in order.
+double num_si(Map& m, const std::string& key, double def_si, double to_si, Bounds b) {
+  const bool given = m.has(key);
+  const double v = m.num(key, 0.0, b);
+  return given ? v * to_si : def_si;
+}
+
+/// One YAML name per value of an enum, in the order the messages list them.
+template <class E>
+struct Named {
+  const char* name;
+  E value;
+};
+
+/// An optional enum key: absent, `def` (the struct's default).
+template <class E, std::size_t N>
+E enum_of(Map& m, const std::string& key, E def, const Named<E> (&table)[N]) {
+  std::vector<std::string> names;
+  std::string def_name;
+  for (const Named<E>& t : table) {
+    names.emplace_back(t.name);
+    if (t.value == def) def_name = t.name;
+  }
+  const std::string got = m.choice(key, def_name, names);
+  for (const Named<E>& t : table)
+    if (got == t.name) return t.value;
+  return def;
+}
+
+constexpr Named<ss::Coding> kCodings[] = {{"twos_complement", ss::Coding::twos_complement},
+                                          {"sign_magnitude", ss::Coding::sign_magnitude}};
+constexpr Named<ss::Rounding> kRoundings[] = {{"nearest", ss::Rounding::nearest}, {"truncate", ss::Rounding::truncate}};
+
 /// Tracks what the signal is as the stages are read: its channel count and whether it is volts.
 struct Flow {
   long q;
@@ -95,9 +129,9 @@ ss::StageParams load(Map& s, StageInput& in, Tag<ss::FogParams>) {
   p.modulation_depth_rad = s.num("modulation_depth_rad", Bounds::open(0.0, 3.0));
   p.modulation_hz = s.num("modulation_hz", Bounds::positive());
   p.source_power_W = s.num("source_power_W", Bounds::positive());
-  p.detector_noise_W_rtHz = s.num("detector_noise_W_rtHz", 0.0, Bounds::nonnegative());
-  p.samples_per_period = static_cast<int>(s.integer("samples_per_period", 32, 8, 4096));
-  p.period_s = s.num("period_s", 0.0, Bounds::nonnegative());
+  p.detector_noise_W_rtHz = s.num("detector_noise_W_rtHz", p.detector_noise_W_rtHz, Bounds::nonnegative());
+  p.samples_per_period = static_cast<int>(s.integer("samples_per_period", p.samples_per_period, 8, 4096));
+  p.period_s = s.num("period_s", p.period_s, Bounds::nonnegative());
   return p;
 }
 
@@ -133,11 +167,13 @@ ss::StageParams load(Map& s, StageInput& in, Tag<ss::ErrorModelParams>) {
     p.gm_tau_s = vec_of(g, "tau_s", q, 1.0, Bounds::positive());
     g.done();
   }
-  p.nonlinearity = s.num("nonlinearity_pct_fs", 0.0, Bounds::closed(0.0, 50.0)) / 100;
+  p.nonlinearity = s.num("nonlinearity_pct_fs", 100 * p.nonlinearity, Bounds::closed(0.0, 50.0)) / 100;
+  // The default full scale is one of the chain's config units (1 deg/s, 1 g, 1 deg, 1 m), so it
+  // cannot be the struct's (SI) initialiser.
   p.full_scale = s.num("full_scale_" + u.suffix, 1.0, Bounds::positive()) * u.to_si;
   if (s.has("g_sensitivity_" + u.suffix + "_per_g"))
     p.g_sensitivity = channels_matrix(s, "g_sensitivity_" + u.suffix + "_per_g", static_cast<int>(q), 3) * (u.to_si / units::kStandardGravity);
-  p.period_s = s.num("period_s", 0.0, Bounds::nonnegative());
+  p.period_s = s.num("period_s", p.period_s, Bounds::nonnegative());
   f.q = q;
   return p;
 }
@@ -148,8 +184,8 @@ ss::StageParams load(Map& s, StageInput& in, Tag<ss::OutputParams>) {
   const TickClock& clock = in.clock;
   if (f.volts) s.fail("type", "one output stage per chain, before any line", "a second one after the D/A");
   ss::OutputParams p;
-  p.period_s = s.num("period_s", 0.0, Bounds::nonnegative());
-  p.latency_s = s.num("latency_s", 0.0, Bounds::nonnegative());
+  p.period_s = s.num("period_s", p.period_s, Bounds::nonnegative());
+  p.latency_s = s.num("latency_s", p.latency_s, Bounds::nonnegative());
   if (p.latency_s > 0 && p.period_s == 0) s.fail("latency_s", "a latency only with an update period_s", show(p.latency_s) + " s");
   {
     Tick t;
@@ -157,18 +193,16 @@ ss::StageParams load(Map& s, StageInput& in, Tag<ss::OutputParams>) {
   }
   const bool has_bits = s.has("bits"), has_lsb = s.has("lsb_" + u.suffix);
   if (has_bits && has_lsb) s.fail("lsb_" + u.suffix, "either bits (with range) or an LSB", "both");
-  const std::string coding = s.choice("coding", "twos_complement", {"twos_complement", "sign_magnitude"});
-  const std::string rounding = s.choice("rounding", "nearest", {"nearest", "truncate"});
-  const ss::Rounding r = rounding == "nearest" ? ss::Rounding::nearest : ss::Rounding::truncate;
+  const ss::Coding coding = enum_of(s, "coding", p.quantizer.coding, kCodings);
+  const ss::Rounding r = enum_of(s, "rounding", p.quantizer.rounding, kRoundings);
   if (has_bits) {
     const int bits = static_cast<int>(s.integer("bits", 2, 32));
     const double range = s.num("range_" + u.suffix, Bounds::positive()) * u.to_si;
-    p.quantizer = ss::quantizer_from_bits(bits, range, coding == "sign_magnitude" ? ss::Coding::sign_magnitude
-                                                                                  : ss::Coding::twos_complement, r);
+    p.quantizer = ss::quantizer_from_bits(bits, range, coding, r);
   } else if (has_lsb) {
     p.quantizer = ss::quantizer_from_lsb(s.num("lsb_" + u.suffix, Bounds::positive()) * u.to_si, 0, r);
   }
-  p.saturation = s.num("saturation_" + u.suffix, 0.0, Bounds::nonnegative()) * u.to_si;
+  p.saturation = num_si(s, "saturation_" + u.suffix, p.saturation, u.to_si, Bounds::nonnegative());
   if (s.has("dac")) {
     Map d = s.map("dac");
     // One sensitivity for every channel, or one per channel (Table 1: Ax, Ay 10 V/G, Az 5 V/G).
@@ -191,7 +225,7 @@ ss::StageParams load(Map& s, StageInput& in, Tag<ss::AnalogParams>) {
   const Flow& f = in.f;
   if (!f.volts) s.fail("type", "an analog line after a D/A stage (output with dac:)", "no D/A before it");
   ss::AnalogParams p;
-  p.noise_V_rtHz = s.num("noise_V_rtHz", 0.0, Bounds::nonnegative());
+  p.noise_V_rtHz = s.num("noise_V_rtHz", p.noise_V_rtHz, Bounds::nonnegative());
   p.period_s = s.num("period_s", Bounds::positive());
   if (s.has("filter")) {
     Map fl = s.map("filter");
@@ -213,8 +247,8 @@ ss::StageParams load(Map& s, StageInput& in, Tag<ss::SerialParams>) {
   ss::SerialParams p;
   p.baud = s.num("baud", Bounds::closed(50.0, 1e9));
   p.bytes_per_frame = static_cast<int>(s.integer("bytes_per_frame", 1, 4096));
-  p.bits_per_byte = static_cast<int>(s.integer("bits_per_byte", 10, 7, 16));
-  p.lsb = s.num("lsb_" + u.suffix, 0.0, Bounds::nonnegative()) * u.to_si;
+  p.bits_per_byte = static_cast<int>(s.integer("bits_per_byte", p.bits_per_byte, 7, 16));
+  p.lsb = num_si(s, "lsb_" + u.suffix, p.lsb, u.to_si, Bounds::nonnegative());
   return p;
 }
 
@@ -343,7 +377,7 @@ models::SuiteParams load_suite(Map m, const std::string& name, const TickClock& 
                                const models::AirframeParams& af, const std::string& dir) {
   models::SuiteParams s;
   s.name = name;
-  s.description = m.str("description", "");
+  s.description = m.str("description", s.description);
   using Q = models::ChainQuantity;
   s.gyro = load_chain(m.map("gyro"), Q::rate, clock, af, dir);
   s.accel = load_chain(m.map("accel"), Q::specific_force, clock, af, dir);
