@@ -15,7 +15,7 @@ struct ErrorModelParams {
   Vec gm_tau_s;          ///< [s] q its correlation time
   Vec noise_density;     ///< [SI/√Hz] q white-noise density (σ = N/√T at sample period T)
   double nonlinearity = 0;  ///< [-] cubic error's size at full scale, fraction of full scale
-  double full_scale = 1;    ///< [SI] the range the nonlinearity and %FS refer to
+  double full_scale = 1;    ///< [SI] the range the nonlinearity and %FS refer to (the config's default: 1 chain unit)
   Mat g_sensitivity;     ///< [SI per m/s^2] q × 3, error per unit specific force (empty: none)
   double period_s = 0;   ///< [s] sample period of the noise and drift
 };
