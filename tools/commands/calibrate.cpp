@@ -65,20 +65,15 @@ int run(const Options& o) {
     if (!cal.has_compensation) std::cerr << "wtsim calibrate: no compensation: " << cal.refusal << "\n";
     if (!o.out.empty()) io::write_file_atomic(o.out, yaml);
     return 0;
-  } catch (const yamlcfg::ConfigError& e) {
+  } catch (const yamlcfg::ConfigError& e) {  // --simulate's config: worded as every command's config error
     std::cerr << "wtsim: config error: " << e.what() << "\n";
     return kExitUsage;
-  } catch (const sim::CalibrationError& e) {
-    std::cerr << "wtsim calibrate: " << e.what() << "\n";
-    return kExitUsage;
-  } catch (const std::exception& e) {
-    std::cerr << "wtsim calibrate: " << e.what() << "\n";
-    return 1;
   }
 }
 
 }  // namespace
 
-Command calibrate_command() { return make_command<Options>("calibrate", add_options, run); }
+/// Data that cannot calibrate (sim::CalibrationError) is the user's mistake.
+Command calibrate_command() { return make_command<Options, sim::CalibrationError>("calibrate", add_options, run); }
 
 }  // namespace wtsim::cli

@@ -61,6 +61,10 @@ void add_config_options(CLI::App& cmd, ConfigOptions& o) {
       ->take_all()->allow_extra_args(false);
 }
 
+void add_run_dir_option(CLI::App& cmd, std::string& dir) {
+  cmd.add_option("dir", dir, "the output directory of wtsim run")->required();
+}
+
 std::optional<sim::Scenario> load_config(const ConfigOptions& o) {
   const std::string path = o.path.empty() ? default_config() : o.path;
   try {
@@ -124,6 +128,11 @@ int run_plot(const std::string& script, const std::vector<std::string>& args) {
   std::vector<std::string> argv = {"/usr/bin/python3", std::string(WTSIM_SOURCE_DIR) + "/tools/plots/" + script};
   argv.insert(argv.end(), args.begin(), args.end());
   return spawn_and_wait(std::move(argv));
+}
+
+int plotting_failed(const std::string& command) {
+  std::cerr << "wtsim " << command << ": plotting failed (python3-matplotlib; run tools/setup)\n";
+  return 1;
 }
 
 }  // namespace wtsim::cli

@@ -32,11 +32,17 @@ struct ConfigOptions {
 };
 void add_config_options(CLI::App& cmd, ConfigOptions& o);
 
+/// The required positional DIR: the output directory of a `wtsim run` that the command reads.
+void add_run_dir_option(CLI::App& cmd, std::string& dir);
+
 /// The scenario, or nothing after printing "wtsim: config error: ..." (the caller exits kExitUsage).
 std::optional<sim::Scenario> load_config(const ConfigOptions& o);
 
 /// Runs tools/plots/<script> with Debian's python3 (matplotlib from tools/setup) and waits for it:
 /// 0 when it exited 0, otherwise non-zero (its exit code, 128 + signal, or 127 if it could not start).
 int run_plot(const std::string& script, const std::vector<std::string>& args);
+
+/// After a failed run_plot: "wtsim <command>: plotting failed (...)" on stderr; returns exit code 1.
+int plotting_failed(const std::string& command);
 
 }  // namespace wtsim::cli

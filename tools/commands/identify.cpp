@@ -1,5 +1,6 @@
 // wtsim identify: the aerodynamic derivatives estimated from the records of a `wtsim run`.
 #include <iostream>
+#include <stdexcept>
 
 #include "command.hpp"
 #include "common.hpp"
@@ -28,7 +29,7 @@ void add_options(CLI::App& cmd, Options& o) {
       "                  equation-error estimates; Fisher-information standard errors, same correction.\n"
       "Exit code: 0 done, 1 a failure while identifying, 2 bad command line, directory or config.");
   auto& id = o.identify;
-  cmd.add_option("dir", id.run_dir, "the output directory of wtsim run")->required();
+  add_run_dir_option(cmd, id.run_dir);
   cmd.add_option("--out", id.out_dir, "output directory (default: DIR/identify)");
   cmd.add_option("--cases", o.cases, "comma list of case ids, '*' and '?' globs (default: every response case in DIR)");
   cmd.add_option("--imu", o.imus, "comma list of sensor variants (default: every variant in DIR)");
@@ -47,26 +48,16 @@ int run(const Options& o) {
   id.method = o.method == "equation-error" ? sim::IdentifyMethod::equation_error
             : o.method == "output-error"   ? sim::IdentifyMethod::output_error
                                            : sim::IdentifyMethod::both;
-  try {
-    const auto r = sim::identify(id);
-    for (const auto& w : r.warnings) std::cerr << "wtsim identify: warning: " << w << "\n";
-    const std::string out = id.out_dir.empty() ? id.run_dir + "/identify" : id.out_dir;
-    if (run_plot("identify.py", {out + "/identify.csv", out + "/identify_errors.png"}) != 0) {
-      std::cerr << "wtsim identify: plotting failed (python3-matplotlib; run tools/setup)\n";
-      return 1;
-    }
-    return 0;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "wtsim identify: " << e.what() << "\n";
-    return kExitUsage;
-  } catch (const std::exception& e) {
-    std::cerr << "wtsim identify: " << e.what() << "\n";
-    return 1;
-  }
+  const auto r = sim::identify(id);
+  for (const auto& w : r.warnings) std::cerr << "wtsim identify: warning: " << w << "\n";
+  const std::string out = id.out_dir.empty() ? id.run_dir + "/identify" : id.out_dir;
+  if (run_plot("identify.py", {out + "/identify.csv", out + "/identify_errors.png"}) != 0) return plotting_failed("identify");
+  return 0;
 }
 
 }  // namespace
 
-Command identify_command() { return make_command<Options>("identify", add_options, run); }
+/// A bad directory, case list or config (std::invalid_argument) is the user's mistake.
+Command identify_command() { return make_command<Options, std::invalid_argument>("identify", add_options, run); }
 
 }  // namespace wtsim::cli

@@ -25,22 +25,15 @@ void add_options(CLI::App& cmd, Options& o) {
 }
 
 int run(const Options& o) {
-  try {
-    const auto r = sim::merge_shards(o.dirs, o.out);
-    std::cerr << "wtsim merge: " << r.summary_line << "\n";
-    std::cout << o.out << "\n";
-    return r.not_ok ? 1 : 0;
-  } catch (const sim::MergeError& e) {
-    std::cerr << "wtsim merge: " << e.what() << "\n";
-    return kExitUsage;
-  } catch (const std::exception& e) {
-    std::cerr << "wtsim merge: " << e.what() << "\n";
-    return 1;
-  }
+  const auto r = sim::merge_shards(o.dirs, o.out);
+  std::cerr << "wtsim merge: " << r.summary_line << "\n";
+  std::cout << o.out << "\n";
+  return r.not_ok ? 1 : 0;
 }
 
 }  // namespace
 
-Command merge_command() { return make_command<Options>("merge", add_options, run); }
+/// Directories that do not make up one batch (sim::MergeError) are the user's mistake.
+Command merge_command() { return make_command<Options, sim::MergeError>("merge", add_options, run); }
 
 }  // namespace wtsim::cli

@@ -20,7 +20,7 @@ void add_options(CLI::App& cmd, Options& o) {
       "figs. 18-19 (true and measured rate, surface, one line per IMU), control OFF->ON transients like\n"
       "fig. 16, alpha against wind over the quasi-static trim, a metrics table, and the memo's findings\n"
       "with the measured numbers. Uses python3-matplotlib (tools/setup installs it).");
-  cmd.add_option("dir", o.dir, "the output directory of wtsim run")->required();
+  add_run_dir_option(cmd, o.dir);
   cmd.add_option("--config", o.config, "config for the trim curve (default config/table4.yaml)");
 }
 

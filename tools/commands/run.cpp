@@ -50,23 +50,17 @@ int run(const Options& o) {
   try {
     if (!o.shard.empty()) std::tie(bo.shard_index, bo.shard_count) = sim::parse_shard(o.shard);
     sim::select_runs(*sc, bo);
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "wtsim run: " << e.what() << "\n";
-    return kExitUsage;
+  } catch (const std::invalid_argument& e) {  // only here: the batch's own invalid_argument is exit 1
+    return fail("run", e, kExitUsage);
   }
-  try {
-    const auto br = sim::run_batch(*sc, bo);
-    std::cerr << "wtsim run: " << br.summary_line << "\n";
-    for (const auto& r : br.runs)
-      if (r.result.status != sim::RunStatus::ok)
-        std::cerr << "  " << r.cs->id << " " << r.imu << ": " << to_string(r.result.status) << ": "
-                  << r.result.message << "\n";
-    std::cout << bo.out_dir << "\n";
-    return br.exit_code;
-  } catch (const std::exception& e) {
-    std::cerr << "wtsim run: " << e.what() << "\n";
-    return 1;
-  }
+  const auto br = sim::run_batch(*sc, bo);
+  std::cerr << "wtsim run: " << br.summary_line << "\n";
+  for (const auto& r : br.runs)
+    if (r.result.status != sim::RunStatus::ok)
+      std::cerr << "  " << r.cs->id << " " << r.imu << ": " << to_string(r.result.status) << ": "
+                << r.result.message << "\n";
+  std::cout << bo.out_dir << "\n";
+  return br.exit_code;
 }
 
 }  // namespace

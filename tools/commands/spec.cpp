@@ -52,12 +52,7 @@ int run(const Options& o) {
   for (const auto& n : names)
     if (!sc->imus.count(n)) { std::cerr << "wtsim spec: --imu: unknown sensor variant \"" << n << "\"\n"; return kExitUsage; }
   std::vector<sim::SpecRow> rows;
-  try {
-    for (const auto& n : names) for (auto& r : sim::measure_spec(*sc, n)) rows.push_back(r);
-  } catch (const std::exception& e) {
-    std::cerr << "wtsim spec: " << e.what() << "\n";
-    return 1;
-  }
+  for (const auto& n : names) for (auto& r : sim::measure_spec(*sc, n)) rows.push_back(r);
   print_rows(rows, o.format);
   return 0;
 }

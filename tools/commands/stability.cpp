@@ -147,29 +147,21 @@ int run(const Options& o) {
   const std::vector<std::string> names = split_list(o.imus);
   for (const auto& n : names)
     if (!sc->imus.count(n)) { std::cerr << "wtsim stability: --imu: unknown sensor variant \"" << n << "\"\n"; return kExitUsage; }
-  try {
-    const auto lm = sim::linearize(*sc, sim::trim(*sc, o.wind_mps));
-    if (!o.matrices.empty()) io::write_file_atomic(o.matrices, matrices_yaml(o.wind_mps, lm));
-    if (o.margins) {
-      std::vector<sim::MarginRow> rows = sim::margins(*sc, lm, "ideal", false);
-      for (auto& r : rows) r.imu = "none";
-      for (const auto& n : names) for (const auto& r : sim::margins(*sc, lm, n, true)) rows.push_back(r);
-      print_margins(rows, o.format);
-      return 0;
-    }
-    std::vector<sim::ModeRow> rows = sim::continuous_modes(*sc, lm, false);
-    for (const auto& r : sim::continuous_modes(*sc, lm, true)) rows.push_back(r);
-    for (const auto& n : names) for (const auto& r : sim::sampled_modes(*sc, lm, n)) rows.push_back(r);
-    if (!o.plot.empty() && plot_modes(rows, o.plot, o.wind_mps) != 0) {
-      std::cerr << "wtsim stability: plotting failed (python3-matplotlib; run tools/setup)\n";
-      return 1;
-    }
-    print_modes(rows, o.format);
+  const auto lm = sim::linearize(*sc, sim::trim(*sc, o.wind_mps));
+  if (!o.matrices.empty()) io::write_file_atomic(o.matrices, matrices_yaml(o.wind_mps, lm));
+  if (o.margins) {
+    std::vector<sim::MarginRow> rows = sim::margins(*sc, lm, "ideal", false);
+    for (auto& r : rows) r.imu = "none";
+    for (const auto& n : names) for (const auto& r : sim::margins(*sc, lm, n, true)) rows.push_back(r);
+    print_margins(rows, o.format);
     return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "wtsim stability: " << e.what() << "\n";
-    return 1;
   }
+  std::vector<sim::ModeRow> rows = sim::continuous_modes(*sc, lm, false);
+  for (const auto& r : sim::continuous_modes(*sc, lm, true)) rows.push_back(r);
+  for (const auto& n : names) for (const auto& r : sim::sampled_modes(*sc, lm, n)) rows.push_back(r);
+  if (!o.plot.empty() && plot_modes(rows, o.plot, o.wind_mps) != 0) return plotting_failed("stability");
+  print_modes(rows, o.format);
+  return 0;
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // wtsim sweep: the memo's remedy as a trade study over word length and update period.
 #include <iostream>
+#include <stdexcept>
 
 #include "command.hpp"
 #include "common.hpp"
@@ -66,29 +67,19 @@ int run(const Options& o) {
     std::cerr << "wtsim sweep: --bits/--update-ms: bad value \"" << e.what() << "\" (bits 2..24; periods in ms, whole ticks)\n";
     return kExitUsage;
   }
-  try {
-    const auto rows = sim::run_sweep(*sc, o.case_id.empty() ? sc->sweep.case_id : o.case_id, o.base.empty() ? sc->sweep.base : o.base,
-                                     bits, update_s, o.seeds ? o.seeds : sc->sweep.seeds, o.jobs);
-    io::ensure_directory(o.out);
-    io::write_file_atomic(o.out + "/sweep.csv", sim::sweep_csv(rows));
-    if (run_plot("sweep_map.py", {o.out + "/sweep.csv", o.out + "/sweep_osc_index.png"}) != 0) {
-      std::cerr << "wtsim sweep: plotting failed (python3-matplotlib; run tools/setup)\n";
-      return 1;
-    }
-    std::cerr << "wtsim sweep: " << rows.size() << " combinations; results in " << o.out << "/\n";
-    std::cout << o.out << "\n";
-    return 0;
-  } catch (const std::invalid_argument& e) {
-    std::cerr << "wtsim sweep: " << e.what() << "\n";
-    return kExitUsage;
-  } catch (const std::exception& e) {
-    std::cerr << "wtsim sweep: " << e.what() << "\n";
-    return 1;
-  }
+  const auto rows = sim::run_sweep(*sc, o.case_id.empty() ? sc->sweep.case_id : o.case_id, o.base.empty() ? sc->sweep.base : o.base,
+                                   bits, update_s, o.seeds ? o.seeds : sc->sweep.seeds, o.jobs);
+  io::ensure_directory(o.out);
+  io::write_file_atomic(o.out + "/sweep.csv", sim::sweep_csv(rows));
+  if (run_plot("sweep_map.py", {o.out + "/sweep.csv", o.out + "/sweep_osc_index.png"}) != 0) return plotting_failed("sweep");
+  std::cerr << "wtsim sweep: " << rows.size() << " combinations; results in " << o.out << "/\n";
+  std::cout << o.out << "\n";
+  return 0;
 }
 
 }  // namespace
 
-Command sweep_command() { return make_command<Options>("sweep", add_options, run); }
+/// A case, base variant or grid the config cannot sweep (std::invalid_argument) is the user's mistake.
+Command sweep_command() { return make_command<Options, std::invalid_argument>("sweep", add_options, run); }
 
 }  // namespace wtsim::cli

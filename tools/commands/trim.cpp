@@ -55,13 +55,8 @@ void add_options(CLI::App& cmd, Options& o) {
 int run(const Options& o) {
   const auto sc = load_config(o.config);
   if (!sc) return kExitUsage;
-  try {
-    std::cout << trim_yaml(sim::trim(*sc, o.wind_mps), *sc);
-    return 0;
-  } catch (const std::exception& e) {
-    std::cerr << "wtsim trim: " << e.what() << "\n";
-    return 1;
-  }
+  std::cout << trim_yaml(sim::trim(*sc, o.wind_mps), *sc);
+  return 0;
 }
 
 }  // namespace
