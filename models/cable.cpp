@@ -4,8 +4,10 @@
 
 namespace wtsim::models {
 
-CableGeometry cable_geometry(const CableParams& c, const Eigen::Vector3d& p_T, const Eigen::Vector3d& v_T,
-                             const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& w_B) {
+namespace {
+// One body for both entry points, inlined into cable_load (the plant calls it twice per evaluation).
+[[gnu::always_inline]] inline CableGeometry geometry(const CableParams& c, const Eigen::Vector3d& p_T, const Eigen::Vector3d& v_T,
+                              const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& w_B) {
   const Eigen::Vector3d r_T = R_TB * c.attach_B;
   const Eigen::Vector3d P = p_T + r_T;                       // attachment point in T
   const Eigen::Vector3d Pdot = v_T + R_TB * w_B.cross(c.attach_B);
@@ -21,6 +23,12 @@ CableGeometry cable_geometry(const CableParams& c, const Eigen::Vector3d& p_T, c
   g.l2dot = -g.e2.dot(Pdot);
   return g;
 }
+}  // namespace
+
+CableGeometry cable_geometry(const CableParams& c, const Eigen::Vector3d& p_T, const Eigen::Vector3d& v_T,
+                             const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& w_B) {
+  return geometry(c, p_T, v_T, R_TB, w_B);
+}
 
 Eigen::Vector3d cable_moment_B(const CableParams& c, const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& F_T) {
   return c.attach_B.cross(R_TB.transpose() * F_T);
@@ -28,7 +36,7 @@ Eigen::Vector3d cable_moment_B(const CableParams& c, const Eigen::Matrix3d& R_TB
 
 CableLoad cable_load(const CableParams& c, const Eigen::Vector3d& p_T, const Eigen::Vector3d& v_T,
                      const Eigen::Matrix3d& R_TB, const Eigen::Vector3d& w_B) {
-  const CableGeometry g = cable_geometry(c, p_T, v_T, R_TB, w_B);
+  const CableGeometry g = geometry(c, p_T, v_T, R_TB, w_B);
   const double l1 = g.l1, l2 = g.l2, l1dot = g.l1dot, l2dot = g.l2dot;
   const Eigen::Vector3d &e1 = g.e1, &e2 = g.e2;
   CableLoad out;

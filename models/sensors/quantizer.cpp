@@ -6,15 +6,6 @@
 
 namespace wtsim::models::sensors {
 
-double quantize(const QuantizerParams& q, double x) {
-  if (!(q.lsb > 0)) return x;
-  double n = x / q.lsb;
-  n = q.rounding == Rounding::nearest ? std::round(n) : std::trunc(n);
-  double v = n * q.lsb;
-  if (q.highest > q.lowest) v = std::clamp(v, q.lowest, q.highest);
-  return v;
-}
-
 QuantizerParams quantizer_from_bits(int bits, double range, Coding coding, Rounding rounding) {
   if (bits < 2 || bits > 52) throw std::invalid_argument("quantizer: bits must be 2..52");
   QuantizerParams q;
