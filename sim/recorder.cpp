@@ -151,11 +151,22 @@ void Recorder::begin() {
 }
 
 const std::vector<double>& Recorder::record(const Instant& at) {
-  layout_.evaluate(at, si_row_.data(), user_row_.data());
   // The SI sink gets the recorded values back in SI, so that metrics computed from the file agree
-  // with the run's to the last bit.
+  // with the run's to the last bit. One pass, one switch a column: this runs at every log row.
   const std::vector<Column>& cols = layout_.columns();
-  for (std::size_t j = 0; j < cols.size(); ++j) si_row_[j] = to_si(cols[j].unit, user_row_[j]);
+  for (std::size_t j = 0; j < cols.size(); ++j) {
+    const Column& c = cols[j];
+    const double si = c.si(at, c.cable);
+    double user = si, back = si;
+    switch (c.unit) {
+      case Unit::deg:
+      case Unit::deg_s: user = si * units::kDegPerRad; back = user * units::kRadPerDeg; break;
+      case Unit::g: user = si / units::kStandardGravity; back = user * units::kStandardGravity; break;
+      default: break;
+    }
+    user_row_[j] = user;
+    si_row_[j] = back;
+  }
   if (user_) user_->row(user_row_.data(), user_row_.size());
   if (si_) si_->row(si_row_.data(), si_row_.size());
   return si_row_;
