@@ -135,13 +135,6 @@ std::size_t RecordLayout::index(Col id, std::size_t cable) const {
                          (id == Col::tension ? " for cable " + std::to_string(cable) : std::string()));
 }
 
-void RecordLayout::evaluate(const Instant& at, double* si, double* user) const {
-  for (std::size_t j = 0; j < columns_.size(); ++j) {
-    si[j] = columns_[j].si(at, columns_[j].cable);
-    user[j] = to_user(columns_[j].unit, si[j]);
-  }
-}
-
 Recorder::Recorder(const RecordLayout& layout, RowSink* user, SiRowSink* si)
     : layout_(layout), user_(user), si_(si), si_row_(layout.size()), user_row_(layout.size()) {}
 
@@ -152,18 +145,13 @@ void Recorder::begin() {
 
 const std::vector<double>& Recorder::record(const Instant& at) {
   // The SI sink gets the recorded values back in SI, so that metrics computed from the file agree
-  // with the run's to the last bit. One pass, one switch a column: this runs at every log row.
+  // with the run's to the last bit. One pass a column: this runs at every log row.
   const std::vector<Column>& cols = layout_.columns();
   for (std::size_t j = 0; j < cols.size(); ++j) {
     const Column& c = cols[j];
     const double si = c.si(at, c.cable);
-    double user = si, back = si;
-    switch (c.unit) {
-      case Unit::deg:
-      case Unit::deg_s: user = si * units::kDegPerRad; back = user * units::kRadPerDeg; break;
-      case Unit::g: user = si / units::kStandardGravity; back = user * units::kStandardGravity; break;
-      default: break;
-    }
+    const double user = to_user(c.unit, si);
+    const double back = to_si(c.unit, user);
     user_row_[j] = user;
     si_row_[j] = back;
   }

@@ -5,7 +5,6 @@
 // identification finds a recorded file's columns and their SI scale through the same entries.
 //
 //   RecordLayout layout(plant);          // the table, one tension column per cable
-//   layout.evaluate(instant, si, user);  // one row, both ways
 #include <Eigen/Dense>
 #include <array>
 #include <cstddef>
@@ -82,8 +81,6 @@ class RecordLayout {
   std::vector<std::string> names() const;
   /// Position of a column; throws std::logic_error when the layout has no such column.
   std::size_t index(Col id, std::size_t cable = 0) const;
-  /// One row: si[j] from the accessors, user[j] = to_user(unit, si[j]); each of size().
-  void evaluate(const Instant& at, double* si, double* user) const;
 
  private:
   std::vector<Column> columns_;
