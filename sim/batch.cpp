@@ -99,6 +99,7 @@ void settled_cells(io::CsvWriter& csv, const RunMetrics& m) {
   for (double v : {s.q_rms, s.theta_rms, s.p_rms, s.r_rms, s.phi_rms}) metric_cell(csv, v, deg);
   for (int k : {0, 1, 2}) metric_cell(csv, s.surf_rate_rms[k], deg);  // elevator, aileron, rudder
   for (int k : {0, 1, 2}) metric_cell(csv, s.cmd_levels[k], 1.0);
+  for (int k : {0, 1, 2}) metric_cell(csv, s.cmd_step_on[k], deg);
   metric_cell(csv, s.limit_cycle_q, deg);
 }
 
@@ -113,7 +114,8 @@ std::string summary_csv(const std::vector<BatchRun>& runs) {
               "q_off_rms_deg_s", "settled_start_s", "q_settled_rms_deg_s", "theta_settled_rms_deg",
               "p_settled_rms_deg_s", "r_settled_rms_deg_s", "phi_settled_rms_deg", "de_rate_settled_rms_deg_s",
               "da_rate_settled_rms_deg_s", "dr_rate_settled_rms_deg_s", "de_cmd_levels_settled",
-              "da_cmd_levels_settled", "dr_cmd_levels_settled", "limit_cycle_q_deg_s", "message"});
+              "da_cmd_levels_settled", "dr_cmd_levels_settled", "de_cmd_step_on_deg", "da_cmd_step_on_deg",
+              "dr_cmd_step_on_deg", "limit_cycle_q_deg_s", "message"});
   for (const auto& r : runs) {
     const CaseSpec& c = *r.cs;
     const RunSummary& s = r.result.summary;

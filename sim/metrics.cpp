@@ -169,6 +169,29 @@ Five band_rms(const RunTrace& tr, double a, double b) {
 /// sample instants).
 bool long_enough(const RunTrace& tr, double a, double b) { return b - a >= kSettledMinimum_s - 0.5 * tr.dt_s; }
 
+/// SettledMetrics::cmd_step_on over the ON samples from `on_s`. Weighting each step by its size
+/// makes the measure the size of the steps that carry the command's motion: one large step
+/// outweighs as many quanta as it spans, where a median of the steps would flip between the two
+/// kinds as their counts cross.
+void command_steps(const RunTrace& tr, double on_s, double (&out)[3]) {
+  double sq[3] = {0, 0, 0}, abs_sum[3] = {0, 0, 0}, prev[3] = {0, 0, 0};
+  bool have_prev = false, any = false;
+  tr.samples.for_each([&](const TraceSample& s) {
+    if (s.t < on_s - 1e-9 || !s.sas_on) { have_prev = false; return; }
+    any = true;
+    for (int k = 0; k < 3; ++k) {
+      if (have_prev) {
+        const double d = std::fabs(s.cmd[k] - prev[k]);
+        sq[k] += d * d;
+        abs_sum[k] += d;
+      }
+      prev[k] = s.cmd[k];
+    }
+    have_prev = true;
+  });
+  for (int k = 0; k < 3; ++k) out[k] = !any ? -1.0 : abs_sum[k] > 0 ? sq[k] / abs_sum[k] : 0.0;
+}
+
 }  // namespace
 
 SettledMetrics settled_metrics(const RunTrace& tr) {
@@ -177,6 +200,7 @@ SettledMetrics settled_metrics(const RunTrace& tr) {
   const Window w = windows(tr);
   if (w.off_start >= 0 && long_enough(tr, w.off_start, w.off_end))
     m.q_off_rms = band_rms(tr, w.off_start, w.off_end)[1];
+  command_steps(tr, w.on_s, m.cmd_step_on);
   const double start = w.on_s + kSettleAfterOn_s;
   if (!long_enough(tr, start, w.end)) return m;
   const Five bp = band_rms(tr, start, w.end);

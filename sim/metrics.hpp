@@ -52,6 +52,11 @@ struct SettledMetrics {
   double test_rate_rms = -1;           ///< [rad/s] band-passed true rate of the case's test axis
   double surf_rate_rms[3] = {-1, -1, -1};       ///< [rad/s] elevator, aileron, rudder rate
   double cmd_levels[3] = {-1, -1, -1};          ///< distinct command values of each surface
+  /// [rad] each surface command's step size weighted by the step, Σ Δ² / Σ |Δ| over successive
+  /// log samples, from the SAS's last ON to the record's end (the loop at work, not only settled):
+  /// a staircase fed back moves the command in its own large steps, a continuous rate in command
+  /// quanta (issue 15, finding 2). 0 when the command never moves; −1: no ON sample.
+  double cmd_step_on[3] = {-1, -1, -1};
   double limit_cycle_q = -1;           ///< [rad/s] √2 q_rms, static OFF→ON cases only
   double q_off_rms = -1;  ///< [rad/s] band-passed true q over the last OFF interval, if ≥ 10 s
 };

@@ -215,6 +215,36 @@ TEST(SettledMetrics, CommandLevelsAndSurfaceRateOfAStaircase) {
   EXPECT_NEAR(m.surf_rate_rms[2], 0.02, 1e-9);
 }
 
+TEST(SettledMetrics, CommandStepWeighsTheStepsThatCarryTheMotionFromTheLastSwitchOn) {
+  // SAS OFF 0-2 s: the rudder command jumps between 0 and 0.5 rad every 0.1 s, ending at 0.5;
+  // none of it counts, nor the jump to 0 at the switch. ON from 2 s to 12 s: each second ten
+  // 0.001 rad quanta up, then one 0.01 rad step down. By hand, per second: Σ Δ² = 10·1e-6 + 1e-4
+  // = 1.1e-4 rad², Σ |Δ| = 0.02 rad, so 0.0055 rad (the median step would be the quantum).
+  // The elevator command never moves: 0.
+  RunTrace t;
+  t.dt_s = 0.005;
+  double cmd = 0;
+  for (int i = 0; i <= 2400; ++i) {
+    const double ti = i * t.dt_s;
+    TraceSample s{ti, 0, 0, 0};
+    s.sas_on = i >= 400 ? 1 : 0;
+    if (i < 400) {
+      cmd = (i / 20) % 2 ? 0.5 : 0.0;
+    } else if (i == 400) {
+      cmd = 0;
+    } else {
+      const int k = (i - 400) % 200;  // 200 samples a second
+      if (k > 0 && k <= 100 && k % 10 == 0) cmd += 0.001;
+      if (k == 150) cmd -= 0.01;
+    }
+    s.cmd[2] = cmd;
+    t.push(s);
+  }
+  const SettledMetrics m = settled_metrics(t);
+  EXPECT_NEAR(m.cmd_step_on[2], 0.0055, 1e-12);
+  EXPECT_EQ(m.cmd_step_on[0], 0.0);
+}
+
 TEST(SettledMetrics, ASpilledWindowGivesWhatTheWholeWindowGives) {
   // 60 s (12,001 samples, past one spill block): the settled q RMS against bandpass() of the
   // window's samples in memory, 0.2-2 Hz.

@@ -116,14 +116,7 @@ TEST(Findings, VerdictsOnTheDefaultConfig) {
   const Result r = run("report " + dir);
   ASSERT_EQ(r.rc, 0) << r.out;
   const std::string md = read_text(dir + "/report.md");
-  for (int n : {1, 3, 4, 5}) EXPECT_EQ(verdict_of(md, n), "reproduced") << "finding " << n;
-  // Finding 2's part (b), fewer distinct rudder commands with the FOG, leans on the reference's own
-  // noise: since the conventional IMU's noise was revised to its datasheet's (0.02 -> 0.0071
-  // deg/s/rtHz) its fewer levels leave the contrast inside the 3-seed scatter in some rudder cases,
-  // so the finding reads "not reproduced" here. What must hold is that it is not contradicted: the
-  // FOG's staircase still moves the model (settled yaw rate higher, part (c)).
-  EXPECT_NE(verdict_of(md, 2), "contradicted");
-  EXPECT_NE(verdict_of(md, 2).rfind("not evaluated", 0), 0u) << verdict_of(md, 2);
+  for (int n : {1, 2, 3, 4, 5}) EXPECT_EQ(verdict_of(md, n), "reproduced") << "finding " << n;
 }
 
 TEST(Cli, SweepWritesCsvAndHeatMap) {

@@ -16,6 +16,10 @@ RESPONSIVE_PEAK = 0.10   # finding 3: "no marked difference": peak within ±10 %
 RESPONSIVE_TPEAK = 0.10  # [s] and time to peak within ±0.1 s (a third of the 3211's 0.3 s unit)
 REMEDY_MARGIN = 0.15     # finding 4: equivalent if within ±15 % of the reference's settled q RMS
 STAIRCASE_RATIO = 10.0   # finding 2: FOG's measured-R step at least 10× the reference's
+# finding 2: the rudder command's step-weighted step with the FOG at least 3× the reference's. The
+# FOG's 0.78 deg/s R step through the yaw rate gain is about nine 0.04 deg command quanta; a
+# continuous rate moves the command by one or two: 3× separates the two with room either side.
+COMMAND_STAIRCASE_RATIO = 3.0
 
 
 def _read(path):
@@ -186,27 +190,31 @@ def finding2(d):
     out = ["### Finding 2: the FOG's yaw-rate staircase reaches the rudder and moves the model", "",
            f"Rule: in every rudder case, with `{fog}` against `{ref}`: (a) the measured R is a staircase "
            f"(`{fog}`'s median step `meas_step_deg_s` at least {STAIRCASE_RATIO:g}× the reference's), (b) the rudder "
-           "command follows it (paired 95 % interval of `dr_cmd_levels_settled`, distinct command levels in the settled "
-           "window, below 0: fewer, coarser steps) and (c) it moves the model (interval of `r_settled_rms_deg_s`, "
-           "0.2-2 Hz true yaw rate settled, above 0). All three in every case: **reproduced**; (c) below 0 in any: "
-           "**contradicted**; otherwise **not reproduced**. The rudder's rate RMS is shown, not judged: the "
-           "reference's own noise also drives the rudder.", ""]
+           "command follows it (`dr_cmd_step_on_deg`, the command's step weighted by step, Σ Δ²/Σ |Δ|, from the "
+           f"re-engagement to the record's end: `{fog}`'s mean at least {COMMAND_STAIRCASE_RATIO:g}× the reference's "
+           "and the paired 95 % interval above 0: it moves in the staircase's steps, not in command quanta) and (c) "
+           "it moves the model (interval of `r_settled_rms_deg_s`, 0.2-2 Hz true yaw rate settled, above 0). All "
+           "three in every case: **reproduced**; (c) below 0 in any: **contradicted**; otherwise **not reproduced**. "
+           "The rudder's rate RMS is shown, not judged: the reference's own noise also drives the rudder.", ""]
     cases = d.cases(lambda r: r["surface"] == "rudder")
     miss = missing(d, [fog, ref], cases, "rudder case")
     if miss:
         return verdict(out, "not evaluated", miss)
-    out += [f"| case | R step {fog} / {ref} [deg/s] | rudder levels diff | r settled diff [deg/s] | rudder rate diff [deg/s] |",
-            "|---|---|---|---|---|"]
+    out += [f"| case | R step {fog} / {ref} [deg/s] | rudder step {fog} / {ref} [deg] | rudder step diff [deg] "
+            "| r settled diff [deg/s] | rudder rate diff [deg/s] |",
+            "|---|---|---|---|---|---|"]
     ok, contra = True, False
     for c in cases:
         sf, sr = d.mean(c, fog, "meas_step_deg_s"), d.mean(c, ref, "meas_step_deg_s")
-        lev, r, rate = (d.vs_ref(c, m, fog) for m in ("dr_cmd_levels_settled", "r_settled_rms_deg_s", "dr_rate_settled_rms_deg_s"))
-        if None in (sf, sr, lev, r, rate):
+        cf, cr = d.mean(c, fog, "dr_cmd_step_on_deg"), d.mean(c, ref, "dr_cmd_step_on_deg")
+        step, r, rate = (d.vs_ref(c, m, fog) for m in ("dr_cmd_step_on_deg", "r_settled_rms_deg_s", "dr_rate_settled_rms_deg_s"))
+        if None in (sf, sr, cf, cr, step, r, rate):
             return verdict(out, "not evaluated", f"no settled window or fewer than 2 paired seeds in {c}")
         stair = sf >= STAIRCASE_RATIO * sr
-        ok = ok and stair and lev[2] < 0 and r[1] > 0
+        follows = cf >= COMMAND_STAIRCASE_RATIO * cr and step[1] > 0
+        ok = ok and stair and follows and r[1] > 0
         contra = contra or r[2] < 0
-        out.append(f"| {c} | {sf:.3g} / {sr:.3g} | {fmt_ci(lev)} | {fmt_ci(r)} | {fmt_ci(rate)} |")
+        out.append(f"| {c} | {sf:.3g} / {sr:.3g} | {cf:.3g} / {cr:.3g} | {fmt_ci(step)} | {fmt_ci(r)} | {fmt_ci(rate)} |")
     out.append("")
     return verdict(out, CONTRADICTED if contra else REPRODUCED if ok else NOT_REPRODUCED)
 
