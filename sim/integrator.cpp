@@ -29,20 +29,110 @@ std::string take_name(char* s) {
   return out;
 }
 
-class ArkodeErk final : public Integrator {
+/// What one SUNDIALS stepper is called through: ERKStep and CVODE differ in their names only, so
+/// one class drives both (SundialsStepper).
+struct ErkCalls {
+  static constexpr const char* evolve_name = "ERKStepEvolve";
+  static constexpr const char* set_stop_time_name = "ERKStepSetStopTime";
+  static constexpr const char* dky_name = "ERKStepGetDky";
+  static constexpr const char* too_much_work = "ARK_TOO_MUCH_WORK";
+  static int set_stop_time(void* m, double t) { return ERKStepSetStopTime(m, t); }
+  static int evolve(void* m, double t_out, N_Vector y, double* t_ret, bool one_step) {
+    return ERKStepEvolve(m, t_out, y, t_ret, one_step ? ARK_ONE_STEP : ARK_NORMAL);
+  }
+  static int dky(void* m, double t, N_Vector out) { return ERKStepGetDky(m, t, 0, out); }
+  static int rhs_evals(void* m, long* n) { return ERKStepGetNumRhsEvals(m, n); }
+  static int last_step(void* m, double* h) { return ERKStepGetLastStep(m, h); }
+  static char* flag_name(int flag) { return ERKStepGetReturnFlagName(flag); }
+};
+struct CvodeCalls {
+  static constexpr const char* evolve_name = "CVode";
+  static constexpr const char* set_stop_time_name = "CVodeSetStopTime";
+  static constexpr const char* dky_name = "CVodeGetDky";
+  static constexpr const char* too_much_work = "CV_TOO_MUCH_WORK";
+  static int set_stop_time(void* m, double t) { return CVodeSetStopTime(m, t); }
+  static int evolve(void* m, double t_out, N_Vector y, double* t_ret, bool one_step) {
+    return CVode(m, t_out, y, t_ret, one_step ? CV_ONE_STEP : CV_NORMAL);
+  }
+  static int dky(void* m, double t, N_Vector out) { return CVodeGetDky(m, t, 0, out); }
+  static int rhs_evals(void* m, long* n) { return CVodeGetNumRhsEvals(m, n); }
+  static int last_step(void* m, double* h) { return CVodeGetLastStep(m, h); }
+  static char* flag_name(int flag) { return CVodeGetReturnFlagName(flag); }
+};
+
+/// The stepping, dense output and flag checks shared by the SUNDIALS integrators; each derived
+/// class creates, configures, resets and frees its solver memory `mem_`.
+template <class Calls>
+class SundialsStepper : public Integrator {
+ public:
+  void advance(double t_out, double* y, StepObserver* obs) override {
+    if (t_out > t_) {
+      check(Calls::set_stop_time(mem_, t_out), Calls::set_stop_time_name);
+      // With an observer, one step at a time: the interpolant covers only the last step. The
+      // solver counts max_steps per call, so one step at a time they are counted here.
+      for (long taken = 0; t_ < t_out; ++taken) {
+        if (obs && taken >= max_steps_) too_much_work(t_out);
+        const double t0 = t_;
+        double tret = t_;
+        check(Calls::evolve(mem_, t_out, y_.get(), &tret, obs != nullptr), Calls::evolve_name);
+        t_ = tret;
+        if (obs) obs->step_done(t0, t_, *this);
+      }
+    }
+    std::memcpy(y, y_.data(), sizeof(double) * y_.size());
+  }
+  void dense(double t, double* y) const override {
+    check(Calls::dky(mem_, t, dky_.get()), Calls::dky_name);
+    std::memcpy(y, dky_.data(), sizeof(double) * y_.size());
+  }
+  long rhs_evals() const override {
+    long fe = 0;
+    Calls::rhs_evals(mem_, &fe);
+    return fe;
+  }
+  double last_step() const override {
+    double h = 0;
+    Calls::last_step(mem_, &h);
+    return h;
+  }
+
+ protected:
+  SundialsStepper(long n, double t0, const double* y0, long max_steps)
+      : y_(n, ctx_), dky_(n, ctx_), max_steps_(max_steps), t_(t0) {
+    std::memcpy(y_.data(), y0, sizeof(double) * n);
+  }
+  void check(int flag, const char* call) const {
+    if (flag >= 0) return;
+    const std::string name = take_name(Calls::flag_name(flag));
+    throw SolverError(name, std::string(call) + " returned " + name + (message_.empty() ? "" : " (" + message_ + ")"),
+                      t_, last_step());
+  }
+  [[noreturn]] void too_much_work(double t_out) const {
+    throw SolverError(Calls::too_much_work, std::string(Calls::evolve_name) + " took max_steps = " +
+                                                std::to_string(max_steps_) + " steps without reaching t=" +
+                                                std::to_string(t_out) + " s",
+                      t_, last_step());
+  }
+  Context ctx_;
+  Vector y_;
+  Vector dky_;  // the interpolant's value (dense())
+  long max_steps_ = 0;
+  void* mem_ = nullptr;
+  double t_ = 0;
+  std::string message_;  // the solver's last error text
+};
+
+class ArkodeErk final : public SundialsStepper<ErkCalls> {
  public:
   ArkodeErk(const IntegratorParams& p, OdeSystem& sys, long n, double t0, const double* y0)
-      : y_(n, ctx_), dky_(n, ctx_) {
-    std::memcpy(y_.data(), y0, sizeof(double) * n);
+      : SundialsStepper(n, t0, y0, p.max_steps) {
     mem_ = ERKStepCreate(rhs_callback, t0, y_.get(), ctx_.get());
     if (!mem_) throw SolverError("ERKStepCreate", "ERKStepCreate failed");
     check(ERKStepSStolerances(mem_, p.rtol, p.atol), "ERKStepSStolerances");
     check(ERKStepSetUserData(mem_, &sys), "ERKStepSetUserData");
     check(ERKStepSetErrHandlerFn(mem_, keep_solver_message, &message_), "ERKStepSetErrHandlerFn");
     check(ERKStepSetMaxNumSteps(mem_, p.max_steps), "ERKStepSetMaxNumSteps");
-    max_steps_ = p.max_steps;
     check(ERKStepSetMaxStep(mem_, p.max_step_s), "ERKStepSetMaxStep");
-    t_ = t0;
   }
   ~ArkodeErk() override { ERKStepFree(&mem_); }
 
@@ -57,56 +147,6 @@ class ArkodeErk final : public Integrator {
     check(ERKStepReset(mem_, t, y_.get()), "ERKStepReset");
     t_ = t;
   }
-  void advance(double t_out, double* y, StepObserver* obs) override {
-    if (t_out > t_) {
-      check(ERKStepSetStopTime(mem_, t_out), "ERKStepSetStopTime");
-      // With an observer, one step at a time: the interpolant covers only the last step. The
-      // solver counts max_steps per call, so one step at a time they are counted here.
-      for (long taken = 0; t_ < t_out; ++taken) {
-        if (obs && taken >= max_steps_) too_much_work("ARK_TOO_MUCH_WORK", t_out);
-        const double t0 = t_;
-        double tret = t_;
-        check(ERKStepEvolve(mem_, t_out, y_.get(), &tret, obs ? ARK_ONE_STEP : ARK_NORMAL), "ERKStepEvolve");
-        t_ = tret;
-        if (obs) obs->step_done(t0, t_, *this);
-      }
-    }
-    std::memcpy(y, y_.data(), sizeof(double) * y_.size());
-  }
-  void dense(double t, double* y) const override {
-    check(ERKStepGetDky(mem_, t, 0, dky_.get()), "ERKStepGetDky");
-    std::memcpy(y, dky_.data(), sizeof(double) * y_.size());
-  }
-  long rhs_evals() const override {
-    long fe = 0;
-    ERKStepGetNumRhsEvals(mem_, &fe);
-    return fe;
-  }
-  double last_step() const override {
-    double h = 0;
-    ERKStepGetLastStep(mem_, &h);
-    return h;
-  }
-
- private:
-  void check(int flag, const char* call) const {
-    if (flag >= 0) return;
-    const std::string name = take_name(ERKStepGetReturnFlagName(flag));
-    throw SolverError(name, std::string(call) + " returned " + name + (message_.empty() ? "" : " (" + message_ + ")"),
-                      t_, last_step());
-  }
-  [[noreturn]] void too_much_work(const char* flag, double t_out) const {
-    throw SolverError(flag, std::string("ERKStepEvolve took max_steps = ") + std::to_string(max_steps_) +
-                                " steps without reaching t=" + std::to_string(t_out) + " s",
-                      t_, last_step());
-  }
-  Context ctx_;
-  Vector y_;
-  Vector dky_;  // the interpolant's value (dense())
-  long max_steps_ = 0;
-  void* mem_ = nullptr;
-  double t_ = 0;
-  std::string message_;  // the solver's last error text
 };
 
 /// Classical RK4 at fixed steps (Kutta 1901; Hairer, Nørsett & Wanner, Table 1.2), written out
@@ -189,11 +229,10 @@ class FixedRk4 final : public Integrator {
   long evals_ = 0;
 };
 
-class Cvode final : public Integrator {
+class Cvode final : public SundialsStepper<CvodeCalls> {
  public:
   Cvode(const IntegratorParams& p, OdeSystem& sys, long n, double t0, const double* y0)
-      : y_(n, ctx_), dky_(n, ctx_), A_(make_dense_matrix(n, ctx_)), ls_(make_dense_solver(y_, A_, ctx_)) {
-    std::memcpy(y_.data(), y0, sizeof(double) * n);
+      : SundialsStepper(n, t0, y0, p.max_steps), A_(make_dense_matrix(n, ctx_)), ls_(make_dense_solver(y_, A_, ctx_)) {
     mem_ = CVodeCreate(p.kind == IntegratorKind::cvode_bdf ? CV_BDF : CV_ADAMS, ctx_.get());
     if (!mem_) throw SolverError("CVodeCreate", "CVodeCreate failed");
     check(CVodeInit(mem_, rhs_callback, t0, y_.get()), "CVodeInit");
@@ -201,10 +240,8 @@ class Cvode final : public Integrator {
     check(CVodeSetUserData(mem_, &sys), "CVodeSetUserData");
     check(CVodeSetErrHandlerFn(mem_, keep_solver_message, &message_), "CVodeSetErrHandlerFn");
     check(CVodeSetMaxNumSteps(mem_, p.max_steps), "CVodeSetMaxNumSteps");
-    max_steps_ = p.max_steps;
     check(CVodeSetLinearSolver(mem_, ls_.get(), A_.get()), "CVodeSetLinearSolver");
     check(CVodeSetMaxStep(mem_, p.max_step_s), "CVodeSetMaxStep");
-    t_ = t0;
   }
   ~Cvode() override { CVodeFree(&mem_); }
 
@@ -213,58 +250,10 @@ class Cvode final : public Integrator {
     check(CVodeReInit(mem_, t, y_.get()), "CVodeReInit");
     t_ = t;
   }
-  void advance(double t_out, double* y, StepObserver* obs) override {
-    if (t_out > t_) {
-      check(CVodeSetStopTime(mem_, t_out), "CVodeSetStopTime");
-      // With an observer, one step at a time: the interpolant covers only the last step. The
-      // solver counts max_steps per call, so one step at a time they are counted here.
-      for (long taken = 0; t_ < t_out; ++taken) {
-        if (obs && taken >= max_steps_) too_much_work("CV_TOO_MUCH_WORK", t_out);
-        const double t0 = t_;
-        double tret = t_;
-        check(CVode(mem_, t_out, y_.get(), &tret, obs ? CV_ONE_STEP : CV_NORMAL), "CVode");
-        t_ = tret;
-        if (obs) obs->step_done(t0, t_, *this);
-      }
-    }
-    std::memcpy(y, y_.data(), sizeof(double) * y_.size());
-  }
-  void dense(double t, double* y) const override {
-    check(CVodeGetDky(mem_, t, 0, dky_.get()), "CVodeGetDky");
-    std::memcpy(y, dky_.data(), sizeof(double) * y_.size());
-  }
-  long rhs_evals() const override {
-    long fe = 0;
-    CVodeGetNumRhsEvals(mem_, &fe);
-    return fe;
-  }
-  double last_step() const override {
-    double h = 0;
-    CVodeGetLastStep(mem_, &h);
-    return h;
-  }
 
  private:
-  void check(int flag, const char* call) const {
-    if (flag >= 0) return;
-    const std::string name = take_name(CVodeGetReturnFlagName(flag));
-    throw SolverError(name, std::string(call) + " returned " + name + (message_.empty() ? "" : " (" + message_ + ")"),
-                      t_, last_step());
-  }
-  [[noreturn]] void too_much_work(const char* flag, double t_out) const {
-    throw SolverError(flag, std::string("CVode took max_steps = ") + std::to_string(max_steps_) +
-                                " steps without reaching t=" + std::to_string(t_out) + " s",
-                      t_, last_step());
-  }
-  Context ctx_;
-  Vector y_;
-  Vector dky_;  // the interpolant's value (dense())
-  long max_steps_ = 0;
   DenseMatrix A_;
   LinearSolver ls_;
-  void* mem_ = nullptr;
-  double t_ = 0;
-  std::string message_;  // the solver's last error text
 };
 
 }  // namespace

@@ -247,17 +247,22 @@ TEST(Rk4, EachInternalStepIsReportedWithItsOwnInterpolant) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(probe.values[i][0], std::cos(3.0 * (0.002 + 0.004 * i)), 1e-9) << i;
 }
 
+/// An adaptive integrator at rtol 1e-8, atol 1e-10 on the oscillator from (1, 0) at t = 0.
+std::unique_ptr<Integrator> tight_oscillator(IntegratorKind k, Oscillator& ode) {
+  IntegratorParams p;
+  p.kind = k;
+  p.rtol = 1e-8;
+  p.atol = 1e-10;
+  const double y0[2] = {1.0, 0.0};
+  return make_integrator(p, ode, 2, 0.0, y0);
+}
+
 TEST(AdaptiveIntegrators, DenseOutputInsideTheirStepsMeetsTheTolerance) {
   // The SUNDIALS interpolants (CVodeGetDky, ERKStepGetDky) between stops: cos(3t) read every
   // 1 ms while the integrator stops only every 50 ms, within 1e-6 at rtol 1e-8.
   for (const IntegratorKind k : {IntegratorKind::arkode_erk, IntegratorKind::cvode_adams, IntegratorKind::cvode_bdf}) {
     Oscillator ode(3.0);
-    IntegratorParams p;
-    p.kind = k;
-    p.rtol = 1e-8;
-    p.atol = 1e-10;
-    const double y0[2] = {1.0, 0.0};
-    auto integ = make_integrator(p, ode, 2, 0.0, y0);
+    auto integ = tight_oscillator(k, ode);
     std::vector<double> times;
     for (int i = 1; i < 1000; ++i) times.push_back(0.001 * i);
     DenseProbe probe(times, 2);
@@ -275,12 +280,7 @@ TEST(AdaptiveIntegrators, MeetTheirTolerancesOnTheOscillator) {
   // multiple of rtol for this well-conditioned problem (factor 100 allowed).
   for (const IntegratorKind k : {IntegratorKind::arkode_erk, IntegratorKind::cvode_adams, IntegratorKind::cvode_bdf}) {
     Oscillator ode(3.0);
-    IntegratorParams p;
-    p.kind = k;
-    p.rtol = 1e-8;
-    p.atol = 1e-10;
-    const double y0[2] = {1.0, 0.0};
-    auto integ = make_integrator(p, ode, 2, 0.0, y0);
+    auto integ = tight_oscillator(k, ode);
     double y[2];
     for (int i = 1; i <= 200; ++i) integ->advance(0.01 * i, y);
     EXPECT_NEAR(y[0], std::cos(6.0), 1e-6) << to_string(k);
