@@ -4,6 +4,7 @@
 // order of the sensors' delays, the linear model is about an equilibrium and agrees with a second
 // differentiation and with the nonlinear simulation, and the modes are named by their states.
 #include "sim/analysis/stability.hpp"
+#include "sim/metrics.hpp"
 
 #include <gtest/gtest.h>
 
@@ -169,6 +170,16 @@ TEST(StabilitySasOn, ContinuousModesStableAndGovernedDamped) {
   for (double V : kWinds)
     expect_sas_on_modes(continuous_modes(config(), point(V).lm, true),
                         "V=" + std::to_string(V) + " continuous (ideal IMU)");
+}
+
+TEST(StabilitySasOn, TheSettledWindowStartsThreeTimeConstantsAfterReengagement) {
+  // The settled window (sim/metrics.hpp) starts kSettleAfterOn_s after the SAS comes ON, meant to
+  // be at least three time constants of every governed oscillation in its band (e^-3 = 5 % of
+  // the re-engagement transient left): each oscillatory governed mode decays at Re s <= -3/3 s.
+  for (double V : kWinds)
+    for (const auto& m : continuous_modes(config(), point(V).lm, true))
+      if (governed(m.mode) && oscillatory(m))
+        EXPECT_LE(m.s.real(), -3.0 / kSettleAfterOn_s) << "V=" << V << ": " << describe(m);
 }
 
 TEST(StabilitySasOn, SampledModesStableAndGovernedDampedForEachImu) {

@@ -1,0 +1,279 @@
+#!/usr/bin/env python3
+"""The README's tables of figures, regenerated from the commands that produce them.
+
+Each table sits between `<!-- table:NAME -->` and `<!-- /table:NAME -->` in README.md and is
+rebuilt here from `wtsim spec`, `wtsim stability` and `wtsim trim` on the default config, so the
+README quotes no figure the current code does not print.
+
+  tools/readme_tables.py WTSIM [README.md]          rewrite the tables in place
+  tools/readme_tables.py WTSIM [README.md] --check  exit 1 naming each table that differs
+
+Exit code 2: a command failed, or a marker is missing or unpaired.
+"""
+import csv
+import io
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+WINDS = (30, 35, 40)
+LOOPS = ("pitch", "roll", "yaw")
+SHIPPED = ("conventional", "fog_analog", "fog_analog_eq15", "fog_digital", "fog_14bit_1ms", "fog_14bit_5ms",
+           "fog_8bit_1ms", "table1", "ideal")
+CHAINS = ("gyro", "accel", "vertical_gyro", "position", "heading")
+
+
+class Tables:
+    def __init__(self, wtsim, config, scratch):
+        self.wtsim, self.config, self.scratch = wtsim, config, scratch
+        self.flown = {}
+
+    def call(self, *args):
+        p = subprocess.run([self.wtsim, *args], capture_output=True, text=True)
+        if p.returncode != 0:
+            raise SystemExit(f"readme_tables: wtsim {' '.join(args)} exited {p.returncode}: {p.stderr.strip()[-2000:]}")
+        return p.stdout
+
+    def identified(self, imus, turbulence_pct, method):
+        """identify.csv rows of the response cases flown with seed 1 (each directory flown once)."""
+        key = (imus, turbulence_pct, method)
+        if key not in self.flown:
+            d = os.path.join(self.scratch, f"id{len(self.flown)}")
+            sets = [] if turbulence_pct is None else [f"--set=tunnel.turbulence.intensity_pct={turbulence_pct}"]
+            self.call("run", self.config, "--cases", "19-*,20-*,23-*", "--imu", imus, "--seed", "1", "--jobs", "2",
+                      "--out", d, *sets)
+            self.call("identify", d, "--method", method, "--no-ranking", *sets)
+            with open(os.path.join(d, "identify", "identify.csv"), newline="") as f:
+                self.flown[key] = list(csv.DictReader(f))
+        return self.flown[key]
+
+    def csv(self, *args):
+        p = subprocess.run([self.wtsim, *args, self.config, "--format", "csv"], capture_output=True, text=True)
+        if p.returncode != 0:
+            raise SystemExit(f"readme_tables: wtsim {' '.join(args)} exited {p.returncode}: {p.stderr.strip()}")
+        return list(csv.DictReader(io.StringIO(p.stdout)))
+
+    def modes(self, wind, imus="ideal", sets=()):
+        return self.csv("stability", "--wind", str(wind), "--imu", imus, *sets)
+
+    def margins(self, wind, imus, sets=()):
+        return self.csv("stability", "--margins", "--wind", str(wind), "--imu", imus, *sets)
+
+    def trim(self, wind):
+        p = subprocess.run([self.wtsim, "trim", self.config, "--wind", str(wind)], capture_output=True, text=True)
+        if p.returncode != 0:
+            raise SystemExit(f"readme_tables: wtsim trim --wind {wind} exited {p.returncode}: {p.stderr.strip()}")
+        return {k.strip(): v.strip() for k, v in (ln.split(":", 1) for ln in p.stdout.splitlines() if ":" in ln)}
+
+
+def g(x, digits=3):
+    """A figure at `digits` significant digits, as the tables print it."""
+    return f"{float(x):.{digits}g}"
+
+
+def governed(r):
+    # as sim/analysis/stability.cpp governed(): every mode but the cable's (and the servos', which
+    # are real and so never the least damped oscillatory one)
+    return "cable" not in r["mode"] and "surge" not in r["mode"] and r["mode"] != "servo"
+
+
+def oscillatory(r):
+    return float(r["imag_rad_s"]) > 0
+
+
+def least_damped(rows):
+    rows = [r for r in rows if governed(r) and oscillatory(r)]
+    return min(rows, key=lambda r: float(r["damping"])) if rows else None
+
+
+def mode_text(r):
+    return f"{r['mode']} {g(r['freq_hz'])} Hz, ζ = {g(r['damping'])}"
+
+
+def spec(t):
+    rows = t.csv("spec", "--imu", "all")
+    by = {}
+    for r in rows:
+        by.setdefault(r["imu"], {})[r["item"]] = r
+    items = [("rate_range", "range deg/s"), ("rate_accuracy", "accuracy %FS"), ("rate_resolution", "resolution deg/s (D/A)"),
+             ("rate_resolution_read", "read deg/s (computer)"), ("rate_sensitivity", "V/100 deg/s"),
+             ("gain_10hz", "gain 10 Hz %"), ("phase_10hz", "phase 10 Hz rad"), ("accel_resolution", "accel resolution µG (D/A)"),
+             ("accel_resolution_read", "read µG (computer)")]
+    first = next(iter(by.values()))
+    out = ["| variant | " + " | ".join(h for _, h in items) + " |", "|---" * (len(items) + 1) + "|",
+           "| required | " + " | ".join(g(first[k]["required"]) for k, _ in items) + " |"]
+    for imu, v in by.items():
+        cells = [("n/a" if v[k]["pass"] == "n/a" else g(v[k]["measured"])) for k, _ in items]
+        out.append(f"| {imu} | " + " | ".join(cells) + " |")
+    return out
+
+
+def margin_table(t):
+    imus = ("fog_analog", "conventional", "fog_14bit_1ms", "fog_digital")
+    rows = t.margins(35, ",".join(imus))
+    cont = {r["loop"]: r for r in rows if r["model"] == "continuous"}
+    # a random clock's mean row; a variant whose clocks are all given has one row
+    samp = {(r["loop"], r["imu"]): r for r in rows if r["model"] == "sampled" and r["clock"] in ("mean", "given")}
+    out = ["| loop | crossover Hz | continuous PM | " + " | ".join(imus) + " | fog_analog delay margin |",
+           "|---" * (len(imus) + 4) + "|"]
+    for lp in LOOPS:
+        cells = [f"{g(samp[(lp, i)]['phase_margin_deg'])}°" for i in imus]
+        out.append(f"| {lp} | {g(cont[lp]['crossover_hz'], 2)} | {g(cont[lp]['phase_margin_deg'])}° | " + " | ".join(cells)
+                   + f" | {g(samp[(lp, 'fog_analog')]['delay_margin_ms'])} ms |")
+    return out
+
+
+def clock_table(t):
+    locked = [f"--set=imus.fog_analog.{c}.clock.phase_s=0" for c in CHAINS]
+    free = {(r["loop"], r["clock"]): r for r in t.margins(35, "fog_analog") if r["model"] == "sampled"}
+    lock = {r["loop"]: r for r in t.margins(35, "fog_analog", locked) if r["model"] == "sampled"}
+    out = ["| loop | locked (φ = 0) | free-running, mean | free-running, worst | cost of the free clock, mean / worst |",
+           "|---|---|---|---|---|"]
+    for lp in LOOPS:
+        a, m, w = (float(x["phase_margin_deg"]) for x in (lock[lp], free[(lp, "mean")], free[(lp, "worst")]))
+        out.append(f"| {lp} | {g(a)}° | {g(m)}° | {g(w)}° | {g(a - m, 2)}° / {g(a - w, 2)}° |")
+    return out
+
+
+def sas_modes(t):
+    out = ["| wind | SAS off: least damped governed mode | SAS off: divergent real modes | SAS on: least damped governed mode | cable modes (SAS on) |",
+           "|---|---|---|---|---|"]
+    for v in WINDS:
+        rows = [r for r in t.modes(v) if r["model"] == "continuous"]
+        off = [r for r in rows if r["sas"] == "off"]
+        on = [r for r in rows if r["sas"] == "on"]
+        real = [f"{r['mode']} {float(r['real_1_s']):+.2f} 1/s" for r in off
+                if governed(r) and not oscillatory(r) and float(r["real_1_s"]) > 0]
+        cable = [f"{r['mode']} {g(r['freq_hz'])} Hz ζ {g(r['damping'], 2)}" for r in on if not governed(r) and oscillatory(r)]
+        out.append(f"| {v} m/s | {mode_text(least_damped(off))} | {', '.join(real) or 'none'} | "
+                   f"{mode_text(least_damped(on))} | {'; '.join(cable)} |")
+    return out
+
+
+def sampled_floor(t):
+    out = ["| variant | least damped governed mode, mean clock | wind | worst clock | wind |", "|---|---|---|---|---|"]
+    per = {}
+    for v in WINDS:
+        for r in t.modes(v, ",".join(SHIPPED)):
+            if r["model"] != "sampled" or not governed(r) or not oscillatory(r):
+                continue
+            kind = "worst" if r["clock"] == "worst" else "mean"  # "given": both
+            for k in ((kind,) if r["clock"] != "given" else ("mean", "worst")):
+                best = per.get((r["imu"], k))
+                if best is None or float(r["damping"]) < float(best[0]["damping"]):
+                    per[(r["imu"], k)] = (r, v)
+    for imu in SHIPPED:
+        (m, vm), (w, vw) = per[(imu, "mean")], per[(imu, "worst")]
+        out.append(f"| {imu} | {mode_text(m)} | {vm} m/s | {mode_text(w)} | {vw} m/s |")
+    return out
+
+
+def pretension(t):
+    out = ["| front pre-tension | SAS on, 30 m/s, continuous | SAS on, 40 m/s, `fog_digital` sampled (mean clock) |",
+           "|---|---|---|"]
+    for n in (1950, 2100, 2150, 2250):
+        sets = [f"--set=cables.front.pretension_N={n}"]
+        c30 = least_damped([r for r in t.modes(30, "ideal", sets) if r["model"] == "continuous" and r["sas"] == "on"])
+        d40 = least_damped([r for r in t.modes(40, "fog_digital", sets) if r["model"] == "sampled" and r["clock"] == "mean"])
+        label = f"{n} N (default)" if n == 2150 else f"{n} N"
+        out.append(f"| {label} | {mode_text(c30)} | {mode_text(d40)} |")
+    return out
+
+
+def trim_table(t):
+    out = ["| wind | α | elevator | front cable | rear cable |", "|---|---|---|---|---|"]
+    for v in (30, 35, 40.4):
+        r = t.trim(v)
+        out.append(f"| {v} m/s | {g(r['alpha_deg'])}° | {g(r['de_deg'])}° | {g(r['T_front_N'], 4)} N | {g(r['T_rear_N'], 3)} N |")
+    return out
+
+
+def id_summary(rows, imu, method):
+    """identifiable of all, mean |error| and worst over the identifiable, as `wtsim identify` prints."""
+    r = [x for x in rows if x["imu"] == imu and x["method"] == method]
+    ok = [x for x in r if x["identifiable"] == "1"]
+    if not ok:
+        return f"0 of {len(r)}"
+    worst = max(ok, key=lambda x: abs(float(x["error_pct"])))
+    mean = sum(abs(float(x["error_pct"])) for x in ok) / len(ok)
+    return f"{len(ok)} of {len(r)}, {mean:.2f} %, {abs(float(worst['error_pct'])):.2f} % ({worst['derivative']})"
+
+
+def identify_table(t):
+    imus = "ideal,table1,fog_analog"
+    turb = t.identified(imus, None, "both")
+    still = t.identified(imus, 0, "equation-error")
+    out = ["| variant | equation error, default turbulence | output error, default turbulence | equation error, no turbulence |",
+           "|---|---|---|---|"]
+    for imu in imus.split(","):
+        out.append(f"| {imu} | {id_summary(turb, imu, 'equation_error')} | {id_summary(turb, imu, 'output_error')} | "
+                   f"{id_summary(still, imu, 'equation_error')} |")
+    corr = {x["derivative"]: x for x in still if x["imu"] == "ideal" and x["method"] == "equation_error"}
+    out += ["", f"With the ideal IMU in still air, the largest correlation of Cm_q with another regressor is "
+                f"{float(corr['Cm_q']['max_correlation']):.3f} (with {corr['Cm_q']['correlated_with']})."]
+    return out
+
+
+def identify_turbulence(t):
+    out = ["| turbulence | identifiable | worst identifiable | Cn_r: error, relative standard error |", "|---|---|---|---|"]
+    for pct in (0.3, 0.1, 0.03, 0.01, 0):
+        rows = [x for x in t.identified("ideal", pct, "equation-error") if x["method"] == "equation_error"]
+        ok = [x for x in rows if x["identifiable"] == "1"]
+        worst = max(ok, key=lambda x: abs(float(x["error_pct"])))
+        cn = next(x for x in rows if x["derivative"] == "Cn_r")
+        rel = 100 * float(cn["relative_std_error"])
+        cn_text = (f"{abs(float(cn['error_pct'])):.2f} %, {rel:.2g} %" if cn["identifiable"] == "1"
+                   else f"not identifiable (relative standard error {rel:.2g} %)")
+        label = f"{pct:g} %" + (" (default)" if pct == 0.3 else "") if pct else "none"
+        out.append(f"| {label} | {len(ok)} of {len(rows)} | {abs(float(worst['error_pct'])):.2f} % ({worst['derivative']}) "
+                   f"| {cn_text} |")
+    return out
+
+
+GENERATORS = {"spec": spec, "margins": margin_table, "clock_margins": clock_table, "sas_modes": sas_modes,
+              "sampled_floor": sampled_floor, "pretension": pretension, "trim": trim_table,
+              "identify": identify_table, "identify_turbulence": identify_turbulence}
+
+
+def main(argv):
+    args = [a for a in argv[1:] if a != "--check"]
+    check = "--check" in argv[1:]
+    if not args or args[0] in ("-h", "--help"):
+        print(__doc__.strip())
+        return 0 if args else 2
+    wtsim = args[0]
+    readme = args[1] if len(args) > 1 else "README.md"
+    root = os.path.dirname(os.path.abspath(readme))
+    with open(readme, encoding="utf-8") as f:
+        text = f.read()
+    scratch = tempfile.TemporaryDirectory(prefix="wtsim-readme-")
+    t = Tables(wtsim, os.path.join(root, "config", "table4.yaml"), scratch.name)
+    stale = []
+    for name, make in GENERATORS.items():
+        pat = re.compile(rf"(<!-- table:{name} -->\n)(.*?)(<!-- /table:{name} -->)", re.S)
+        found = pat.findall(text)
+        if len(found) != 1:
+            print(f"readme_tables: {readme}: table {name}: expected one <!-- table:{name} --> ... "
+                  f"<!-- /table:{name} --> pair, found {len(found)}", file=sys.stderr)
+            return 2
+        body = "\n" + "\n".join(make(t)) + "\n\n"  # blank lines: the table is its own block
+        if found[0][1] != body:
+            stale.append(name)
+            text = pat.sub(lambda m: m.group(1) + body + m.group(3), text)
+    if check:
+        for name in stale:
+            print(f"readme_tables: {readme}: table {name} is not what the code prints (tools/readme_tables.py "
+                  f"{wtsim} rewrites it)", file=sys.stderr)
+        return 1 if stale else 0
+    tmp = readme + ".tmp"
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+    os.replace(tmp, readme)
+    print(f"readme_tables: {len(stale)} of {len(GENERATORS)} tables rewritten" + (f": {', '.join(stale)}" if stale else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
