@@ -232,9 +232,35 @@ def identify_turbulence(t):
     return out
 
 
+def rig_alternatives(t):
+    """The SAS-off modes of the cable geometries the default was chosen against (README "Default
+    rig"), at 35 m/s: the least stable governed mode, or why there is none to show."""
+    alts = [("default: front clamped at the CM station, rear through an eyelet", []),
+            ("front through a sliding eyelet at the CM station", ["--set=cables.front.kind=pulley"]),
+            ("front through a sliding eyelet 0.8 m ahead of the CM",
+             ["--set=cables.front.kind=pulley", "--set=cables.front.attach_m=[-1.10,0,0]"]),
+            ("front clamped 0.2 m ahead of the CM", ["--set=cables.front.attach_m=[-1.70,0,0]"]),
+            ("front clamped 0.15 m behind the CM", ["--set=cables.front.attach_m=[-2.05,0,0]"]),
+            ("rear clamped too", ["--set=cables.rear.kind=fixed"])]
+    out = ["| geometry (`--set`) | SAS off, 35 m/s: least stable governed mode |", "|---|---|"]
+    for label, sets in alts:
+        p = subprocess.run([t.wtsim, "stability", t.config, "--wind", "35", "--imu", "ideal", "--format", "csv", *sets],
+                           capture_output=True, text=True)
+        if p.returncode != 0:
+            why = p.stderr.strip().splitlines()[-1].removeprefix("wtsim stability: ") if p.stderr.strip() else f"exit {p.returncode}"
+            out.append(f"| {label} | no trim to linearise about: {why} |")
+            continue
+        rows = [r for r in csv.DictReader(io.StringIO(p.stdout))
+                if r["sas"] == "off" and r["model"] == "continuous" and governed(r)]
+        r = max(rows, key=lambda r: float(r["real_1_s"]))
+        kind = f"{g(r['freq_hz'])} Hz, ζ = {g(r['damping'])}" if oscillatory(r) else "real"
+        out.append(f"| {label} | {r['mode']}, Re s = {float(r['real_1_s']):+.3g} 1/s ({kind}) |")
+    return out
+
+
 GENERATORS = {"spec": spec, "margins": margin_table, "clock_margins": clock_table, "sas_modes": sas_modes,
               "sampled_floor": sampled_floor, "pretension": pretension, "trim": trim_table,
-              "identify": identify_table, "identify_turbulence": identify_turbulence}
+              "identify": identify_table, "rig_alternatives": rig_alternatives, "identify_turbulence": identify_turbulence}
 
 
 def main(argv):
