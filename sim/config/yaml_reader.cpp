@@ -17,6 +17,8 @@
 #include <unordered_set>
 #include <utility>
 
+#include "sim/io/text.hpp"
+
 namespace wtsim::yamlcfg {
 
 namespace fs = std::filesystem;
@@ -28,7 +30,6 @@ constexpr std::size_t kMaxNodes = 1'000'000;  // over all files and overrides, a
 // The real config files are a few KB. The cap bounds what the parser may allocate, and is
 // checked before anything is read, so a huge or endless file is refused at once.
 constexpr std::uintmax_t kMaxFileBytes = 4u << 20;
-constexpr std::size_t kMaxShown = 60;         // longest scalar text repeated in a message
 
 // ---------------------------------------------------------------------------------------------
 // Message text
@@ -37,37 +38,9 @@ std::string join_key(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
 
-// Cut long input so that one bad value cannot flood the message; never inside a UTF-8 sequence.
-std::string shorten(const std::string& text) {
-  if (text.size() <= kMaxShown) return text;
-  std::size_t cut = kMaxShown;
-  while (cut > 0 && (static_cast<unsigned char>(text[cut]) & 0xC0) == 0x80) --cut;
-  return text.substr(0, cut) + "...";
-}
-
-// Double-quoted, with control characters escaped. File names are shown whole.
-std::string quote_whole(const std::string& text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\t') {
-      out += "\\t";
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
-std::string quote(const std::string& text) { return quote_whole(shorten(text)); }
+using io::quote;
+using io::quote_whole;
+using io::shorten;
 
 // Shortest text that reads back as the same double (locale independent).
 std::string format_number(double x) {
