@@ -15,6 +15,7 @@
 #include "models/common/random.hpp"
 #include "models/sensors/suite.hpp"
 #include "sim/io/csv.hpp"
+#include "sim/io/text.hpp"
 
 // GCC 12 reports -Wmaybe-uninitialized when a sensor stage's std::variant is moved into a vector:
 // a false positive on the fixed-capacity Eigen members (every constructor sets their sizes;
@@ -64,6 +65,12 @@ std::string read_csv_bytes(const std::string& path) {
   return bytes;
 }
 
+/// At most 1,024 sensor columns besides the three inputs (eq. 15's pseudo-inverse of a few dozen
+/// sensors is the most a rate table holds), and cells of at most 64 bytes: a number, or a column name.
+constexpr std::size_t kMaxSensorColumns = 1024;
+const io::CsvLimits kRateTableLimits{3 + kMaxSensorColumns, 64,
+                                     "columns (x_deg_s, y_deg_s, z_deg_s and at most 1024 sensor columns ending in _V)"};
+
 /// The header's columns: the three rate inputs and the sensor outputs (name_V) in file order.
 struct RateTableColumns {
   int ix = -1, iy = -1, iz = -1;
@@ -76,8 +83,11 @@ RateTableColumns header_columns(const std::string& path, const io::CsvRecord& he
   for (std::size_t i = 0; i < header.fields.size(); ++i) {
     const std::string h(io::trim_blanks(header.fields[i]));
     const auto loc = path + ":1:" + std::to_string(header.columns[i]);
+    // A name goes into the calibration file and into messages: one line of printable text.
+    if (h.find_first_of("\t\r\n") != std::string::npos)
+      throw CalibrationError(loc + ": expected a column name without tabs or line ends, found " + io::quote(h));
     auto take = [&](int& slot) {
-      if (slot >= 0) throw CalibrationError(loc + ": column \"" + h + "\" appears twice");
+      if (slot >= 0) throw CalibrationError(loc + ": column " + io::quote(h) + " appears twice");
       slot = static_cast<int>(i);
     };
     if (h == "x_deg_s") take(cols.ix);
@@ -85,11 +95,11 @@ RateTableColumns header_columns(const std::string& path, const io::CsvRecord& he
     else if (h == "z_deg_s") take(cols.iz);
     else if (h.size() > 2 && h.compare(h.size() - 2, 2, "_V") == 0) {
       if (!sensors.insert(h.substr(0, h.size() - 2)).second)
-        throw CalibrationError(loc + ": column \"" + h + "\" appears twice");
+        throw CalibrationError(loc + ": column " + io::quote(h) + " appears twice");
       cols.vcols.push_back(static_cast<int>(i));
       d.names.push_back(h.substr(0, h.size() - 2));
     } else {
-      throw CalibrationError(loc + ": unknown column \"" + h + "\" (expected x_deg_s, y_deg_s, z_deg_s and sensor columns ending in _V)");
+      throw CalibrationError(loc + ": unknown column " + io::quote(h) + " (expected x_deg_s, y_deg_s, z_deg_s and sensor columns ending in _V)");
     }
   }
   for (auto [idx, name] : {std::pair{cols.ix, "x_deg_s"}, std::pair{cols.iy, "y_deg_s"}, std::pair{cols.iz, "z_deg_s"}})
@@ -109,8 +119,8 @@ std::vector<double> data_row(const std::string& path, const io::CsvRecord& heade
     const auto x = io::parse_number(rec.fields[i], true);
     if (!x)
       throw CalibrationError(path + ":" + line + ":" + std::to_string(rec.columns[i]) + ": column " +
-                             std::string(io::trim_blanks(header.fields[i])) + ": expected a finite decimal number, found \"" +
-                             std::string(io::trim_blanks(rec.fields[i])) + "\"");
+                             std::string(io::trim_blanks(header.fields[i])) + ": expected a finite decimal number, found " +
+                             io::quote(io::trim_blanks(rec.fields[i])));
     v[i] = *x;
   }
   return v;
@@ -119,7 +129,12 @@ std::vector<double> data_row(const std::string& path, const io::CsvRecord& heade
 }  // namespace
 
 RateTableData read_rate_table(const std::string& path) {
-  const std::vector<io::CsvRecord> recs = io::csv_records(read_csv_bytes(path));
+  std::vector<io::CsvRecord> recs;
+  try {
+    recs = io::csv_records(read_csv_bytes(path), kRateTableLimits);
+  } catch (const io::CsvError& e) {
+    throw CalibrationError(path + ":" + e.what());
+  }
   if (recs.empty()) throw CalibrationError(path + ":1:1: expected a header row, found an empty file");
   RateTableData d;
   d.source = path;

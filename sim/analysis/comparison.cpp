@@ -73,7 +73,12 @@ void cell(io::CsvWriter& csv, const std::optional<double>& v) {
 }  // namespace
 
 std::optional<std::string> comparison_csv(std::string_view summary, const std::string& reference) {
-  const std::vector<io::CsvRecord> recs = io::csv_records(summary);
+  std::vector<io::CsvRecord> recs;
+  try {
+    recs = io::csv_records(summary);
+  } catch (const io::CsvError& e) {
+    throw std::runtime_error(std::string("summary.csv:") + e.what());
+  }
   if (recs.empty()) throw std::runtime_error("summary.csv: empty");
   std::vector<Metric> metrics;
   const Table table = read_table(recs, metrics);

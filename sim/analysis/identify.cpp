@@ -83,22 +83,26 @@ Record read_record(const std::string& path) {
   r.path = path;
   std::vector<std::string> names;
   std::vector<std::vector<double>*> cols;
-  io::read_csv(text, [&](const io::CsvRecord& rec) {
-    if (rec.line == 1) {  // the header
-      names = rec.fields;
-      for (const auto& nm : names) cols.push_back(&r.col[nm]);
-      return;
-    }
-    if (rec.text.empty()) return;
-    const std::string at = path + ":" + std::to_string(rec.line) + ": ";
-    for (std::size_t j = 0; j < rec.fields.size() && j < names.size(); ++j) {
-      const auto v = io::parse_number(rec.fields[j], false);  // nan/inf as the writer writes them
-      if (!v) throw std::invalid_argument(at + "column " + names[j] + ": not a number");
-      cols[j]->push_back(*v);
-    }
-    if (rec.fields.size() != names.size())
-      throw std::invalid_argument(at + "expected " + std::to_string(names.size()) + " cells");
-  });
+  try {
+    io::read_csv(text, [&](const io::CsvRecord& rec) {
+      if (rec.line == 1) {  // the header
+        names = rec.fields;
+        for (const auto& nm : names) cols.push_back(&r.col[nm]);
+        return;
+      }
+      if (rec.text.empty()) return;
+      const std::string at = path + ":" + std::to_string(rec.line) + ": ";
+      for (std::size_t j = 0; j < rec.fields.size() && j < names.size(); ++j) {
+        const auto v = io::parse_number(rec.fields[j], false);  // nan/inf as the writer writes them
+        if (!v) throw std::invalid_argument(at + "column " + names[j] + ": not a number");
+        cols[j]->push_back(*v);
+      }
+      if (rec.fields.size() != names.size())
+        throw std::invalid_argument(at + "expected " + std::to_string(names.size()) + " cells");
+    });
+  } catch (const io::CsvError& e) {
+    throw std::invalid_argument(path + ":" + e.what());
+  }
   r.n = cols.empty() ? 0 : cols[0]->size();
   return r;
 }

@@ -1,11 +1,13 @@
 #include "sim/io/csv.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
 #include "sim/io/files.hpp"
+#include "sim/io/text.hpp"
 
 namespace wtsim::io {
 
@@ -194,9 +196,13 @@ void CsvWriter::emit() {
   cells_ = 0;
 }
 
-void read_csv(std::string_view text, const std::function<void(const CsvRecord&)>& on_record) {
+CsvError::CsvError(long l, long c, const std::string& what)
+    : std::runtime_error(std::to_string(l) + ":" + std::to_string(c) + ": " + what), line(l), column(c) {}
+
+void read_csv(std::string_view text, const std::function<void(const CsvRecord&)>& on_record, const CsvLimits& limits) {
   CsvRecord rec;
   long line = 1;  // the line the next character is on
+  long column = 1;  // and its column
   std::size_t i = 0;
   while (i < text.size()) {
     rec.line = line;
@@ -204,22 +210,33 @@ void read_csv(std::string_view text, const std::function<void(const CsvRecord&)>
     rec.fields.assign(1, std::string());
     rec.columns.assign(1, 1);
     bool quoted = false, ended = false;
-    for (; i < text.size(); ++i) {
+    for (; i < text.size(); ++i, ++column) {
       const char ch = text[i];
       if (!quoted && (ch == '\n' || ch == '\r')) {
         if (ch == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
         ++i;
         ++line;
+        column = 1;
         ended = true;
         break;
       }
-      if (ch == '\n' || (ch == '\r' && !(i + 1 < text.size() && text[i + 1] == '\n'))) ++line;  // inside quotes
+      const auto u = static_cast<unsigned char>(ch);
+      if ((u < 0x20 && ch != '\t' && ch != '\n' && ch != '\r') || u == 0x7F) {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "0x%02x", static_cast<unsigned>(u));
+        throw CsvError(line, column, std::string("expected text without control characters, found the byte ") + hex);
+      }
+      if (ch == '\n' || (ch == '\r' && !(i + 1 < text.size() && text[i + 1] == '\n'))) {  // inside quotes
+        ++line;
+        column = 0;
+      }
       rec.text += ch;
       if (quoted) {
         if (ch == '"' && i + 1 < text.size() && text[i + 1] == '"') {
           rec.fields.back() += '"';
           rec.text += '"';
           ++i;
+          ++column;
         } else if (ch == '"') {
           quoted = false;
         } else {
@@ -228,20 +245,27 @@ void read_csv(std::string_view text, const std::function<void(const CsvRecord&)>
       } else if (ch == '"') {
         quoted = true;
       } else if (ch == ',') {
+        if (rec.fields.size() >= limits.max_fields)
+          throw CsvError(rec.line, column, "expected at most " + std::to_string(limits.max_fields) + " " +
+                                               limits.fields_are + " in a record, found more");
         rec.fields.emplace_back();
         rec.columns.push_back(static_cast<int>(rec.text.size()) + 1);
       } else {
         rec.fields.back() += ch;
       }
+      if (rec.fields.back().size() > limits.max_field_bytes)
+        throw CsvError(rec.line, rec.columns.back(), "expected a cell of at most " +
+                                                         std::to_string(limits.max_field_bytes) + " bytes, found " +
+                                                         quote(rec.fields.back()) + " and more");
     }
     if (!ended && rec.text.empty()) break;
     on_record(rec);
   }
 }
 
-std::vector<CsvRecord> csv_records(std::string_view text) {
+std::vector<CsvRecord> csv_records(std::string_view text, const CsvLimits& limits) {
   std::vector<CsvRecord> out;
-  read_csv(text, [&](const CsvRecord& r) { out.push_back(r); });
+  read_csv(text, [&](const CsvRecord& r) { out.push_back(r); }, limits);
   return out;
 }
 

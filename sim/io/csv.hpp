@@ -9,6 +9,7 @@
 #include <functional>
 #include <initializer_list>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -106,12 +107,31 @@ struct CsvRecord {
   std::vector<int> columns;         ///< [1-based] the character where each field starts in `text`
 };
 
+/// What read_csv() accepts of one record. Past a bound it stops with CsvError: a wrong file (a
+/// log, a binary, a generated header of a million columns) is refused in time linear in its size
+/// instead of being read into memory.
+struct CsvLimits {
+  std::size_t max_fields = 4096;         ///< fields in one record
+  std::size_t max_field_bytes = 4096;    ///< bytes in one field (a number is at most 32)
+  const char* fields_are = "columns";    ///< what the fields are, for the message
+};
+
+/// A record read_csv() refuses: a control byte (any below 0x20 but tab, CR and LF, or DEL; NUL
+/// among them), too many fields, or too long a field. what() says what was expected and found,
+/// quoting at most an excerpt; the caller prefixes its file name to "line:column: ".
+class CsvError : public std::runtime_error {
+ public:
+  CsvError(long line, long column, const std::string& what);
+  long line, column;  ///< [1-based] where
+};
+
 /// Calls `on_record` for every record of `text` in order, blank ones included; a last line without
 /// a line end counts only when it is not empty. `on_record` may throw to stop.
-void read_csv(std::string_view text, const std::function<void(const CsvRecord&)>& on_record);
+void read_csv(std::string_view text, const std::function<void(const CsvRecord&)>& on_record,
+              const CsvLimits& limits = {});
 
 /// Every record of `text`, as read_csv() gives them.
-std::vector<CsvRecord> csv_records(std::string_view text);
+std::vector<CsvRecord> csv_records(std::string_view text, const CsvLimits& limits = {});
 
 /// `s` without spaces and tabs at either end.
 std::string_view trim_blanks(std::string_view s);

@@ -15,6 +15,7 @@
 #include <limits>
 #include <new>
 #include <sstream>
+#include <optional>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -260,6 +261,63 @@ TEST(CsvReader, NumbersAreWholeFields) {
   EXPECT_FALSE(parse_number("-inf", true));
   EXPECT_TRUE(std::isnan(*parse_number("nan", false))) << "what CsvWriter writes for NaN";
   EXPECT_EQ(parse_number("-inf", false), -std::numeric_limits<double>::infinity());
+}
+
+}  // namespace
+}  // namespace wtsim::io
+
+namespace wtsim::io {
+namespace {
+
+/// The CsvError read_csv() throws on `text`, or nullopt.
+std::optional<CsvError> refusal(std::string_view text, const CsvLimits& limits = {}) {
+  try {
+    csv_records(text, limits);
+  } catch (const CsvError& e) {
+    return e;
+  }
+  return std::nullopt;
+}
+
+TEST(CsvReader, RefusesControlBytesWhereTheyAre) {
+  // "a,b\n1,2\0" : the NUL is on line 2, column 4 (after "1,2"); a DEL and a bell likewise.
+  // Tab, CR and LF are the only bytes below 0x20 a CSV record may hold.
+  const auto nul = refusal(std::string_view("a,b\n1,2\0\n", 9));
+  ASSERT_TRUE(nul);
+  EXPECT_EQ(nul->line, 2);
+  EXPECT_EQ(nul->column, 4);
+  EXPECT_NE(std::string(nul->what()).find("0x00"), std::string::npos) << nul->what();
+  const auto del = refusal("x\n\"q\x7f\"\n");
+  ASSERT_TRUE(del);
+  EXPECT_EQ(del->line, 2);
+  EXPECT_EQ(del->column, 3);
+  EXPECT_TRUE(refusal("a\x07,b\n"));
+  EXPECT_FALSE(refusal("a\tb,c\r\n\"x\ny\",z\n")) << "tab, CRLF and a quoted line end are text";
+}
+
+TEST(CsvReader, BoundsFieldsAndCellLengthQuotingAnExcerpt) {
+  CsvLimits lim;
+  lim.max_fields = 3;
+  lim.max_field_bytes = 8;
+  EXPECT_FALSE(refusal("a,b,c\n", lim));
+  const auto wide = refusal("a,b,c,d\n", lim);
+  ASSERT_TRUE(wide);
+  EXPECT_EQ(wide->column, 6) << "the fourth field's comma";
+  EXPECT_FALSE(refusal("12345678\n", lim));
+  // A 200 kB cell: refused at its ninth byte, and the message quotes at most an excerpt of it.
+  const auto longcell = refusal("x," + std::string(200000, '7') + "\n", lim);
+  ASSERT_TRUE(longcell);
+  EXPECT_EQ(longcell->column, 3);
+  EXPECT_LT(std::string(longcell->what()).size(), 200u) << longcell->what();
+}
+
+TEST(CsvReader, AMillionColumnHeaderIsRefusedAtTheLimitNotRead) {
+  // Linear: the refusal comes at the limit's comma, so the work is the limit's, not the header's.
+  std::string header;
+  for (int i = 0; i < 1000000; ++i) header += "c,";
+  const auto e = refusal(header + "\n");
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->column, 2 * static_cast<long>(CsvLimits{}.max_fields)) << e->what();
 }
 
 }  // namespace
