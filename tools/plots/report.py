@@ -129,36 +129,99 @@ def identification_section(d, figdir, figs):
     return md
 
 
-def off_on_figures(cases, imus, by, run, figdir, figs):
-    """Control OFF -> ON transients (fig. 16): P, Q, R and rudder, one figure per static case."""
+def save(fig, path):
+    """dpi 100; no Software entry, so the same run gives the same bytes whatever matplotlib wrote it."""
+    fig.savefig(path, dpi=100, bbox_inches="tight", metadata={"Software": None})
+    plt.close(fig)
+
+
+def memo_pair(imus):
+    """The memo's pair (figs. 16(b)-(c), 18, 19): the FOG-IMU, fog_analog or else the first fog_*
+    variant, and the conventional IMU; None unless both were flown."""
+    fog = "fog_analog" if "fog_analog" in imus else next((i for i in imus if i.startswith("fog")), None)
+    return [fog, "conventional"] if fog and "conventional" in imus else None
+
+
+def off_intervals(h):
+    """(start, end) [s] of each stretch with the SAS OFF (sas_on 0)."""
+    t, on = col(h, "t_s"), col(h, "sas_on")
+    out, t0 = [], None
+    for ti, s in zip(t, on):
+        if s == 0 and t0 is None:
+            t0 = ti
+        elif s != 0 and t0 is not None:
+            out.append((t0, ti))
+            t0 = None
+    return out + ([(t0, t[-1])] if t0 is not None else [])
+
+
+def draw_variants(path, title, flown, panels):
+    """Stacked panels over time, each variant of `flown` ((imu, rows)) in each, the first on top; a panel is
+    (y label, [(column, line style, what)]): the first column solid, the others drawn unless they equal it
+    (the ideal IMU measures the true rate). SAS OFF shaded; legends right of the axes, clear of the data."""
+    fig, axes = plt.subplots(len(panels), 1, figsize=(9, 1.2 + 2.1 * len(panels)), sharex=True, squeeze=False)
+    offs = {imu: off_intervals(h) for imu, h in flown}
+    ref = flown[0][0]
+    shade = "SAS OFF" if all(o == offs[ref] for o in offs.values()) else f"SAS OFF ({ref}; others differ)"
+    for ax, (ylabel, series) in zip(axes[:, 0], panels):
+        for j, (a, b) in enumerate(offs[ref]):
+            ax.axvspan(a, b, color="0.88", lw=0, label=shade if j == 0 else None)
+        unrecorded = []
+        for ci, (imu, h) in enumerate(flown):  # colours by place in this figure: the most distinct ones
+            t, first = col(h, "t_s"), None
+            for name, ls, what in series:
+                if name not in h[0]:
+                    unrecorded.append(name)
+                    continue
+                y = col(h, name)
+                if first is not None and y == first[0]:
+                    first[1].set_label(f"{first[1].get_label()} = {what}")
+                    continue
+                # The solid line broad and pale so that a thin line on top of it stays visible; the
+                # first variant (the FOG in the pair) drawn over the others.
+                sty = dict(lw=2.0, alpha=0.5) if first is None else dict(lw=0.9)
+                line, = ax.plot(t, y, color=f"C{ci}", ls=ls, label=f"{imu} {what}", zorder=3 - ci / len(flown), **sty)
+                first = first or (y, line)
+        n = len(ax.get_legend_handles_labels()[0])
+        leg = ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, ncol=1 + n // 9)
+        if unrecorded:  # an older run file: say what is not drawn rather than guess it
+            leg.set_title(f"not drawn, not in the run file: {', '.join(sorted(set(unrecorded)))}", prop={"size": 7})
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_title(title, fontsize=10)
+    axes[-1, 0].set_xlabel("time [s]")
+    axes[-1, 0].set_xlim(col(flown[0][1], "t_s")[0], col(flown[0][1], "t_s")[-1])
+    save(fig, path)
+
+
+def case_figures(stem, caption, title, panels, imus, hist, figdir, figs):
+    """FIGDIR/STEM.png with the memo pair and FIGDIR/STEM_variants.png with every other variant flown
+    (all of them when the pair was not), each only when it has a time history to draw."""
+    pair = memo_pair(imus)
+    groups = [("", pair, f"memo pair: FOG-IMU {pair[0]} against conventional")] if pair else []
+    rest = [i for i in imus if i not in (pair or [])]
+    if rest:
+        groups.append(("_variants", rest, "other variants" if pair else "variants flown (memo pair not flown)"))
+    for suffix, group, what in groups:
+        flown = [(i, hist(i)) for i in group if hist(i)]
+        if flown:
+            f = os.path.join(figdir, f"{stem}{suffix}.png")
+            draw_variants(f, f"{title}\n{what}", flown, panels)
+            figs.append((f"{caption}, {what.split(':')[0]}: {', '.join(i for i, _ in flown)}", f))
+
+
+def off_on_figures(cases, imus, by, run, seed_note, figdir, figs):
+    """Control OFF -> ON transients (fig. 16): P, Q, R and rudder of each static case."""
     for c in cases:
         r0 = by[(c, imus[0])]
         if r0["input"] != "hold":
             continue
-        fig, ax = plt.subplots(4, 1, figsize=(9, 8), sharex=True)
-        for i, imu in enumerate(imus):
-            h = run(c, imu)
-            if not h:
-                continue
-            t = col(h, "t_s")
-            for k, (name, lab) in enumerate([("p_deg_s", "P [deg/s]"), ("q_deg_s", "Q [deg/s]"), ("r_deg_s", "R [deg/s]"), ("dr_deg", "rudder [deg]")]):
-                ax[k].plot(t, col(h, name), color=f"C{i}", lw=0.9, label=imu)
-                ax[k].set_ylabel(lab)
-                ax[k].grid(alpha=0.3)
-        h0 = run(c, imus[0]) or []  # no time history (--no-history): no switch lines
-        sas, t = col(h0, "sas_on"), col(h0, "t_s")
-        for k in range(4):
-            for j in range(1, len(sas)):
-                if sas[j] != sas[j - 1]:
-                    ax[k].axvline(t[j], color="k", ls=":", lw=0.8)
-        ax[0].set_title(f"Case {c}: control OFF -> ON at {r0['wind_mps']} m/s (dotted: switch)")
-        ax[0].legend(fontsize=7)
-        ax[3].set_xlabel("time [s]")
-        fig.tight_layout()
-        f = os.path.join(figdir, f"off_on_{c}.png")
-        fig.savefig(f, dpi=100)
-        plt.close(fig)
-        figs.append((f"Case {c} control OFF -> ON", f))
+        panels = [(f"{lab} [deg/s]", [(f"{a}_deg_s", "-", "true"), (f"{a}_meas_deg_s", "--", "measured")])
+                  for a, lab in (("p", "roll rate P"), ("q", "pitch rate Q"), ("r", "yaw rate R"))]
+        panels.append(("rudder [deg]", [("dr_deg", "-", "deflection"), ("dr_cmd_deg", ":", "command")]))
+        case_figures(f"off_on_{c}", f"Case {c} control OFF -> ON",
+                     f"Case {c}: control OFF -> ON, static, wind {r0['wind_mps']} m/s; {seed_note}",
+                     panels, imus, lambda imu: run(c, imu), figdir, figs)
 
 
 def alpha_sweep_figure(sweeps, imus, run, wtsim, config, figdir, figs):
@@ -181,11 +244,9 @@ def alpha_sweep_figure(sweeps, imus, run, wtsim, config, figdir, figs):
         ax.set_ylabel("angle of attack α [deg]")
         ax.set_title("α-sweep 40.4 -> 30 m/s, control ON")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
-        fig.tight_layout()
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
         f = os.path.join(figdir, "alpha_sweep.png")
-        fig.savefig(f, dpi=100)
-        plt.close(fig)
+        save(fig, f)
         figs.append(("α against wind speed", f))
 
 
@@ -236,35 +297,22 @@ def main():
 
     md = ["# wtsim comparison report", "", f"Source: `{d}` ({len(summ)} runs, variants: {', '.join(imus)}).", ""]
     figs = []
-    # Response cases: true and measured rate on the test axis and the surface (figs. 18, 19).
+    # The figures are of one seed's runs; say which, since the findings read all of them.
+    seed_note = (f"seed {seeds[0]} (the first of {len(seeds)} flown)" if len(seeds) > 1 else
+                 f"seed {seeds[0]} (the only one flown)") if seeds else "the run's one seed"
+    # Response cases: true and measured rate on the test axis, surface and its command (figs. 18, 19).
     for c in cases:
         r0 = by[(c, imus[0])]
         if r0["input"] not in ("doublet", "3211", "mseq"):
             continue
         rate, meas, surf, label, sname = AXIS[r0["surface"]]
-        fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-        for i, imu in enumerate(imus):
-            h = run(c, imu)
-            if not h:
-                continue
-            t = col(h, "t_s")
-            a1.plot(t, col(h, rate), color=f"C{i}", lw=1.2, label=f"{imu} true")
-            if imu != "ideal":
-                a1.plot(t, col(h, meas), color=f"C{i}", lw=0.8, ls="--", label=f"{imu} measured")
-            a2.plot(t, col(h, surf), color=f"C{i}", lw=1.0, label=imu)
-        a1.set_ylabel(f"{label} [deg/s]")
-        a2.set_ylabel(f"{sname} [deg]")
-        a2.set_xlabel("time [s]")
-        a1.set_title(f"Case {c}: {sname} {r0['input']}, {r0['amplitude_deg']} deg, {r0['pulse_width_s']} s")
-        a1.legend(fontsize=7, ncol=2)
-        a1.grid(alpha=0.3)
-        a2.grid(alpha=0.3)
-        fig.tight_layout()
-        f = os.path.join(figdir, f"response_{c}.png")
-        fig.savefig(f, dpi=100)
-        plt.close(fig)
-        figs.append((f"Case {c} response", f))
-    off_on_figures(cases, imus, by, run, figdir, figs)
+        panels = [(f"{label} [deg/s]", [(rate, "-", "true"), (meas, "--", "measured")]),
+                  (f"{sname} [deg]", [(surf, "-", "deflection"), (surf.replace("_deg", "_cmd_deg"), ":", "command")])]
+        case_figures(f"response_{c}", f"Case {c} response",
+                     f"Case {c}: {sname} {r0['input']}, amplitude {r0['amplitude_deg']} deg, pulse width "
+                     f"{r0['pulse_width_s']} s, wind {r0['wind_mps']} m/s; {seed_note}",
+                     panels, imus, lambda imu: run(c, imu), figdir, figs)
+    off_on_figures(cases, imus, by, run, seed_note, figdir, figs)
     alpha_sweep_figure([c for c in cases if by[(c, imus[0])]["input"] == "alpha_sweep"], imus, run, wtsim, config,
                        figdir, figs)
     sweep_png = os.path.join(d, "sweep", "sweep_osc_index.png")
@@ -279,6 +327,9 @@ def main():
 
     md += metrics_table(summ)
     md += ["## Figures", ""]
+    if memo_pair(imus) is None:
+        md += [f"The memo pair (the FOG-IMU, `fog_analog` or another `fog_*` variant, against `conventional`) was not "
+               f"flown here (variants: {', '.join(imus)}): each case has only its `_variants` figure.", ""]
     for title, f in figs:
         md.append(f"### {title}\n\n![{title}]({os.path.relpath(f, d)})\n")
     if os.path.isfile(sweep_png):
