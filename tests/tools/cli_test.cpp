@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <vector>
 #include <string>
 
@@ -80,12 +81,20 @@ std::string verdict_of(const std::string& md, int n) {
   return md.substr(v + 9, md.find('\n', v) - v - 9);
 }
 
+/// True when PATH starts with the PNG signature.
+bool is_png(const std::string& path) {
+  const std::string s = read_text(path);
+  return s.size() > 8 && s.compare(0, 4, "\x89PNG") == 0;
+}
+
 TEST(Cli, ReportFromASmallRun) {
   // The report generator on a one-seed run: report.md with a section per finding and at least
   // three PNGs. One seed gives no paired interval, so every finding that compares IMUs over seeds
-  // is not evaluated and says so.
+  // is not evaluated and says so. Each response and OFF->ON case has the memo pair's figure and,
+  // ideal being flown too, a figure of the other variants, both listed in report.md.
   const std::string dir = ::testing::TempDir() + "wtsim_report_test";
-  ASSERT_EQ(run("run --cases 20-03,21-2,21-4 --imu fog_analog,conventional --out " + dir).rc, 0);
+  std::filesystem::remove_all(dir);  // no figure left from an earlier run
+  ASSERT_EQ(run("run --cases 20-03,21-2,21-4 --imu fog_analog,conventional,ideal --out " + dir).rc, 0);
   const Result r = run("report " + dir);
   ASSERT_EQ(r.rc, 0) << r.out;
   const std::string md = read_text(dir + "/report.md");
@@ -93,16 +102,30 @@ TEST(Cli, ReportFromASmallRun) {
   for (int n = 1; n <= 5; ++n) EXPECT_NE(md.find("Finding " + std::to_string(n) + ":"), std::string::npos) << n;
   EXPECT_EQ(verdict_of(md, 1), "not evaluated (fewer than 2 seeds (run with --seeds N, N >= 2))");
   EXPECT_EQ(verdict_of(md, 3).rfind("not evaluated", 0), 0u) << verdict_of(md, 3);
-  int pngs = 0;
-  for (const char* name : {"response_20-03.png", "off_on_21-2.png", "alpha_sweep.png"}) {
-    FILE* p = std::fopen((dir + "/figures/" + name).c_str(), "rb");
-    if (p) {
-      unsigned char sig[8] = {0};
-      if (std::fread(sig, 1, 8, p) == 8 && sig[0] == 0x89 && sig[1] == 'P') ++pngs;
-      std::fclose(p);
-    }
+  for (const char* name : {"response_20-03.png", "response_20-03_variants.png", "off_on_21-2.png",
+                           "off_on_21-2_variants.png", "alpha_sweep.png"}) {
+    EXPECT_TRUE(is_png(dir + "/figures/" + name)) << name;
+    EXPECT_NE(md.find(std::string("](figures/") + name + ")"), std::string::npos) << name;
   }
-  EXPECT_EQ(pngs, 3);
+  EXPECT_EQ(md.find("was not flown here"), std::string::npos);
+}
+
+TEST(Cli, ReportWithoutTheMemoPairDrawsWhatWasFlown) {
+  // Only the ideal IMU: no pair figure, the variants figure of each case, a note that the pair was
+  // not flown, exit 0; and the same run gives the same bytes (no time or version in the PNG).
+  const std::string dir = ::testing::TempDir() + "wtsim_report_ideal_test";
+  std::filesystem::remove_all(dir);  // no figure left from an earlier run
+  ASSERT_EQ(run("run --cases 20-03,21-2 --imu ideal --out " + dir).rc, 0);
+  ASSERT_EQ(run("report " + dir).rc, 0);
+  EXPECT_FALSE(is_png(dir + "/figures/response_20-03.png"));
+  EXPECT_FALSE(is_png(dir + "/figures/off_on_21-2.png"));
+  EXPECT_TRUE(is_png(dir + "/figures/off_on_21-2_variants.png"));
+  const std::string png = read_text(dir + "/figures/response_20-03_variants.png");
+  ASSERT_TRUE(is_png(dir + "/figures/response_20-03_variants.png"));
+  EXPECT_EQ(png.find("Software"), std::string::npos);
+  EXPECT_NE(read_text(dir + "/report.md").find("was not flown here"), std::string::npos);
+  ASSERT_EQ(run("report " + dir).rc, 0);
+  EXPECT_EQ(read_text(dir + "/figures/response_20-03_variants.png"), png);
 }
 
 TEST(Findings, VerdictsOnTheDefaultConfig) {
