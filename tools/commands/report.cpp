@@ -17,8 +17,9 @@ struct Options {
 void add_options(CLI::App& cmd, Options& o) {
   cmd.description(
       "Write DIR/report.md and DIR/figures/*.png from a `wtsim run` output directory: responses like\n"
-      "figs. 18-19 (true and measured rate, surface, one line per IMU), control OFF->ON transients like\n"
-      "fig. 16, alpha against wind over the quasi-static trim, a metrics table, and the memo's findings\n"
+      "figs. 18-19 (true and measured rate, surface and its command) and control OFF->ON transients like\n"
+      "fig. 16, each as the memo's pair (FOG-IMU against conventional) and the other variants apart,\n"
+      "alpha against wind over the quasi-static trim, a metrics table, and the memo's findings\n"
       "as verdicts computed by stated rules from the directory (tools/plots/findings.py). Uses\n"
       "python3-matplotlib (tools/setup installs it).");
   add_run_dir_option(cmd, o.dir);
