@@ -177,10 +177,11 @@ def draw_variants(path, title, flown, panels):
                 if first is not None and y == first[0]:
                     first[1].set_label(f"{first[1].get_label()} = {what}")
                     continue
-                # The solid line broad and pale so that a thin line on top of it stays visible; the
-                # first variant (the FOG in the pair) drawn over the others.
-                sty = dict(lw=2.0, alpha=0.5) if first is None else dict(lw=0.9)
-                line, = ax.plot(t, y, color=f"C{ci}", ls=ls, label=f"{imu} {what}", zorder=3 - ci / len(flown), **sty)
+                # The solid lines broad, pale and on top, so that neither a noisy measurement nor
+                # another variant hides them; among each kind the first variant (the pair's FOG) on top.
+                sty = dict(lw=2.0, alpha=0.5, zorder=3 - ci / len(flown)) if first is None else \
+                    dict(lw=0.9, zorder=2 - ci / len(flown))
+                line, = ax.plot(t, y, color=f"C{ci}", ls=ls, label=f"{imu} {what}", **sty)
                 first = first or (y, line)
         n = len(ax.get_legend_handles_labels()[0])
         leg = ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, ncol=1 + n // 9)
