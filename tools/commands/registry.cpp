@@ -10,13 +10,14 @@ Command trim_command();
 Command spec_command();
 Command calibrate_command();
 Command stability_command();
+Command gains_command();
 Command sweep_command();
 Command report_command();
 Command identify_command();
 
 std::vector<Command> commands() {
   return {run_command(),       merge_command(), trim_command(),  spec_command(),    calibrate_command(),
-          stability_command(), sweep_command(), report_command(), identify_command()};
+          stability_command(), gains_command(), sweep_command(), report_command(), identify_command()};
 }
 
 }  // namespace wtsim::cli
