@@ -1,7 +1,9 @@
 // The command line: exit codes and messages as a user meets them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cstdlib>
 #include <cstdio>
 #include <vector>
 #include <string>
@@ -232,6 +234,42 @@ TEST(Cli, ReferenceNotFlownWritesNoComparisonAndShardsOfOtherSeedsDoNotMerge) {
   const std::string whole = read_text(dir + "/whole/comparison.csv");
   EXPECT_FALSE(whole.empty());
   EXPECT_TRUE(read_text(dir + "/m2/comparison.csv") == whole);
+}
+
+bool is_png(const std::string& path) { return read_text(path).rfind("\x89PNG", 0) == 0; }
+
+TEST(Cli, GainsWritesItsTablesAndFigureAndSkipsOnlyTheFigureWithoutMatplotlib) {
+  const std::string dir = ::testing::TempDir() + "wtsim_gains_test";
+  const Result r = run("gains --scales 3,1 --imu fog_analog --out " + dir + "/a");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  // One row per scale x imu x clock x loop: 2 scales x (ideal: given; fog_analog: mean, worst) x 3 loops.
+  const auto rows = csv_lines(read_text(dir + "/a/gains.csv"));
+  ASSERT_EQ(rows.size(), 1u + 2 * 3 * 3);
+  for (const char* col : {"gain_scale", "imu", "clock", "loop", "gain_margin_db", "phase_margin_deg", "delay_margin_ms",
+                          "crossover_hz", "min_governed_damping", "min_governed_mode", "min_governed_freq_hz"})
+    EXPECT_NE(std::find(rows[0].begin(), rows[0].end(), col), rows[0].end()) << col;
+  EXPECT_EQ(rows[1][1], "1") << "scales sorted ascending";
+  const auto summary = csv_lines(read_text(dir + "/a/gains_summary.csv"));
+  ASSERT_EQ(summary.size(), 2u) << "header and fog_analog";
+  EXPECT_NE(read_text(dir + "/a/gains_summary.csv").find("not reached up to s=3"), std::string::npos);
+  EXPECT_NE(r.out.find("not reached up to s=3"), std::string::npos) << r.out;
+  EXPECT_TRUE(is_png(dir + "/a/gains.png"));
+
+  // A matplotlib that cannot be imported: the tables are written, the figure skipped with a note,
+  // and no figure of an earlier study is left beside them.
+  const std::string fake = dir + "/no_matplotlib/matplotlib";
+  ASSERT_EQ(std::system(("mkdir -p " + fake + " && echo 'raise ImportError(\"test\")' > " + fake + "/__init__.py").c_str()), 0);
+  const std::string cmd = std::string("cd ") + WTSIM_SOURCE_DIR + " && PYTHONPATH=" + dir + "/no_matplotlib " + WTSIM_BINARY +
+                          " gains --scales 1 --imu fog_analog --out " + dir + "/a 2>&1";
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  while (fgets(buf.data(), buf.size(), p)) out += buf.data();
+  const int st = pclose(p);
+  EXPECT_EQ(WIFEXITED(st) ? WEXITSTATUS(st) : -1, 0) << out;
+  EXPECT_NE(out.find("figure skipped"), std::string::npos) << out;
+  EXPECT_EQ(csv_lines(read_text(dir + "/a/gains.csv")).size(), 1u + 3 * 3);
+  EXPECT_TRUE(read_text(dir + "/a/gains.png").empty()) << "a stale figure stayed";
 }
 
 }  // namespace
