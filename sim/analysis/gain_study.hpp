@@ -46,17 +46,18 @@ inline constexpr double kDampingFloor = 0.2;      ///< [-] README "SAS design": 
 using GainAxes = std::array<bool, 3>;
 inline constexpr GainAxes kAllAxes = {true, true, true};
 
+/// 0.5, 0.75, …, 5: steps of 0.25, so an onset is located within 0.25; the design gains (s = 1)
+/// inside, and far enough up that the default config's fog_analog is unstable at its worst clock
+/// at the top (`wtsim gains`).
+std::vector<double> default_gain_scales();
+
 struct GainStudyOptions {
   double wind_mps = 35;                  ///< [m/s]
-  std::vector<double> scales;            ///< each > 0; the study sorts them and drops repeats
+  std::vector<double> scales = default_gain_scales();  ///< each > 0; sorted, repeats dropped
   std::vector<std::string> imus = {"fog_analog", "conventional"};
   std::string reference = "ideal";       ///< the sensor without delay the cost is measured against
   GainAxes axes = kAllAxes;
 };
-
-/// 0.5, 0.75, …, 5: steps of 0.25, so an onset is located within 0.25; the default SAS (s = 1)
-/// inside, and up to where fog_analog's loop goes unstable (about s = 6, found by hand).
-std::vector<double> default_gain_scales();
 
 /// The scenario with the `sas` law's k_rate_s and k_attitude of the chosen axes times `scale`
 /// (a copy of its SasParams; the position loops as they are). Throws std::invalid_argument when
