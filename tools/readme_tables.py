@@ -2,7 +2,7 @@
 """The README's tables of figures, regenerated from the commands that produce them.
 
 Each table sits between `<!-- table:NAME -->` and `<!-- /table:NAME -->` in README.md and is
-rebuilt here from `wtsim spec`, `wtsim stability` and `wtsim trim` on the default config, so the
+rebuilt here from `wtsim spec`, `stability`, `trim`, `run`, `identify` and `gains` on the default config, so the
 README quotes no figure the current code does not print.
 
   tools/readme_tables.py WTSIM [README.md]          rewrite the tables in place
@@ -258,9 +258,49 @@ def rig_alternatives(t):
     return out
 
 
+def gains_table(t):
+    """`wtsim gains` on the default config: the onset of the delay's cost per variant, and the
+    roll loop (where the delay costs most) at the grid's whole scales."""
+    d = os.path.join(t.scratch, "gains")
+    t.call("gains", t.config, "--out", d, "--format", "csv")
+    with open(os.path.join(d, "gains.csv"), newline="") as f:
+        rows = list(csv.DictReader(f))
+    with open(os.path.join(d, "gains_summary.csv"), newline="") as f:
+        summary = list(csv.DictReader(f))
+    f1 = lambda v: f"{float(v):.1f}"  # noqa: E731
+    f3 = lambda v: f"{float(v):.3f}"  # noqa: E731
+    out = [f"`wtsim gains` (default config, {rows[0]['wind_mps']} m/s, reference `{summary[0]['reference']}`, "
+           "variants at their rule clock):", "",
+           "| variant | onset | loop | PM there, reference | PM there, variant | ζ reference | ζ variant (mode) "
+           "| ζ < 0.2 from s = (variant / reference) |",
+           "|---|---|---|---|---|---|---|---|"]
+    for s in summary:
+        floor = f"{s['below_floor_scale'] or '–'} / {s['reference_below_floor_scale'] or '–'}"
+        if s["onset_scale"]:
+            out.append(f"| `{s['imu']}` ({s['clock']}) | s = {s['onset_scale']} | {s['loop']} | "
+                       f"{f1(s['reference_phase_margin_deg'])}° | {f1(s['phase_margin_deg'])}° | "
+                       f"{f3(s['reference_min_governed_damping'])} ({s['reference_min_governed_mode']}) | "
+                       f"{f3(s['min_governed_damping'])} ({s['min_governed_mode']}) | {floor} |")
+        else:
+            out.append(f"| `{s['imu']}` ({s['clock']}) | {s['verdict']} | | | | | | {floor} |")
+    imus = list(dict.fromkeys(r["imu"] for r in rows))
+    clock = {i: ("worst" if any(r["imu"] == i and r["clock"] == "worst" for r in rows) else "given") for i in imus}
+    scales = sorted({float(r["gain_scale"]) for r in rows if float(r["gain_scale"]).is_integer()})
+    out += ["", "Roll-loop phase margin [deg] / least governed ζ against the scale:", "",
+            "| s | " + " | ".join(f"`{i}` ({clock[i]})" for i in imus) + " |", "|---|" + "---|" * len(imus)]
+    for sc in scales:
+        cells = []
+        for i in imus:
+            r = next(r for r in rows if float(r["gain_scale"]) == sc and r["imu"] == i and r["clock"] == clock[i]
+                     and r["loop"] == "roll")
+            cells.append(f"{f1(r['phase_margin_deg'])} / {f3(r['min_governed_damping'])}")
+        out.append(f"| {sc:g} | " + " | ".join(cells) + " |")
+    return out
+
+
 GENERATORS = {"spec": spec, "margins": margin_table, "clock_margins": clock_table, "sas_modes": sas_modes,
               "sampled_floor": sampled_floor, "pretension": pretension, "trim": trim_table,
-              "identify": identify_table, "rig_alternatives": rig_alternatives, "identify_turbulence": identify_turbulence}
+              "identify": identify_table, "rig_alternatives": rig_alternatives, "gains": gains_table, "identify_turbulence": identify_turbulence}
 
 
 def main(argv):

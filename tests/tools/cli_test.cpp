@@ -252,7 +252,6 @@ TEST(Cli, ReferenceNotFlownWritesNoComparisonAndShardsOfOtherSeedsDoNotMerge) {
   EXPECT_TRUE(read_text(dir + "/m2/comparison.csv") == whole);
 }
 
-bool is_png(const std::string& path) { return read_text(path).rfind("\x89PNG", 0) == 0; }
 
 TEST(Cli, GainsWritesItsTablesAndFigureAndSkipsOnlyTheFigureWithoutMatplotlib) {
   const std::string dir = ::testing::TempDir() + "wtsim_gains_test";
