@@ -33,6 +33,25 @@ TEST(Cli, VersionAndHelp) {
   EXPECT_EQ(run("run --help").rc, 0);
 }
 
+TEST(Cli, AFullStandardOutputIsAFailureWithAMessage) {
+  // /dev/full takes no byte (ENOSPC): trim's YAML, spec's table and the calibration record are
+  // lost, so the command must not exit 0, and must say why on stderr (which stays a pipe here).
+  for (const char* args : {"trim --wind 35", "spec --imu ideal", "calibrate --simulate fog_analog"}) {
+    const std::string cmd = std::string("cd ") + WTSIM_SOURCE_DIR + " && " + WTSIM_BINARY + " " + args +
+                            " 2>&1 >/dev/full";
+    Result r{0, ""};
+    FILE* p = popen(cmd.c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::array<char, 4096> buf;
+    while (fgets(buf.data(), buf.size(), p)) r.out += buf.data();
+    const int st = pclose(p);
+    r.rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    EXPECT_EQ(r.rc, 1) << args << ": " << r.out;
+    EXPECT_NE(r.out.find("cannot write the results to standard output"), std::string::npos)
+        << args << ": " << r.out;
+  }
+}
+
 TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(run("--no-such-option").rc, 2);
   EXPECT_EQ(run("run --jobs 0").rc, 2);

@@ -33,10 +33,10 @@ void add_options(CLI::App& cmd, Options& o) {
   cmd.add_option("--out", o.out, "write the result (CAL.yaml, or with --simulate the data CSV) here");
   cmd.add_option("--simulate", o.simulate, "simulate the procedure with this sensor variant instead");
   cmd.add_option("--seed", o.seed, "seed of the simulated procedure (default 1)")->check(integer_in(0));
-  cmd.add_option("--max-rate", p.max_rate_deg_s, "largest table rate [deg/s] (default 10)")->check(CLI::PositiveNumber);
-  cmd.add_option("--step", p.step_deg_s, "table rate step [deg/s] (default 2)")->check(CLI::PositiveNumber);
-  cmd.add_option("--record", p.record_s, "record per setting [s] (default 10)")->check(CLI::PositiveNumber);
-  cmd.add_option("--sample-rate", p.sample_hz, "sample rate [Hz] (default 10)")->check(CLI::PositiveNumber);
+  cmd.add_option("--max-rate", p.max_rate_deg_s, "largest table rate [deg/s] (default 10)")->check(number_in(0, 1000, true));
+  cmd.add_option("--step", p.step_deg_s, "table rate step [deg/s] (default 2)")->check(number_in(0, 1000, true));
+  cmd.add_option("--record", p.record_s, "record per setting [s] (default 10)")->check(number_in(0, 3600, true));
+  cmd.add_option("--sample-rate", p.sample_hz, "sample rate [Hz] (default 10)")->check(number_in(0, 10000, true));
   cmd.add_flag("--diagonals", p.diagonals, "also rotate about the four body diagonals (a skewed orientation)");
   cmd.add_option("--config", o.config, "config for --simulate (default config/table4.yaml)");
   cmd.add_option("--set", o.sets, "override a config value (with --simulate)")->take_all();

@@ -14,6 +14,8 @@
 #include "sim/analysis/comparison.hpp"
 #include "sim/config/load.hpp"
 #include "sim/config/yaml_reader.hpp"
+#include "sim/io/csv.hpp"
+#include "sim/io/text.hpp"
 
 extern char** environ;
 
@@ -50,9 +52,29 @@ CLI::Validator integer_in(long long lo, long long hi) {
         long long v = 0;
         const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
         if (ec == std::errc() && end == text.data() + text.size() && v >= lo && v <= hi) return {};
-        return "expected an integer " + range + ", found \"" + text + "\"";
+        return "expected an integer " + range + ", found " + io::quote(text);
       },
       "INT " + range);
+}
+
+CLI::Validator number_in(double lo, double hi, bool lo_open) {
+  const std::string range = (lo_open ? "in (" : "in [") + io::format_number(lo) + ", " + io::format_number(hi) + "]";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const auto v = io::parse_number(text, true);
+        if (v && (lo_open ? *v > lo : *v >= lo) && *v <= hi) return {};
+        return "expected a finite number " + range + ", found " + io::quote(text);
+      },
+      "NUMBER " + range);
+}
+
+CLI::Validator non_empty_list() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (!split_list(text).empty()) return {};
+        return "expected a comma list of at least one item, found " + io::quote(text);
+      },
+      "LIST");
 }
 
 void add_config_options(CLI::App& cmd, ConfigOptions& o) {

@@ -26,6 +26,14 @@ std::vector<std::string> split_list(const std::string& s);
 /// range" for "abc", and its NonNegativeNumber prints the largest double as the bound.
 CLI::Validator integer_in(long long lo, long long hi = std::numeric_limits<long long>::max());
 
+/// A real-number option: a finite decimal (no nan, inf or hexadecimal) within [lo, hi] (or
+/// (lo, hi] with `lo_open`), as "expected ..., found ...". CLI11's Range lets nan through.
+CLI::Validator number_in(double lo, double hi, bool lo_open = false);
+
+/// A comma list that names at least one item: `--imu ''` selects nothing, which is a mistake,
+/// not "everything".
+CLI::Validator non_empty_list();
+
 /// The positional config file and the repeatable --set overrides.
 struct ConfigOptions {
   std::string path;               ///< empty: default_config()

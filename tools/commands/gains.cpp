@@ -10,6 +10,7 @@
 
 #include "command.hpp"
 #include "common.hpp"
+#include "sim/io/text.hpp"
 #include "sim/analysis/gain_study.hpp"
 #include "sim/io/csv.hpp"
 #include "sim/io/files.hpp"
@@ -91,22 +92,23 @@ void add_options(CLI::App& cmd, Options& o) {
       "per variant) and DIR/gains.png (python3-matplotlib; skipped with a note when missing), and\n"
       "prints the summary.");
   add_config_options(cmd, o.config);
-  cmd.add_option("--wind", o.wind_mps, "tunnel wind speed [m/s] (default 35)")->check(CLI::Range(0.1, 100.0));
+  cmd.add_option("--wind", o.wind_mps, "tunnel wind speed [m/s] (default 35)")->check(number_in(0.1, 100.0));
   cmd.add_option("--scales", o.scales, "comma list of gain scales > 0, at most 100 (default 0.5,0.75,...,5)")
       ->check(CLI::Validator(
           [](std::string& text) -> std::string {
             std::string bad;
             if (parse_scales(text, &bad)) return {};
-            return "expected a comma list of gain scales > 0 and <= 100 (e.g. 0.5,1,2), found \"" + bad + "\"" +
-                   (bad == text ? "" : " in \"" + text + "\"");
+            return "expected a comma list of gain scales > 0 and <= 100 (e.g. 0.5,1,2), found " + io::quote(bad) +
+                   (bad == text ? "" : " in " + io::quote(text));
           },
           "S,S,..."));
-  cmd.add_option("--imu", o.imus, "comma list of sensor variants (default fog_analog,conventional)");
+  cmd.add_option("--imu", o.imus, "comma list of sensor variants (default fog_analog,conventional)")
+      ->check(non_empty_list());
   cmd.add_option("--reference", o.reference, "the sensor without delay the cost is measured against (default ideal)");
   cmd.add_option("--axes", o.axes, "comma list of the SAS axes scaled: pitch, roll, yaw (default all three)")
       ->check(CLI::Validator(
           [](std::string& text) -> std::string {
-            return parse_axes(text) ? std::string() : "expected a comma list of pitch, roll, yaw, found \"" + text + "\"";
+            return parse_axes(text) ? std::string() : "expected a comma list of pitch, roll, yaw, found " + io::quote(text);
           },
           "AXES"));
   cmd.add_option("--out", o.out, "output directory (default gains)");

@@ -31,8 +31,10 @@ void add_options(CLI::App& cmd, Options& o) {
   auto& id = o.identify;
   add_run_dir_option(cmd, id.run_dir);
   cmd.add_option("--out", id.out_dir, "output directory (default: DIR/identify)");
-  cmd.add_option("--cases", o.cases, "comma list of case ids, '*' and '?' globs (default: every response case in DIR)");
-  cmd.add_option("--imu", o.imus, "comma list of sensor variants (default: every variant in DIR)");
+  cmd.add_option("--cases", o.cases, "comma list of case ids, '*' and '?' globs (default: every response case in DIR)")
+      ->check(non_empty_list());
+  cmd.add_option("--imu", o.imus, "comma list of sensor variants (default: every variant in DIR)")
+      ->check(non_empty_list());
   cmd.add_option("--method", o.method, "equation-error, output-error or both (default both)")
       ->check(CLI::IsMember({"equation-error", "output-error", "both"}));
   cmd.add_option("--config", id.config, "config for the true values and the rig data (default: the one DIR/manifest.json names)");

@@ -29,8 +29,10 @@ void add_options(CLI::App& cmd, Options& o) {
       "Exit code: 0 every run ok, 1 some run not ok (all files still written), 2 bad command line or config.");
   add_config_options(cmd, o.config);
   cmd.add_option("--out", o.batch.out_dir, "output directory (default: results)");
-  cmd.add_option("--cases", o.cases, "comma list of case ids, '*' and '?' globs (e.g. 19-*,20-0?); default all");
-  cmd.add_option("--imu", o.imus, "comma list of sensor variants, or all (default: the config's run.imus)");
+  cmd.add_option("--cases", o.cases, "comma list of case ids, '*' and '?' globs (e.g. 19-*,20-0?); default all")
+      ->check(non_empty_list());
+  cmd.add_option("--imu", o.imus, "comma list of sensor variants, or all (default: the config's run.imus)")
+      ->check(non_empty_list());
   cmd.add_option("--jobs", o.batch.jobs, "parallel runs (default 1); output is identical for any value")
       ->check(integer_in(1, 256));
   cmd.add_option("--seed", o.seed, "global seed (default: the config's run.seed); same seed, same bytes")

@@ -25,7 +25,8 @@ void add_options(CLI::App& cmd, Options& o) {
       "where the control computer reads it after its A/D. An item that does not apply to a chain (the\n"
       "sensitivity of a chain with no D/A) reads n/a in both measured and pass.");
   add_config_options(cmd, o.config);
-  cmd.add_option("--imu", o.imus, "comma list of variants, or all (default: every variant in the config)");
+  cmd.add_option("--imu", o.imus, "comma list of variants, or all (default: every variant in the config)")
+      ->check(non_empty_list());
   cmd.add_option("--format", o.format, "table or csv (columns imu,item,required,measured,unit,pass,note; pass is true, false or n/a)")
       ->check(CLI::IsMember({"table", "csv"}));
 }

@@ -31,8 +31,9 @@ void add_options(CLI::App& cmd, Options& o) {
       "imaginary part [rad/s], frequency [Hz], damping ratio, mode name. With --margins: gain [dB],\n"
       "phase [deg] and delay [ms] margins of the pitch, roll and yaw loops broken at the actuator.");
   add_config_options(cmd, o.config);
-  cmd.add_option("--wind", o.wind_mps, "tunnel wind speed [m/s] (default 35)")->check(CLI::Range(0.1, 100.0));
-  cmd.add_option("--imu", o.imus, "comma list of variants for the sampled loop (default fog_analog)");
+  cmd.add_option("--wind", o.wind_mps, "tunnel wind speed [m/s] (default 35)")->check(number_in(0.1, 100.0));
+  cmd.add_option("--imu", o.imus, "comma list of variants for the sampled loop (default fog_analog)")
+      ->check(non_empty_list());
   cmd.add_option("--format", o.format, "table, csv or yaml")->check(CLI::IsMember({"table", "csv", "yaml"}));
   cmd.add_flag("--margins", o.margins, "print loop margins instead of modes");
   cmd.add_option("--matrices", o.matrices, "also write A, B, C, D with state, input and output names (YAML)");

@@ -1,9 +1,12 @@
 // wtsim sweep: the memo's remedy as a trade study over word length and update period.
+#include <charconv>
 #include <iostream>
 #include <stdexcept>
 
 #include "command.hpp"
 #include "common.hpp"
+#include "sim/io/csv.hpp"
+#include "sim/io/text.hpp"
 #include "sim/analysis/sweep.hpp"
 #include "sim/io/files.hpp"
 
@@ -29,32 +32,40 @@ void add_options(CLI::App& cmd, Options& o) {
   add_config_options(cmd, o.config);
   cmd.add_option("--case", o.case_id, "case id (default: sweep.case)");
   cmd.add_option("--base", o.base, "base sensor variant (default: sweep.base)");
-  cmd.add_option("--bits", o.bits, "comma list of word lengths (default: sweep.bits)");
-  cmd.add_option("--update-ms", o.update_ms, "comma list of update periods [ms] (default: sweep.update_ms)");
-  cmd.add_option("--seeds", o.seeds, "seeds per combination (default: sweep.seeds)")->check(CLI::Range(1, 1000));
+  cmd.add_option("--bits", o.bits, "comma list of word lengths (default: sweep.bits)")
+      ->check(non_empty_list());
+  cmd.add_option("--update-ms", o.update_ms, "comma list of update periods [ms] (default: sweep.update_ms)")
+      ->check(non_empty_list());
+  cmd.add_option("--seeds", o.seeds, "seeds per combination (default: sweep.seeds)")->check(integer_in(1, 1000));
   cmd.add_option("--jobs", o.jobs, "parallel runs (default 1)")->check(integer_in(1, 256));
   cmd.add_option("--out", o.out, "output directory (default: sweep)");
 }
 
-/// --bits and --update-ms over the config's lists; throws with the offending item.
+/// --bits and --update-ms over the config's lists; throws the whole message, naming the option,
+/// the offending item and what an item must be.
 void parse_grid(const Options& o, const sim::Scenario& sc, std::vector<int>& bits, std::vector<double>& update_s) {
+  const auto bad = [](const char* option, const std::string& item, const std::string& list, const char* expected) {
+    return std::invalid_argument(std::string(option) + ": expected " + expected + ", found " + io::quote(item) +
+                                 (item == list ? "" : " in " + io::quote(list)));
+  };
   if (!o.bits.empty()) {
     bits.clear();
     for (const auto& t : split_list(o.bits)) {
-      std::size_t p;
-      const int b = std::stoi(t, &p);
-      if (p != t.size() || b < 2 || b > 24) throw std::invalid_argument(t);
+      int b = 0;
+      const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), b);
+      if (ec != std::errc() || end != t.data() + t.size() || b < 2 || b > 24)
+        throw bad("--bits", t, o.bits, "word lengths, whole numbers of bits in [2, 24]");
       bits.push_back(b);
     }
   }
   if (!o.update_ms.empty()) {
     update_s.clear();
     for (const auto& t : split_list(o.update_ms)) {
-      std::size_t p;
-      const double u = std::stod(t, &p);
+      const auto u = io::parse_number(t, true);
       Tick tk;
-      if (p != t.size() || !(u > 0) || !sc.clock.to_ticks(u / 1000, tk)) throw std::invalid_argument(t);
-      update_s.push_back(u / 1000);
+      if (!u || !(*u > 0) || *u > 1000 || !sc.clock.to_ticks(*u / 1000, tk))
+        throw bad("--update-ms", t, o.update_ms, "update periods in ms, finite, in (0, 1000] and whole ticks of clock.tick_s");
+      update_s.push_back(*u / 1000);
     }
   }
 }
@@ -67,7 +78,7 @@ int run(const Options& o) {
   try {
     parse_grid(o, *sc, bits, update_s);
   } catch (const std::exception& e) {
-    std::cerr << "wtsim sweep: --bits/--update-ms: bad value \"" << e.what() << "\" (bits 2..24; periods in ms, whole ticks)\n";
+    std::cerr << "wtsim sweep: " << e.what() << "\n";
     return kExitUsage;
   }
   const auto rows = sim::run_sweep(*sc, o.case_id.empty() ? sc->sweep.case_id : o.case_id, o.base.empty() ? sc->sweep.base : o.base,

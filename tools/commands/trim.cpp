@@ -49,7 +49,7 @@ void add_options(CLI::App& cmd, Options& o) {
       "alpha, attitude and surfaces [deg], position [m], cable tensions [N], residual_max\n"
       "(largest state-derivative magnitude at the solution, SI units).");
   add_config_options(cmd, o.config);
-  cmd.add_option("--wind", o.wind_mps, "tunnel wind speed [m/s]")->required()->check(CLI::Range(0.1, 100.0));
+  cmd.add_option("--wind", o.wind_mps, "tunnel wind speed [m/s]")->required()->check(number_in(0.1, 100.0));
 }
 
 int run(const Options& o) {
