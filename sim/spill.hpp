@@ -1,7 +1,7 @@
 #pragma once
 // An append-only sequence of plain records that keeps at most one block in memory and spills the
 // rest to an unlinked temporary file, so that a run's memory does not grow with its duration
-// (issue 8). Read back forward or backward, one block at a time.
+// (issue 8). Read back forward or backward, a chunk of a block at a time.
 #include <cstddef>
 #include <memory>
 #include <type_traits>
@@ -33,6 +33,10 @@ class Spill {
  public:
   /// Records held in memory before a block goes to disk (a 10 s record at 200 Hz fits).
   static constexpr std::size_t kBlock = 4096;
+  /// Records a reader takes from disk at a time: an eighth of a block, so the readers the metrics
+  /// walk a spilled trace with (two at once) add little to the block held for writing.
+  static constexpr std::size_t kChunk = kBlock / 8;
+  static_assert(kBlock % kChunk == 0, "spilled blocks are whole chunks");
 
   void push(const T& v) {
     if (block_.size() == kBlock) {
@@ -50,8 +54,8 @@ class Spill {
   template <class F>
   void for_each(F&& f) const {
     std::vector<T> buf;
-    for (std::size_t b = 0; b < spilled_; b += kBlock) {
-      read_block(b, buf);
+    for (std::size_t b = 0; b < spilled_; b += kChunk) {
+      read_chunk(b, buf);
       for (const T& v : buf) f(v);
     }
     for (const T& v : block_) f(v);
@@ -62,8 +66,8 @@ class Spill {
     for (auto it = block_.rbegin(); it != block_.rend(); ++it) f(*it);
     std::vector<T> buf;
     for (std::size_t b = spilled_; b > 0;) {
-      b -= kBlock;
-      read_block(b, buf);
+      b -= kChunk;
+      read_chunk(b, buf);
       for (auto it = buf.rbegin(); it != buf.rend(); ++it) f(*it);
     }
   }
@@ -75,8 +79,8 @@ class Spill {
     bool next(T& out) {
       if (i_ >= s_.size()) return false;
       if (i_ < s_.spilled_) {
-        if (i_ % kBlock == 0) s_.read_block(i_, buf_);
-        out = buf_[i_ % kBlock];
+        if (i_ % kChunk == 0) s_.read_chunk(i_, buf_);
+        out = buf_[i_ % kChunk];
       } else {
         out = s_.block_[i_ - s_.spilled_];
       }
@@ -91,9 +95,9 @@ class Spill {
   };
 
  private:
-  void read_block(std::size_t first, std::vector<T>& buf) const {
-    buf.resize(kBlock);  // spilled blocks are always full
-    file_->read(first * sizeof(T), buf.data(), sizeof(T) * kBlock);
+  void read_chunk(std::size_t first, std::vector<T>& buf) const {
+    buf.resize(kChunk);  // spilled blocks are always full, so are their chunks
+    file_->read(first * sizeof(T), buf.data(), sizeof(T) * kChunk);
   }
   std::vector<T> block_;
   std::unique_ptr<detail::SpillFile> file_;
