@@ -26,6 +26,8 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kMaxDepth = 64;                 // the root mapping is level 1
+constexpr int kMaxIncludeDepth = 32;          // files open at once: the root, its include, ...
+constexpr std::size_t kMaxFileName = 4096;    // PATH_MAX: an include's file name
 constexpr std::size_t kMaxNodes = 1'000'000;  // over all files and overrides, aliases expanded
 // The real config files are a few KB. The cap bounds what the parser may allocate, and is
 // checked before anything is read, so a huge or endless file is refused at once.
@@ -34,13 +36,25 @@ constexpr std::uintmax_t kMaxFileBytes = 4u << 20;
 // ---------------------------------------------------------------------------------------------
 // Message text
 
-std::string join_key(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-
 using io::quote;
 using io::quote_whole;
 using io::shorten;
+
+// Text from the input as a message shows it outside quotes (a key in a key path, a --set
+// override as its place): as written when short, printable and UTF-8, else as a quoted excerpt,
+// so that a 2 MB key or one with a newline can neither flood a message nor forge a line of it.
+std::string shown_text(const std::string& text) {
+  const bool plain = text.size() <= io::kMaxQuoted && io::valid_utf8(text) &&
+                     std::none_of(text.begin(), text.end(), [](char c) {
+                       const auto u = static_cast<unsigned char>(c);
+                       return u < 0x20 || u == 0x7F || c == '"' || c == '\\';
+                     });
+  return plain ? text : quote(text);
+}
+
+std::string join_key(const std::string& path, const std::string& key) {
+  return path.empty() ? shown_text(key) : path + "." + shown_text(key);
+}
 
 // Shortest text that reads back as the same double (locale independent).
 std::string format_number(double x) {
@@ -116,9 +130,9 @@ std::string describe_plain(const std::string& t) {
     return body.size() > from && body.find_first_not_of(chars, from) == std::string::npos;
   };
   if (body.rfind("0x", 0) == 0 && rest_in(2, "0123456789abcdef"))
-    return t + " (hexadecimal; write a decimal number)";
-  if (body.rfind("0o", 0) == 0 && rest_in(2, "01234567")) return t + " (octal; write a decimal number)";
-  if (body.rfind("0b", 0) == 0 && rest_in(2, "01")) return t + " (binary; write a decimal number)";
+    return shorten(t) + " (hexadecimal; write a decimal number)";
+  if (body.rfind("0o", 0) == 0 && rest_in(2, "01234567")) return shorten(t) + " (octal; write a decimal number)";
+  if (body.rfind("0b", 0) == 0 && rest_in(2, "01")) return shorten(t) + " (binary; write a decimal number)";
   if (body.size() > 1 && body[0] == '0' && is_digit(body[1]) && is_decimal_number("1" + body.substr(1)))
     return shorten(t) + " (leading zero, which YAML 1.1 reads as octal; write a decimal number)";
   if (body == ".nan" || body == ".inf" || body == "nan" || body == "inf" || body == "infinity")
@@ -296,6 +310,7 @@ class Converter {
   void note_overflow();
   Value convert(const YAML::Node& y, int depth);
   void check_tag(const YAML::Node& y, const Mark& mark) const;
+  static void check_utf8(const std::string& text, const Mark& mark, const std::string& path, const char* what);
   void open(const YAML::Node& y, const Mark& mark);
 
   const Source& source_;
@@ -375,6 +390,16 @@ void Converter::check_tag(const YAML::Node& y, const Mark& mark) const {
     throw ConfigError(mark, path_, "expected a value without a YAML tag, found the tag " + tag);
 }
 
+// Every string of the config may reach a JSON file (the manifest) or a message: it must be
+// UTF-8. A file's bytes are mostly checked here; a double-quoted "\\uD800" escape too.
+void Converter::check_utf8(const std::string& text, const Mark& mark, const std::string& path, const char* what) {
+  const std::size_t at = io::utf8_error_at(text);
+  if (at == std::string::npos) return;
+  throw ConfigError(mark, path,
+                    std::string("expected ") + what + " in UTF-8, found " + quote(text) + " (not UTF-8 from byte " +
+                        std::to_string(at + 1) + " on)");
+}
+
 void Converter::open(const YAML::Node& y, const Mark& mark) {
   for (const YAML::Node& o : open_)
     if (o.is(y))
@@ -398,6 +423,7 @@ Value Converter::convert(const YAML::Node& y, int depth) {
     case YAML::NodeType::Null:
       return v;
     case YAML::NodeType::Scalar:
+      check_utf8(y.Scalar(), mark, path_, "a value");
       v.kind = Value::Kind::scalar;
       v.text = y.Scalar();
       v.quoted = y.Tag() == "!";
@@ -431,6 +457,7 @@ Value Converter::convert(const YAML::Node& y, int depth) {
         }
         check_tag(k, key_mark);
         const std::string key = k.Scalar();
+        check_utf8(key, key_mark, path_, "a key");
         path_ = join_key(path_, key);
         const auto [pos, inserted] = index.emplace(key, v.entries.size());
         if (!inserted)
@@ -496,11 +523,12 @@ YAML::Node parse_document(const std::string& text, const Source& source, const s
   });
 }
 
-// The first document of a config file. Files are parsed by YAML::LoadFile only (yaml-cpp 0.7's
-// multi-document loader can exhaust memory on some one-byte inputs), after read_bytes() has
-// checked the size; the digest covers the bytes read there, the same file.
-YAML::Node parse_file(const std::string& name, const Source& source) {
-  return with_yaml_errors(source, "", [&] { return YAML::LoadFile(name); });
+// The first document of a config file's bytes: those read_bytes() read once and the digest
+// covers, so that the digest describes what was parsed even if the file changes meanwhile.
+// YAML::Load of a string runs the single-document parser YAML::LoadFile runs on the open file
+// (not yaml-cpp 0.7's multi-document loader, which can exhaust memory on some one-byte inputs).
+YAML::Node parse_file(const std::string& bytes, const Source& source) {
+  return with_yaml_errors(source, "", [&] { return YAML::Load(bytes); });
 }
 
 // Refuses a second document, which YAML::Load would drop silently. Called after the root's type
@@ -623,6 +651,20 @@ Value Loader::load_file(const std::string& name, const Mark& site, const std::st
     throw ConfigError(
         site, site_path,
         "file " + quote_whole(name) + " is included twice (first as " + quote_whole(it->second) + ")");
+  // Each level is one frame of this recursion and one open file: bounded before it grows.
+  if (open_files_.size() >= static_cast<std::size_t>(kMaxIncludeDepth)) {
+    std::string chain;
+    for (std::size_t j = 0; j < open_files_.size(); ++j) {
+      if (j == 3 && open_files_.size() > 6) {
+        chain += "... -> ";
+        j = open_files_.size() - 3;
+      }
+      chain += quote_whole(open_files_[j].second) + " -> ";
+    }
+    throw ConfigError(site, site_path,
+                      "expected includes nested at most " + std::to_string(kMaxIncludeDepth) +
+                          " files deep, found a deeper include chain: " + chain + quote_whole(name));
+  }
 
   const std::string bytes = read_bytes(name, site, site_path);
   out_.files.push_back(name);
@@ -630,7 +672,7 @@ Value Loader::load_file(const std::string& name, const Mark& site, const std::st
                           std::to_string(bytes.size()) + ":" + bytes + "\n";
 
   const Source source{name, false};
-  const YAML::Node doc = parse_file(name, source);
+  const YAML::Node doc = parse_file(bytes, source);
   if (!doc.IsMap()) {
     const std::string expected = "expected a mapping at the root, found ";
     if (doc.IsNull() && doc.Mark().line < 0)
@@ -675,6 +717,9 @@ std::vector<Include> Loader::take_includes(Value& root, const std::string& file)
   const fs::path base = fs::path(file).parent_path();
   const auto resolve = [&](const Value& v, const std::string& path) {
     if (v.kind != Value::Kind::scalar || v.text.empty()) fail_value(v, path, "a file name", describe(v));
+    if (v.text.size() > kMaxFileName)
+      fail_value(v, path, "a file name of at most " + std::to_string(kMaxFileName) + " bytes",
+                 quote(v.text) + " (" + std::to_string(v.text.size()) + " bytes)");
     return Include{(base / v.text).lexically_normal().string(), v.mark, path};
   };
   std::vector<Include> out;
@@ -758,7 +803,7 @@ Value& Loader::step_into(Value& parent, const Step& step, std::string& shown, co
     std::vector<std::string> keys;  // for the message; a few are enough to spot a typo
     for (Entry& e : parent.entries) {
       if (e.key == step.key) return e.value;
-      if (keys.size() < 20) keys.push_back(shorten(e.key));
+      if (keys.size() < 20) keys.push_back(shown_text(e.key));
       else if (keys.size() == 20) keys.push_back("...");
     }
     if (optional_mapping(shown)) {
@@ -789,8 +834,12 @@ Value& Loader::step_into(Value& parent, const Step& step, std::string& shown, co
 
 void Loader::apply_override(Value& root, const std::string& text) {
   out_.digest_material += "set " + std::to_string(text.size()) + ":" + text + "\n";
-  const Source source{"--set " + text, true};
+  const Source source{"--set " + shown_text(text), true};
   const Mark at{source.name, 0, 0};
+  if (const std::size_t bad = io::utf8_error_at(text); bad != std::string::npos)
+    throw ConfigError(at, "",
+                      "expected an override in UTF-8, found " + quote(text) + " (not UTF-8 from byte " +
+                          std::to_string(bad + 1) + " on)");
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos) throw ConfigError(at, "", "expected key.path=value, found no '='");
   const std::vector<Step> steps = parse_key_path(text.substr(0, eq), at);
@@ -882,6 +931,11 @@ const Value* Value::find(const std::string& key) const {
 
 Loaded load(const std::string& path, const std::vector<std::string>& overrides,
             const std::vector<std::string>& optional_mappings) {
+  // The file names of messages and of the manifest's "config" are the path as given.
+  if (const std::size_t bad = io::utf8_error_at(path); bad != std::string::npos)
+    throw ConfigError(Mark{quote(path), 0, 0}, "",
+                      "expected a config file path in UTF-8 (it is recorded in JSON), found a path that is "
+                      "not UTF-8 from byte " + std::to_string(bad + 1) + " on");
   Loaded out;
   Loader loader(out, optional_mappings);
   Value root = loader.load_file(path, Mark{path, 0, 0}, "");
@@ -1099,6 +1153,12 @@ void Map::fail(const std::string& key, const std::string& expected, const std::s
   throw ConfigError(mark(key), key_path(key), "expected " + expected + ", found " + found);
 }
 
+void Map::fail_key(const std::string& key, const std::string& expected, const std::string& found) const {
+  for (const Entry& e : node_->entries)
+    if (e.key == key) throw ConfigError(e.key_mark, key_path(key), "expected " + expected + ", found " + found);
+  fail(key, expected, found);
+}
+
 void Map::fail_here(const std::string& message) const { throw ConfigError(mark(), path_, message); }
 
 Mark Map::mark() const { return node_->mark; }
@@ -1110,9 +1170,14 @@ Mark Map::mark(const std::string& key) const {
 
 void Map::done() const {
   const auto it = state_->asked.find(node_.get());
+  done(it == state_->asked.end() ? std::vector<std::string>{} : it->second.order);
+}
+
+void Map::done(const std::vector<std::string>& accepted) const {
+  const auto it = state_->asked.find(node_.get());
   for (const Entry& e : node_->entries) {
     if (it != state_->asked.end() && it->second.set.count(e.key) != 0) continue;
-    const std::string known = it == state_->asked.end() ? "" : join_list(it->second.order);
+    const std::string known = join_list(accepted);
     throw ConfigError(e.key_mark, key_path(e.key),
                       known.empty() ? "unknown key (this mapping takes no keys)"
                                     : "unknown key (expected one of: " + known + ")");

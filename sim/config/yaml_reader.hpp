@@ -130,10 +130,14 @@ struct Loaded {
 /// the mappings the schema makes optional, keys joined by '.', `*` for any one key, `[*]` for any
 /// index (`imus.*.gyro.clock`, `cases[*].initial_state`). Any other missing parent is an error,
 /// so a misspelt variant or cable name is not taken for a new one.
+/// Each file is read once: the bytes hashed into digest_material are the bytes parsed.
 /// Rejected, as ConfigError: unreadable files, anything but a regular file, a file over 4 MiB
 /// (checked before it is read), YAML syntax errors, more than one document, a
 /// root that is not a mapping, duplicate keys at any depth, non-scalar keys, YAML tags, nesting
-/// deeper than 64 levels, more than 1,000,000 nodes (aliases counted at every use), alias cycles.
+/// deeper than 64 levels, more than 1,000,000 nodes (aliases counted at every use), alias cycles,
+/// includes nested more than 32 files deep (the root is the first), and text that is not UTF-8:
+/// the path, any key or scalar, any override. Messages show a key that is long or holds control
+/// characters as a quoted excerpt (io::quote) in its key path, and an override likewise.
 Loaded load(const std::string& path, const std::vector<std::string>& overrides = {},
             const std::vector<std::string>& optional_mappings = {});
 
@@ -181,6 +185,8 @@ class Map {
 
   /// Throws "<mark(key)>: <path.key>: expected <expected>, found <found>".
   [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& found) const;
+  /// As fail, but the mark is the key's own (for a key that is itself wrong, such as a name).
+  [[noreturn]] void fail_key(const std::string& key, const std::string& expected, const std::string& found) const;
   /// Throws "<mark()>: <path>: <message>".
   [[noreturn]] void fail_here(const std::string& message) const;
   Mark mark() const;                                 ///< where this mapping starts
@@ -189,6 +195,9 @@ class Map {
   /// Throws for the first key (in file order) that no accessor or consume() asked for:
   /// "<key mark>: <path.key>: unknown key (expected one of: a, b, c)", listing the keys asked for.
   void done() const;
+  /// As done(), but the message lists `accepted`: every key this mapping may hold, for a mapping
+  /// whose readers ask for some keys only in some cases (a case's keys depend on its input).
+  void done(const std::vector<std::string>& accepted) const;
 
  private:
   struct State;

@@ -526,6 +526,71 @@ TEST_F(YamlReaderTest, FileIncludedTwice) {
   EXPECT_TRUE(HasParts(error_of([&] { load(top); }), {y + ":1:10: include: file ", "is included twice"}));
 }
 
+
+TEST_F(YamlReaderTest, IncludeChainOf32FilesIsRead) {
+  // 32 files open at once: the root c0 and 31 nested includes, the deepest allowed.
+  for (int i = 0; i < 31; ++i)
+    write("c" + std::to_string(i) + ".yaml",
+          "include: c" + std::to_string(i + 1) + ".yaml\nk" + std::to_string(i) + ": 1\n");
+  write("c31.yaml", "k31: 1\n");
+  const Loaded cfg = load((dir_ / "c0.yaml").string());
+  EXPECT_EQ(cfg.files.size(), 32u);
+  EXPECT_EQ(cfg.root->entries.size(), 32u);
+}
+
+TEST_F(YamlReaderTest, IncludeChainOf33FilesIsRefusedAtTheInclude) {
+  for (int i = 0; i < 32; ++i) write("c" + std::to_string(i) + ".yaml", "include: c" + std::to_string(i + 1) + ".yaml\n");
+  write("c32.yaml", "k: 1\n");
+  const std::string c0 = (dir_ / "c0.yaml").string(), c31 = (dir_ / "c31.yaml").string();
+  // "c32.yaml" starts at column 10 of "include: c32.yaml" in c31.yaml, the 32nd file open.
+  EXPECT_TRUE(HasParts(error_of([&] { load(c0); }),
+                       {c31 + ":1:10: include: expected includes nested at most 32 files deep, found a deeper include "
+                              "chain: \"" + c0 + "\" -> ",
+                        " -> ... -> ", "c32.yaml\""}));
+}
+
+TEST_F(YamlReaderTest, IncludeChainOf20000FilesStopsAtTheLimit) {
+  // Without the limit each level is a stack frame and an open parse: such a chain crashed.
+  for (int i = 0; i < 20000; ++i)
+    write("c" + std::to_string(i) + ".yaml", "include: [c" + std::to_string(i + 1) + ".yaml]\n");
+  EXPECT_TRUE(HasParts(error_of([&] { load((dir_ / "c0.yaml").string()); }),
+                       {"c31.yaml:1:11: include[0]: expected includes nested at most 32 files deep"}));
+}
+
+TEST_F(YamlReaderTest, LongAndControlKeysAreExcerptsInTheKeyPath) {
+  const std::string big(2 << 20, 'k');
+  const std::string f = write("keys.yaml", "a:\n  ? " + big + "\n  : 1\n");
+  const Loaded cfg = load(f);
+  Map a = root(cfg).map("a");
+  EXPECT_EQ(error_of([&] { a.done(); }),
+            f + ":2:5: a.\"" + std::string(60, 'k') + "...\": unknown key (this mapping takes no keys)");
+
+  const std::string g = write("newline.yaml", "a:\n  \"x\\ny: forged\": 1\n");
+  const Loaded cfg2 = load(g);
+  Map a2 = root(cfg2).map("a");
+  EXPECT_EQ(error_of([&] { a2.done(); }), g + ":2:3: a.\"x\\ny: forged\": unknown key (this mapping takes no keys)");
+}
+
+TEST_F(YamlReaderTest, TextThatIsNotUtf8IsRefused) {
+  const std::string f = write("latin1.yaml", "name: caf\xe9\n");
+  EXPECT_EQ(error_of([&] { load(f); }),
+            f + ":1:7: name: expected a value in UTF-8, found \"caf\\xe9\" (not UTF-8 from byte 4 on)");
+  const std::string g = write("key.yaml", "ok: 1\nk\xc3: 2\n");
+  EXPECT_EQ(error_of([&] { load(g); }), g + ":2:1: expected a key in UTF-8, found \"k\\xc3\" (not UTF-8 from byte 2 on)");
+  const std::string h = write("fine.yaml", "name: caf\xc3\xa9\n");
+  EXPECT_EQ(root(load(h)).str("name"), "caf\xc3\xa9");
+  const std::string path = (dir_ / "d\xff" / "x.yaml").string();
+  EXPECT_TRUE(HasParts(error_of([&] { load(path); }), {"expected a config file path in UTF-8"}));
+  EXPECT_TRUE(HasParts(error_of([&] { load(h, {"name=\xff"}); }), {"--set \"name=\\xff\": expected an override in UTF-8"}));
+}
+
+TEST_F(YamlReaderTest, DigestCoversTheBytesParsed) {
+  const std::string f = write("one.yaml", "a: 1\n");
+  const Loaded cfg = load(f);
+  EXPECT_NE(cfg.digest_material.find(" 5:a: 1\n\n"), std::string::npos);
+  EXPECT_EQ(root(cfg).num("a"), 1.0);
+}
+
 TEST_F(YamlReaderTest, MissingIncludedFile) {
   const std::string top = write("main.yaml", "include:\n  - gone.yaml\n");
   const std::string gone = (dir_ / "gone.yaml").string();
