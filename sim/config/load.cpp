@@ -5,9 +5,11 @@
 #include <cmath>
 #include <set>
 
+#include "sim/config/names.hpp"
 #include "sim/config/sensors_load.hpp"
 #include "sim/io/csv.hpp"
 #include "sim/io/sha256.hpp"
+#include "sim/io/text.hpp"
 
 namespace wtsim::sim {
 
@@ -203,13 +205,76 @@ void load_ramp(Map& c, CaseSpec& s, const TickClock& clk) {
            "ends at " + show(s.ramp_start_s + s.ramp_duration_s) + " s");
 }
 
+/// The keys a signal's reader takes from a case, found by running it on stand-in values: the
+/// readers stay the one list of their keys.
+class KeyRecorder final : public controllers::ParamReader {
+ public:
+  struct Stop {};  // a reader's fail() on a stand-in value: the keys read so far are all there are
+  explicit KeyRecorder(std::vector<std::string>& keys) : keys_(keys) {}
+  double num(const std::string& key, const controllers::Range& r) override {
+    note(key);
+    if (std::isfinite(r.hi) && !r.hi_open) return r.hi;
+    if (std::isfinite(r.lo)) return std::isfinite(r.hi) ? 0.5 * (r.lo + r.hi) : r.lo + 1;
+    return std::isfinite(r.hi) ? r.hi - 1 : 1;
+  }
+  std::int64_t integer(const std::string& key, std::int64_t lo, std::int64_t) override {
+    note(key);
+    return lo;
+  }
+  controllers::Duration duration(const std::string& key, Tick min_ticks) override {
+    note(key);
+    return {1.0, std::max<Tick>(min_ticks, 1)};
+  }
+  std::unique_ptr<controllers::ParamReader> map(const std::string& key) override {
+    note(key);
+    return std::make_unique<KeyRecorder>(nested_);  // a section's own keys are not the case's
+  }
+  [[noreturn]] void fail(const std::string&, const std::string&, const std::string&) override { throw Stop{}; }
+  void done() override {}
+
+ private:
+  void note(const std::string& key) {
+    if (std::find(keys_.begin(), keys_.end(), key) == keys_.end()) keys_.push_back(key);
+  }
+  std::vector<std::string>& keys_;
+  std::vector<std::string> nested_;
+};
+
+/// Every key a case accepts, whatever its input: what an unknown key's message lists.
+const std::vector<std::string>& case_keys() {
+  static const std::vector<std::string> keys = [] {
+    std::vector<std::string> k = {"id", "table4", "input", "surface", "wind_mps", "duration_s"};
+    for (const auto& t : controllers::input_types()) {
+      KeyRecorder rec(k);
+      try {
+        t.read(rec);
+      } catch (const KeyRecorder::Stop&) {
+      } catch (const std::exception&) {
+      }
+    }
+    for (const char* key : {"input_start_s", "reengage_after_s", "sas_off_s", "sas_on_s", "wind_end_mps",
+                            "ramp_start_s", "ramp_duration_s"})
+      k.emplace_back(key);
+    return k;
+  }();
+  return keys;
+}
+
+/// A config name that becomes part of a file name (sim/config/names.hpp), or the error.
+void check_name(Map& m, const std::string& key, const std::string& name, bool is_key) {
+  const std::string problem = safe_name_problem(name);
+  if (problem.empty()) return;
+  const std::string found = io::quote(name) + " (" + problem + ")";
+  if (is_key) m.fail_key(key, safe_name_rule(), found);
+  m.fail(key, safe_name_rule(), found);
+}
+
 CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::string>& ids) {
   CaseSpec s;
   CaseReader r{c, defaults};
   s.id = c.str("id");
-  if (s.id.empty() || s.id.find_first_of("/\\ *?,") != std::string::npos)
-    c.fail("id", "a case id without spaces, slashes, commas or wildcards (e.g. 19-03)", "\"" + s.id + "\"");
-  if (!ids.insert(s.id).second) c.fail("id", "a case id not used by another case", "\"" + s.id + "\" again");
+  check_name(c, "id", s.id, false);
+  if (!ids.insert(s.id).second) c.fail("id", "a case id not used by another case", io::quote(s.id) + " again");
   s.table4_id = c.str("table4", "#" + s.id);
   // A response test names a signal (controllers::input_types()); hold and alpha_sweep are static.
   std::vector<std::string> inputs;
@@ -233,7 +298,7 @@ CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::strin
   load_sas_times(r, s, response, clk);
   if (s.input == "alpha_sweep") load_ramp(c, s, clk);
   else s.wind_end_mps = s.wind_mps;
-  c.done();
+  c.done(case_keys());
   return s;
 }
 
@@ -343,7 +408,10 @@ TrimParams load_trim(Map t) {
 }
 
 void load_imus(Map im, Scenario& sc, const std::string& dir) {
-  for (const auto& n : im.keys()) sc.imus[n] = load_suite(im.map(n), n, sc.clock, sc.plant.airframe, dir);
+  for (const auto& n : im.keys()) {
+    check_name(im, n, n, true);
+    sc.imus[n] = load_suite(im.map(n), n, sc.clock, sc.plant.airframe, dir);
+  }
   if (sc.imus.empty()) im.fail_here("expected at least one sensor variant");
   im.done();
 }
@@ -356,7 +424,7 @@ RunDefaults load_run(Map run, const Scenario& sc) {
       run.integer("seed", static_cast<std::int64_t>(p.seed), 0, std::numeric_limits<std::int64_t>::max()));
   p.imus = run.str_list("imus");
   for (const auto& n : p.imus)
-    if (!sc.imus.count(n)) run.fail("imus", "names of variants defined under imus:", "\"" + n + "\"");
+    if (!sc.imus.count(n)) run.fail("imus", "names of variants defined under imus:", io::quote(n));
   if (p.imus.empty()) run.fail("imus", "at least one sensor variant", "an empty list");
   p.timeout_s = run.num("timeout_s", p.timeout_s, Bounds::nonnegative());
   run.done();
@@ -367,7 +435,7 @@ SweepDefaults load_sweep(Map s, const Scenario& sc) {
   SweepDefaults p;
   p.case_id = s.str("case", p.case_id);
   p.base = s.str("base", p.base);
-  if (!sc.imus.count(p.base)) s.fail("base", "a variant defined under imus:", "\"" + p.base + "\"");
+  if (!sc.imus.count(p.base)) s.fail("base", "a variant defined under imus:", io::quote(p.base));
   if (s.has("bits")) {
     p.bits.clear();
     for (double b : s.num_list("bits", 1, 64, Bounds::closed(2, 24))) {
@@ -401,7 +469,7 @@ void load_cases(Map& r, Scenario& sc) {
       if (t.section) keys.push_back(t.section);
     for (const auto& k : keys)
       if (defaults->has(k)) defaults->consume(k);
-    defaults->done();
+    defaults->done(keys);
   }
 }
 
@@ -415,7 +483,7 @@ std::vector<FaultParams> load_faults(Map& r, const std::vector<CaseSpec>& cases)
     fp.case_id = f.str("case");
     bool known = false;
     for (const auto& c : cases) known = known || c.id == fp.case_id;
-    if (!known) f.fail("case", "the id of a case under cases:", "\"" + fp.case_id + "\"");
+    if (!known) f.fail("case", "the id of a case under cases:", io::quote(fp.case_id));
     const std::string k = f.choice("kind", kinds);
     fp.kind = static_cast<FaultKind>(std::find(kinds.begin(), kinds.end(), k) - kinds.begin());
     fp.at_s = f.num("at_s", fp.at_s, Bounds::nonnegative());

@@ -1,6 +1,7 @@
 // The default config holds every Table 4 case with the memo's values, and each class of bad
 // input is rejected with its location, key path, expectation and finding.
 #include "sim/config/load.hpp"
+#include "sim/config/names.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -98,7 +99,41 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"unknown_imu_in_run", {"run.imus=[ideal,nope]"}, {"run.imus", "nope"}},
         BadCase{"unknown_law", {"sas.type=pid"}, {"sas.type", "expected one of: sas", "pid"}},
         // Without a type the unknown-key hint lists only the law's own keys, as before laws had types.
-        BadCase{"unknown_law_key", {"sas.pitchh=1"}, {"sas.pitchh", "unknown key (expected one of: pitch, roll, yaw, lift, lateral)"}}));
+        BadCase{"unknown_law_key", {"sas.pitchh=1"}, {"sas.pitchh", "unknown key (expected one of: pitch, roll, yaw, lift, lateral)"}},
+        // Names that become parts of file names (sim/config/names.hpp).
+        BadCase{"case_id_slash", {"cases[3].id=19/03"}, {"cases[3].id", "expected a name of 1 to 64 characters", "\"19/03\" (a '/')"}},
+        BadCase{"case_id_dotdot", {"cases[3].id=.."}, {"cases[3].id", "\"..\" (a leading '.')"}},
+        BadCase{"case_id_separator", {"cases[3].id=19__03"}, {"cases[3].id", "\"19__03\" (\"__\", which joins"}},
+        BadCase{"case_id_trailing_underscore", {"cases[3].id=19-03_"}, {"cases[3].id", "(a '_' at an end)"}},
+        BadCase{"case_id_wildcard", {"cases[3].id=19-*"}, {"cases[3].id", "(a '*')"}},
+        // A hold case (21-1) asked no signal keys, but the list is every key a case accepts.
+        BadCase{"unknown_case_key", {"cases[21].wind_mph=3"},
+                {"cases[21].wind_mph", "unknown key (expected one of: id, table4, input, surface, wind_mps, duration_s, "
+                 "amplitude_deg, pulse_width_s, mseq, input_start_s, reengage_after_s, sas_off_s, sas_on_s, "
+                 "wind_end_mps, ramp_start_s, ramp_duration_s)"}},
+        BadCase{"unknown_case_defaults_key", {"case_defaults.wind_mph=3"},
+                {"case_defaults.wind_mph", "unknown key (expected one of: wind_mps, duration_s, sas_off_s, input_start_s, "
+                 "reengage_after_s, mseq)"}}));
+
+TEST(Names, SafeNameRule) {
+  for (const char* ok : {"19-03", "21-4", "fog_analog", "ideal", "a.b", "v+2", "A", "x1.5_y-2"})
+    EXPECT_EQ(safe_name_problem(ok), "") << ok;
+  EXPECT_EQ(safe_name_problem(""), "an empty name");
+  EXPECT_EQ(safe_name_problem(std::string(64, 'a')), "");
+  EXPECT_EQ(safe_name_problem(std::string(65, 'a')), "a name of 65 bytes");
+  EXPECT_EQ(safe_name_problem("/../../../ESCAPED"), "a '/'");
+  EXPECT_EQ(safe_name_problem("a\\b"), "a '\\'");
+  EXPECT_EQ(safe_name_problem(".."), "a leading '.'");
+  EXPECT_EQ(safe_name_problem(".x"), "a leading '.'");
+  EXPECT_EQ(safe_name_problem("_x"), "a '_' at an end");
+  EXPECT_EQ(safe_name_problem("x_"), "a '_' at an end");
+  EXPECT_EQ(safe_name_problem("a__b"), "\"__\", which joins the parts of a run file's name");
+  EXPECT_EQ(safe_name_problem("a b"), "a space");
+  EXPECT_EQ(safe_name_problem("a\nb"), "a control character");
+  EXPECT_EQ(safe_name_problem("caf\xc3\xa9"), "a non-ASCII byte");
+  // With no '_' at an end and no "__" inside, "<case>__<imu>" holds exactly one "__": it splits
+  // back one way only ("a_" + "__" + "b" would read as "a" and "_b").
+}
 
 TEST(ControlLaw, TypeDefaultsToTheSas) {
   // An explicit `type: sas` builds the same law as the default: equal gain matrices.
