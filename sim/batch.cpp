@@ -2,6 +2,7 @@
 #include "models/common/units.hpp"
 
 #include <fnmatch.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <mutex>
 #include <optional>
 #include <nlohmann/json.hpp>
@@ -20,6 +22,7 @@
 #include "models/common/random.hpp"
 #include "sim/io/csv.hpp"
 #include "sim/io/files.hpp"
+#include "sim/io/text.hpp"
 #include "sim/run_dir.hpp"
 #include "sim/thread_pool.hpp"
 #include "models/sensors/suite.hpp"
@@ -408,6 +411,80 @@ nlohmann::json batch_manifest(const Scenario& sc, const BatchOptions& o, const s
 }
 
 }  // namespace
+
+std::uint64_t predicted_history_bytes(double duration_s, double log_rate_hz, std::size_t columns) {
+  const double rows = std::floor(duration_s * log_rate_hz + 1e-9) + 1;
+  const double bytes = rows * static_cast<double>(columns) * static_cast<double>(kHistoryCellBytes);
+  constexpr auto kMax = std::numeric_limits<std::uint64_t>::max();
+  return bytes >= static_cast<double>(kMax) ? kMax : static_cast<std::uint64_t>(bytes);
+}
+
+OutputPrediction predict_output(const Scenario& sc, const BatchOptions& o) {
+  OutputPrediction p;
+  p.columns = RecordLayout(sc.plant).columns().size();
+  if (!o.write_history) return p;
+  std::uint64_t largest = 0;
+  for (const BatchRun& r : shard_runs(select_runs(sc, o), o)) {
+    const std::uint64_t b = predicted_history_bytes(r.cs->duration_s, sc.run.log_rate_hz, p.columns);
+    p.bytes = b > std::numeric_limits<std::uint64_t>::max() - p.bytes ? std::numeric_limits<std::uint64_t>::max()
+                                                                       : p.bytes + b;
+    ++p.files;
+    if (b > largest || !p.largest) {
+      largest = b;
+      p.largest = r.cs;
+      p.largest_rows = std::floor(r.cs->duration_s * sc.run.log_rate_hz + 1e-9) + 1;
+    }
+  }
+  return p;
+}
+
+namespace {
+
+// "2.0 GiB", "2.4 MiB", "512 bytes".
+std::string size_text(std::uint64_t bytes) {
+  const double b = static_cast<double>(bytes);
+  char buf[64];
+  if (b >= 1024.0 * 1024 * 1024) std::snprintf(buf, sizeof buf, "%.1f GiB", b / (1024.0 * 1024 * 1024));
+  else if (b >= 1024.0 * 1024) std::snprintf(buf, sizeof buf, "%.1f MiB", b / (1024.0 * 1024));
+  else if (b >= 1024.0) std::snprintf(buf, sizeof buf, "%.1f KiB", b / 1024.0);
+  else std::snprintf(buf, sizeof buf, "%llu bytes", static_cast<unsigned long long>(bytes));
+  return buf;
+}
+
+/// [byte] free to an unprivileged writer on the filesystem of `dir` or, while it does not exist,
+/// of its nearest existing parent; none when even that cannot be asked.
+std::optional<std::uint64_t> free_bytes(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path p = fs::absolute(dir.empty() ? "." : dir, ec);
+  if (ec) return std::nullopt;
+  while (!fs::exists(p, ec) && p.has_parent_path() && p.parent_path() != p) p = p.parent_path();
+  struct statvfs st {};
+  if (statvfs(p.c_str(), &st) != 0) return std::nullopt;
+  return static_cast<std::uint64_t>(st.f_bavail) * static_cast<std::uint64_t>(st.f_frsize);
+}
+
+}  // namespace
+
+void check_output_size(const Scenario& sc, const BatchOptions& o) {
+  const OutputPrediction p = predict_output(sc, o);
+  if (p.files == 0) return;
+  const std::string found =
+      "found a prediction of " + size_text(p.bytes) + " (" + std::to_string(p.bytes) + " bytes) of time histories: " +
+      std::to_string(p.files) + (p.files == 1 ? " file" : " files") + " of up to " +
+      io::format_number(p.largest_rows, 15) + " rows (case " + p.largest->id + ": duration_s " +
+      io::format_number(p.largest->duration_s, 9) + " x run.log_rate_hz " + io::format_number(sc.run.log_rate_hz, 9) +
+      ") x " + std::to_string(p.columns) + " columns x " + std::to_string(kHistoryCellBytes) + " bytes";
+  const std::string remedy = "; shorten duration_s, lower run.log_rate_hz, select fewer runs or write --no-history";
+  if (p.bytes > sc.run.max_output_bytes)
+    throw std::invalid_argument("run.max_output_bytes: expected a batch output of at most " +
+                                size_text(sc.run.max_output_bytes) + " (" + std::to_string(sc.run.max_output_bytes) +
+                                " bytes), " + found + remedy + ", or raise run.max_output_bytes");
+  if (const auto free = free_bytes(o.out_dir); free && p.bytes > *free)
+    throw std::invalid_argument("--out " + io::quote(o.out_dir) + ": expected a batch output that fits the " +
+                                size_text(*free) + " (" + std::to_string(*free) + " bytes) free on its filesystem, " +
+                                found + remedy);
+}
 
 BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
   BatchResult br;

@@ -84,6 +84,29 @@ std::uint64_t parse_seed_count(const std::string& text, std::uint64_t first_seed
 /// The seed a case's runs share, so that every IMU variant meets the same turbulence.
 std::uint64_t case_seed(std::uint64_t global_seed, const std::string& case_id);
 
+/// Bytes one time-history cell takes at most: a number of 9 significant digits with its sign,
+/// point, exponent and the comma after it ("-1.23456789e-05,"); most cells are shorter.
+inline constexpr std::uint64_t kHistoryCellBytes = 16;
+
+/// [byte] the time history of one run, at most: rows (one per log period, from 0 to the end:
+/// floor(duration_s × log_rate_hz) + 1) × columns × kHistoryCellBytes; saturates at 2^64 − 1.
+std::uint64_t predicted_history_bytes(double duration_s, double log_rate_hz, std::size_t columns);
+
+/// What a batch (this shard of it) will write into DIR/runs, before it runs.
+struct OutputPrediction {
+  std::uint64_t bytes = 0;        ///< over every history file, saturating
+  std::size_t files = 0;          ///< history files
+  std::size_t columns = 0;        ///< per file (one record layout for every variant)
+  const CaseSpec* largest = nullptr;  ///< the case of the largest file
+  double largest_rows = 0;        ///< its rows
+};
+OutputPrediction predict_output(const Scenario& sc, const BatchOptions& o);
+
+/// Refuses a batch, before anything is written, whose predicted output (predict_output) is above
+/// run.max_output_bytes or above the free space of the filesystem holding DIR (its nearest
+/// existing parent while DIR does not exist yet): std::invalid_argument with both sizes.
+void check_output_size(const Scenario& sc, const BatchOptions& o);
+
 BatchResult run_batch(const Scenario& sc, const BatchOptions& o);
 
 }  // namespace wtsim::sim

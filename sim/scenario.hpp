@@ -1,6 +1,7 @@
 #pragma once
 // Everything one configuration describes, as plain immutable structs (STYLE.md: config as plain
 // structs, loaded strictly from YAML by sim/config/load.cpp). SI units and radians throughout.
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
@@ -64,7 +65,12 @@ struct RunDefaults {
   double log_rate_hz = 200;                 ///< [Hz] time-history rows
   std::uint64_t seed = 1;
   std::vector<std::string> imus;            ///< variants flown when --imu is not given
-  double timeout_s = 0;                     ///< [s] wall-clock limit per run; 0 = none
+  /// [s] wall-clock limit per run; unset: wall_clock_limit_s's default, proportional to the
+  /// run's simulated time (sim/simulation.hpp)
+  std::optional<double> timeout_s;
+  /// [byte] the most a batch may write (history files over all its runs), checked before it
+  /// starts (sim/batch.hpp check_output_size); default 2 GiB
+  std::uint64_t max_output_bytes = std::uint64_t{2} << 30;
 };
 
 

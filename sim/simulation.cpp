@@ -1,9 +1,11 @@
 #include "sim/simulation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
 
+#include "sim/io/csv.hpp"
 #include "sim/run_model.hpp"
 #include "sim/sundials.hpp"
 
@@ -241,16 +243,23 @@ std::optional<RunResult> rhs_failure(const RunResult& res, const PlantSystem& sy
 
 }  // namespace
 
+double wall_clock_limit_s(const RunDefaults& run, const CaseSpec& cs) {
+  if (run.timeout_s) return *run.timeout_s;
+  return std::max(kMinWallClockLimit_s, kWallClockPerSimSecond * cs.duration_s);
+}
+
 RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuiteParams& imu,
                    std::uint64_t seed, RowSink* sink, SiRowSink* si_sink) {
   RunResult res;
   double t = 0;
-  std::optional<Clock::time_point> deadline;
-  if (sc.run.timeout_s > 0)
-    deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sc.run.timeout_s));
+  // Always finite: the configured limit or the default for this case's length.
+  const double limit_s = wall_clock_limit_s(sc.run, cs);
+  // (capped at 1e9 s, about 30 years, so that the clock's 64-bit nanoseconds cannot overflow)
+  const std::optional<Clock::time_point> deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(std::min(limit_s, 1e9)));
   auto timeout = [&] {
-    return Timeout("wall-clock limit run.timeout_s = " + std::to_string(sc.run.timeout_s) + " s reached at t=" +
-                   std::to_string(t) + " s");
+    return Timeout("wall-clock limit " + std::string(sc.run.timeout_s ? "run.timeout_s" : "(default)") + " = " +
+                   io::format_number(limit_s, 9) + " s reached at t=" + std::to_string(t) + " s");
   };
   try {
     // Trim (SAS on), schedule, law, recorder layout: once. Then the hybrid loop on the tick clock.

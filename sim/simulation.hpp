@@ -49,6 +49,17 @@ std::vector<std::string> time_history_columns(const Scenario& sc);
 RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuiteParams& imu,
                    std::uint64_t seed, RowSink* sink, SiRowSink* si_sink = nullptr);
 
+/// Default wall-clock limit of a run: this many seconds per simulated second, and at least
+/// kMinWallClockLimit_s. A run flies at about 1000 times real time on one core of this machine
+/// (README "Bad input"), so the default leaves a factor of about 100 for a loaded machine or a
+/// sanitizer build and still ends a run that hangs.
+inline constexpr double kWallClockPerSimSecond = 10.0;
+inline constexpr double kMinWallClockLimit_s = 60.0;
+
+/// [s] the wall-clock limit of one run of `cs`: run.timeout_s when the config sets it, else
+/// max(kMinWallClockLimit_s, kWallClockPerSimSecond × duration_s).
+double wall_clock_limit_s(const RunDefaults& run, const CaseSpec& cs);
+
 /// The wind speed [m/s] a case starts at.
 inline double initial_wind(const CaseSpec& cs) { return cs.wind_mps; }
 

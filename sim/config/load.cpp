@@ -426,7 +426,9 @@ RunDefaults load_run(Map run, const Scenario& sc) {
   for (const auto& n : p.imus)
     if (!sc.imus.count(n)) run.fail("imus", "names of variants defined under imus:", io::quote(n));
   if (p.imus.empty()) run.fail("imus", "at least one sensor variant", "an empty list");
-  p.timeout_s = run.num("timeout_s", p.timeout_s, Bounds::nonnegative());
+  if (run.has("timeout_s")) p.timeout_s = run.num("timeout_s", Bounds::positive());
+  p.max_output_bytes = static_cast<std::uint64_t>(run.integer(
+      "max_output_bytes", static_cast<std::int64_t>(p.max_output_bytes), 1, std::numeric_limits<std::int64_t>::max()));
   run.done();
   return p;
 }

@@ -7,12 +7,14 @@
 #include "sim/batch.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "sim/config/load.hpp"
@@ -346,6 +348,77 @@ TEST(Batch, ResponseCasesKeepTheControlOffWithoutTheGuard) {
       worst = std::max(worst, rows.worst);
     }
   RecordProperty("worst_fraction_of_guard", std::to_string(worst));
+}
+
+TEST(OutputBound, HistoryBytesAreRowsTimesColumnsTimesCellBytes) {
+  // 20 s at 200 Hz: rows at 0, 5 ms, ..., 20 s, i.e. 20 x 200 + 1 = 4001; 40 columns of 16 bytes.
+  EXPECT_EQ(predicted_history_bytes(20.0, 200.0, 40), 4001u * 40u * 16u);
+  // 0.3 s at 10 Hz: the 0.1 s periods fit 3 times (floating-point 0.3 x 10 = 2.9999... counts 3).
+  EXPECT_EQ(predicted_history_bytes(0.3, 10.0, 1), 4u * 16u);
+  // Beyond 2^64 bytes: saturates instead of wrapping to a small number.
+  EXPECT_EQ(predicted_history_bytes(1e300, 1e6, 40), std::numeric_limits<std::uint64_t>::max());
+}
+
+TEST(OutputBound, BatchPredictionSumsItsRunsAndNamesTheLargest) {
+  const Scenario sc = load_scenario(kDefault);
+  BatchOptions o;
+  o.case_patterns = {"19-03", "21-4"};
+  o.imus = {"ideal", "fog_analog"};
+  const OutputPrediction p = predict_output(sc, o);
+  // The record's columns: the 39 of the column table, the tension entry once per cable (front,
+  // rear): 38 + 2 = 40.
+  EXPECT_EQ(p.columns, 40u);
+  EXPECT_EQ(p.files, 4u);
+  // 19-03 flies 20 s (case_defaults), 21-4 30 s: (4001 + 6001) rows x 40 x 16 bytes, twice.
+  EXPECT_EQ(p.bytes, 2u * (4001u + 6001u) * 40u * 16u);
+  ASSERT_NE(p.largest, nullptr);
+  EXPECT_EQ(p.largest->id, "21-4");
+  EXPECT_EQ(p.largest_rows, 6001.0);
+
+  o.write_history = false;
+  EXPECT_EQ(predict_output(sc, o).bytes, 0u);
+}
+
+TEST(OutputBound, RefusedAboveTheConfiguredBoundBeforeAnythingIsWritten) {
+  const fs::path out = fs::temp_directory_path() / ("wtsim_bound_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  BatchOptions o;
+  o.out_dir = out.string();
+  o.case_patterns = {"19-03"};
+  o.imus = {"ideal"};
+  const Scenario small = load_scenario(kDefault, {"run.max_output_bytes=2560640"});
+  EXPECT_NO_THROW(check_output_size(small, o));  // exactly the prediction: allowed
+  const Scenario smaller = load_scenario(kDefault, {"run.max_output_bytes=2560639"});
+  try {
+    check_output_size(smaller, o);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("run.max_output_bytes: expected a batch output of at most 2.4 MiB (2560639 bytes), found a "
+                     "prediction of 2.4 MiB (2560640 bytes)"), std::string::npos) << m;
+    EXPECT_NE(m.find("4001 rows (case 19-03: duration_s 20 x run.log_rate_hz 200) x 40 columns x 16 bytes"),
+              std::string::npos) << m;
+  }
+  // Far beyond any disk, with the configured bound out of the way: the free space refuses it.
+  const Scenario huge = load_scenario(kDefault, {"run.max_output_bytes=9000000000000000000", "cases[3].duration_s=1e12"});
+  try {
+    check_output_size(huge, o);
+    FAIL() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("free on its filesystem"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(WallClockLimit, DefaultIsProportionalToTheSimulatedTime) {
+  RunDefaults run;
+  CaseSpec c;
+  c.duration_s = 20;
+  EXPECT_EQ(wall_clock_limit_s(run, c), 200.0);  // 10 x 20 s
+  c.duration_s = 3;
+  EXPECT_EQ(wall_clock_limit_s(run, c), 60.0);   // the 60 s floor
+  run.timeout_s = 5.0;
+  EXPECT_EQ(wall_clock_limit_s(run, c), 5.0);    // as configured
 }
 
 }  // namespace

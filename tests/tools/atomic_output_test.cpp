@@ -400,22 +400,26 @@ TEST(AtomicOutput, FullDiskNamesTheFileAndLeavesNoPartialFile) {
   TempDir root;
   const auto ref = disk_reference(root);
   ASSERT_EQ(count_runs(ref), 4);
-  // 128k: no run file fits (each fails when its buffer is flushed at commit); 2m: about two fit,
-  // the next fails part-way through its write.
+  // A write that fails part-way, as on a disk that fills while the batch runs: write(2) past
+  // `ulimit -f`, which the free-space check before the batch cannot see.
+  check_file_size_limit(root, ref);
+  // A disk too small from the start (the batch writes about 7 MB, predicted 9.8 MiB): refused
+  // before anything is written, naming the free space (README "Bad input").
   for (const char* size : {"128k", "2m"}) {
     SCOPED_TRACE(size);
     const std::string disk = root / (std::string("disk_") + size);
     fs::create_directory(disk);
     TmpfsMount mnt(disk, size);  // unmounted when this iteration ends, whatever failed
     if (!mnt.mounted()) {
-      std::printf("cannot mount a tmpfs on %s (%s): falling back to a file-size limit\n", disk.c_str(),
+      std::printf("cannot mount a tmpfs on %s (%s): the file-size limit stands in\n", disk.c_str(),
                   mnt.error().c_str());
-      check_file_size_limit(root, ref);
       return;
     }
     const std::string out = disk + "/out";
     const Result r = wtsim(run_args(kDiskCases, kDiskImus, 2, out));
-    expect_write_failure(r, out, "No space left on device", ref);
+    EXPECT_EQ(r.rc, 2) << r.out;
+    EXPECT_NE(r.out.find("free on its filesystem, found a prediction of 9.8 MiB"), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(out)) << "written before the refusal";
   }
 }
 

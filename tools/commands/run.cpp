@@ -69,6 +69,7 @@ int run(const Options& o) {
       throw std::invalid_argument("--reference: unknown sensor variant \"" + o.reference + "\" (known: " + known + ")");
     }
     sim::select_runs(*sc, bo);
+    sim::check_output_size(*sc, bo);
   } catch (const std::invalid_argument& e) {  // only here: the batch's own invalid_argument is exit 1
     return fail("run", e, kExitUsage);
   }

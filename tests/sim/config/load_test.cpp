@@ -113,7 +113,9 @@ INSTANTIATE_TEST_SUITE_P(
                  "wind_end_mps, ramp_start_s, ramp_duration_s)"}},
         BadCase{"unknown_case_defaults_key", {"case_defaults.wind_mph=3"},
                 {"case_defaults.wind_mph", "unknown key (expected one of: wind_mps, duration_s, sas_off_s, input_start_s, "
-                 "reengage_after_s, mseq)"}}));
+                 "reengage_after_s, mseq)"}},
+        BadCase{"timeout_zero", {"run.timeout_s=0"}, {"run.timeout_s", "> 0", "0"}},
+        BadCase{"max_output_zero", {"run.max_output_bytes=0"}, {"run.max_output_bytes", ">= 1", "0"}}));
 
 TEST(Names, SafeNameRule) {
   for (const char* ok : {"19-03", "21-4", "fog_analog", "ideal", "a.b", "v+2", "A", "x1.5_y-2"})
@@ -133,6 +135,12 @@ TEST(Names, SafeNameRule) {
   EXPECT_EQ(safe_name_problem("caf\xc3\xa9"), "a non-ASCII byte");
   // With no '_' at an end and no "__" inside, "<case>__<imu>" holds exactly one "__": it splits
   // back one way only ("a_" + "__" + "b" would read as "a" and "_b").
+}
+
+TEST(DefaultConfig, NoTimeoutSetSoTheDefaultApplies) {
+  const Scenario sc = load_scenario(kDefault);
+  EXPECT_FALSE(sc.run.timeout_s.has_value());
+  EXPECT_EQ(sc.run.max_output_bytes, std::uint64_t{2147483648});
 }
 
 TEST(ControlLaw, TypeDefaultsToTheSas) {
