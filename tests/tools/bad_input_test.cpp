@@ -33,6 +33,8 @@ struct Generate {
   std::string file;  // written into the scratch folder
   int mib = 0;
   std::string head, line;  // `line` repeated with {n} numbered
+  std::string tail;        // after the repeated lines
+  int count = 1;           // files: `file` and `head` with {i} and {next} numbered 0..count-1 and i+1
 };
 
 struct Fixture {
@@ -71,7 +73,8 @@ const Index& index() {
         if (e["file"]) f.file = e["file"].as<std::string>();
         if (const YAML::Node g = e["generate"]) {
           f.generate = Generate{g["file"].as<std::string>(), g["mib"].as<int>(), g["head"].as<std::string>(),
-                                g["line"].as<std::string>()};
+                                g["line"].as<std::string>(), g["tail"] ? g["tail"].as<std::string>() : "",
+                                g["count"] ? g["count"].as<int>() : 1};
         }
         out.fixtures.push_back(f);
       }
@@ -99,9 +102,9 @@ std::set<std::string> listing(const fs::path& dir) {
   return out;
 }
 
-void generate(const Generate& g, const fs::path& path) {
+void generate_one(const Generate& g, const std::string& head, const fs::path& path) {
   std::ofstream out(path, std::ios::binary);
-  out << g.head;
+  out << head;
   const std::uintmax_t target = static_cast<std::uintmax_t>(g.mib) << 20;
   std::uintmax_t size = g.head.size();
   std::string block;
@@ -111,7 +114,36 @@ void generate(const Generate& g, const fs::path& path) {
     size += line.size();
     if (block.size() > (1u << 20)) out << block, block.clear();
   }
-  out << block;
+  out << block << g.tail;
+}
+
+// `count` files: a chain of configs each including the next is c{i}.yaml with "include: c{next}.yaml".
+void generate(const Generate& g, const fs::path& scratch) {
+  for (int i = 0; i < g.count; ++i) {
+    const auto numbered = [&](const std::string& s) {
+      return replace_all(replace_all(s, "{i}", std::to_string(i)), "{next}", std::to_string(i + 1));
+    };
+    generate_one(g, numbered(g.head), scratch / numbered(g.file));
+  }
+}
+
+// Argument placeholders for what index.yaml cannot hold: {repeat:N:TEXT} is TEXT N times (a
+// 200,000-deep --set value), {byte:HH} the raw byte 0xHH (not UTF-8 on its own).
+std::string expand(std::string a) {
+  for (std::size_t at = a.find("{repeat:"); at != std::string::npos; at = a.find("{repeat:", at)) {
+    const std::size_t colon = a.find(':', at + 8), close = a.find('}', colon);
+    const long n = std::stol(a.substr(at + 8, colon - at - 8));
+    std::string text;
+    for (long k = 0; k < n; ++k) text += a.substr(colon + 1, close - colon - 1);
+    a.replace(at, close + 1 - at, text);
+    at += text.size();
+  }
+  for (std::size_t at = a.find("{byte:"); at != std::string::npos; at = a.find("{byte:", at)) {
+    const char byte = static_cast<char>(std::stoi(a.substr(at + 6, 2), nullptr, 16));
+    a.replace(at, 9, 1, byte);
+    ++at;
+  }
+  return a;
 }
 
 struct Outcome {
@@ -161,7 +193,7 @@ TEST_P(BadInput, ExitsTwoWithTheMessage) {
     fs::copy_file(kFixtures + "/" + f.file, copy / f.replaces, fs::copy_options::overwrite_existing);
     config = (copy / "table4.yaml").string();
   }
-  if (f.generate) generate(*f.generate, scratch / f.generate->file);
+  if (f.generate) generate(*f.generate, scratch);
 
   std::vector<std::string> args;
   for (std::string a : f.args) {
@@ -169,7 +201,7 @@ TEST_P(BadInput, ExitsTwoWithTheMessage) {
     a = replace_all(a, "{config}", config);
     a = replace_all(a, "{scratch}", scratch.string());
     a = replace_all(a, "{out}", out.string());
-    args.push_back(a);
+    args.push_back(expand(a));
   }
   const std::set<std::string> before = listing(scratch);
   const Outcome r = run_in(scratch, args);
