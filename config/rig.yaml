@@ -39,6 +39,10 @@ cables:
     # Assumed: a steel cable with an in-line spring, stiffness set by the spring.
     stiffness_N_m: 2000.0
     damping_N_s_m: 20.0   # assumed: the spring's hysteresis
+    # Optional, not set here: rest_length1_m / rest_length2_m [m], each segment's unstretched
+    # length (kind: fixed; default: its length with the model at the tunnel centre, level, so
+    # the pre-tension alone sets the force there). A pulley cable takes one rest_length_m for
+    # both segments together (default: their summed length likewise).
   rear:
     kind: pulley
     anchor1_m: [-0.80, 0.0, -2.75]

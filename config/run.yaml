@@ -18,6 +18,10 @@ run:
   log_rate_hz: 200.0      # time-history rows per second
   seed: 1
   imus: [conventional, fog_analog, ideal]   # the two IMUs the memo compared, and truth
+  # Optional, not set here: timeout_s [s], each run's wall-clock limit (> 0; default max(60 s,
+  # 10 x the case's duration_s), a run flying at about 1000 times real time); max_output_bytes,
+  # the most a batch may write into runs/ (default 2147483648, 2 GiB), checked against the
+  # predicted rows x columns x 16 bytes of every run before the batch starts (README "Bad input").
 sweep:
   # The trade study of issue 4 / memo sec. 3.3 (2): quantisation bits x update period of the
   # fog_analog gyro, flown on the elevator 3211 (#19-03) with 3 seeds each.
