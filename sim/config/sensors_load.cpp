@@ -6,6 +6,7 @@
 #include <variant>
 
 #include "sim/io/csv.hpp"
+#include "sim/io/text.hpp"
 
 // GCC 12 reports -Wmaybe-uninitialized when a sensor stage's std::variant is moved into a vector:
 // a false positive on the fixed-capacity Eigen members (every constructor sets their sizes;
@@ -345,7 +346,7 @@ void load_chain_clock(Map m, models::ChainParams& c, const TickClock& clock) {
     try {
       ph = m.num("phase_s", Bounds::nonnegative());
     } catch (const yamlcfg::ConfigError&) {
-      m.fail("phase_s", "a phase in seconds >= 0, or random", "\"" + m.str("phase_s") + "\"");
+      m.fail("phase_s", "a phase in seconds >= 0, or random", io::quote(m.str("phase_s")));
     }
     Tick t;
     if (!clock.to_ticks(ph, t))
