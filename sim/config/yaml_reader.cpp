@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <string_view>
 #include <sstream>
 #include <system_error>
 #include <unordered_map>
@@ -547,6 +548,43 @@ void check_single_document(const std::string& text, const Source& source, const 
                       "expected a single YAML document, found a second one");
 }
 
+// yaml-cpp's scanner keeps every token of a flow collection that might still turn out to be a
+// mapping key, so 4 MiB of "[[[[..." costs about 1 GB before its parser's depth guard is reached.
+// A lexical count of the '[' and '{' open at once, outside quotes and comments, refuses such text
+// first. It is deliberately loose (a bracket inside a plain or block scalar counts too), so only
+// text far beyond the real nesting limit trips it.
+constexpr int kMaxOpenBrackets = 4 * kMaxDepth;
+
+void check_open_brackets(const std::string& text, const Source& source, const std::string& key_path) {
+  int open = 0;
+  char quote = 0;  // the quote character of the quoted scalar being read, or 0
+  char prev = '\n';
+  for (std::size_t i = 0; i < text.size(); prev = text[i], ++i) {
+    const char c = text[i];
+    if (quote == '"') {
+      if (c == '\\' && i + 1 < text.size()) ++i;  // the escaped character
+      else if (c == '"') quote = 0;
+    } else if (quote == '\'') {
+      if (c == '\'' && i + 1 < text.size() && text[i + 1] == '\'') ++i;  // '' stands for one quote
+      else if (c == '\'') quote = 0;
+    } else if (c == '#' && (prev == ' ' || prev == '\t' || prev == '\n')) {
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;  // a comment, to its line end
+    } else if ((c == '"' || c == '\'') && std::string_view(" \t\n[{,:-?").find(prev) != std::string_view::npos) {
+      quote = c;
+    } else if ((c == '[' || c == '{') && ++open > kMaxOpenBrackets) {
+      YAML::Mark at;
+      at.pos = static_cast<int>(i);
+      at.line = static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(i), '\n'));
+      at.column = static_cast<int>(i - (text.rfind('\n', i) == std::string::npos ? 0 : text.rfind('\n', i) + 1));
+      throw ConfigError(source.at(at), key_path,
+                        too_deep(" (more than " + std::to_string(kMaxOpenBrackets) +
+                                 " '[' or '{' open at once, refused before parsing)"));
+    } else if ((c == ']' || c == '}') && open > 0) {
+      --open;
+    }
+  }
+}
+
 std::string mebibytes(std::uintmax_t bytes) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f MiB", static_cast<double>(bytes) / (1u << 20));
@@ -672,6 +710,7 @@ Value Loader::load_file(const std::string& name, const Mark& site, const std::st
                           std::to_string(bytes.size()) + ":" + bytes + "\n";
 
   const Source source{name, false};
+  check_open_brackets(bytes, source, "");
   const YAML::Node doc = parse_file(bytes, source);
   if (!doc.IsMap()) {
     const std::string expected = "expected a mapping at the root, found ";
@@ -857,6 +896,7 @@ void Loader::apply_override(Value& root, const std::string& text) {
                           " to be a mapping, found " + describe(*parent));
 
   const std::string value_text = text.substr(eq + 1);
+  check_open_brackets(value_text, source, leaf_path);
   const YAML::Node y = parse_document(value_text, source, leaf_path);
   check_single_document(value_text, source, leaf_path);
   if ((y.IsSequence() || y.IsMap()) && y.Style() == YAML::EmitterStyle::Block)

@@ -438,6 +438,36 @@ TEST_F(YamlReaderTest, DeepNestingIsAConfigError) {
   EXPECT_TRUE(HasParts(error_of([&] { load(g); }), {g + ":1:", "nested deeper than 64 levels"}));
 }
 
+TEST_F(YamlReaderTest, OpenBracketsAreCountedBeforeParsing) {
+  // 257 '[' open at once: refused by the lexical count, at the 257th (column 4 + 256 = 260).
+  const std::string f = write("open.yaml", "a: " + std::string(257, '[') + "\n");
+  EXPECT_EQ(error_of([&] { load(f); }),
+            f + ":1:260: expected nesting of at most 64 levels, found a value nested deeper than 64 levels (more than "
+                "256 '[' or '{' open at once, refused before parsing)");
+  // 200,000 deep, in a file and in a --set value (more than a command line can carry, 128 KiB).
+  const std::string g = write("deep.yaml", "a: " + std::string(200000, '[') + "\n");
+  EXPECT_TRUE(HasParts(error_of([&] { load(g); }), {g + ":1:260: ", "refused before parsing"}));
+  const std::string h = write("ok.yaml", "a: 1\n");
+  EXPECT_TRUE(HasParts(error_of([&] { load(h, {"a=" + std::string(200000, '{')}); }),
+                       {"--set \"a={{{{", "...\": a: expected nesting of at most 64 levels"}));
+  std::string block = "a=";
+  for (int i = 0; i < 100000; ++i) block += "- ";
+  EXPECT_TRUE(HasParts(error_of([&] { load(h, {block + "1"}); }), {"a: expected nesting of at most 64 levels"}));
+
+  // Brackets in quoted scalars and comments are not counted; nor is a quote inside a plain word.
+  const std::string many(300, '[');
+  const std::string ok = write("quoted.yaml", "d: \"" + many + "\"\ns: '" + many + "''" + many + "'\n# " + many +
+                                                  "\np: the memo's words\nn: [1, [2]]\n");
+  const Loaded cfg = load(ok);
+  Map r = root(cfg);
+  EXPECT_EQ(r.str("d"), many);
+  EXPECT_EQ(r.str("s"), many + "'" + many);
+  EXPECT_EQ(r.str("p"), "the memo's words");
+  // A plain word's apostrophe opens no quote, so brackets after it still count.
+  const std::string sneaky = write("sneaky.yaml", "a: x' " + std::string(300, '[') + "\n");
+  EXPECT_TRUE(HasParts(error_of([&] { load(sneaky); }), {"refused before parsing"}));
+}
+
 TEST_F(YamlReaderTest, SelfReferencingAliasIsAConfigError) {
   // yaml-cpp registers the anchor before the sequence content, so *x is the sequence itself.
   const std::string f = write("alias.yaml", "a: &x [*x]\n");
