@@ -925,8 +925,15 @@ void Loader::apply_override(Value& root, const std::string& text) {
 // ---------------------------------------------------------------------------------------------
 
 std::string to_string(const Mark& mark) {
-  if (mark.line == 0) return mark.file;
-  return mark.file + ":" + std::to_string(mark.line) + ":" + std::to_string(mark.column);
+  // A file name as given, unless it holds a control character (a newline would forge a message
+  // line) or is not UTF-8: then quoted with those escaped, whole (a path is worth its length).
+  const bool plain = io::valid_utf8(mark.file) && std::none_of(mark.file.begin(), mark.file.end(), [](char c) {
+                       const auto u = static_cast<unsigned char>(c);
+                       return u < 0x20 || u == 0x7F;
+                     });
+  const std::string file = plain ? mark.file : quote_whole(mark.file);
+  if (mark.line == 0) return file;
+  return file + ":" + std::to_string(mark.line) + ":" + std::to_string(mark.column);
 }
 
 ConfigError::ConfigError(Mark mark, std::string key_path, const std::string& detail)

@@ -703,6 +703,9 @@ TEST_F(YamlOverrideTest, NewMisspeltLeafIsReportedAtTheOverride) {
 TEST(YamlMarkTest, ToString) {
   EXPECT_EQ(to_string(Mark{"plant.yaml", 3, 7}), "plant.yaml:3:7");
   EXPECT_EQ(to_string(Mark{"--set a.b=1", 0, 0}), "--set a.b=1");
+  // A file name that could forge a message line, or is not UTF-8, is quoted with escapes.
+  EXPECT_EQ(to_string(Mark{"dir\nwtsim: ok/x.yaml", 2, 1}), "\"dir\\nwtsim: ok/x.yaml\":2:1");
+  EXPECT_EQ(to_string(Mark{"caf\xe9/x.yaml", 0, 0}), "\"caf\\xe9/x.yaml\"");
 }
 
 }  // namespace
