@@ -1,6 +1,5 @@
 #include "sim/config/names.hpp"
 
-
 namespace wtsim::sim {
 
 namespace {
