@@ -84,8 +84,9 @@ std::uint64_t parse_seed_count(const std::string& text, std::uint64_t first_seed
 /// The seed a case's runs share, so that every IMU variant meets the same turbulence.
 std::uint64_t case_seed(std::uint64_t global_seed, const std::string& case_id);
 
-/// Bytes one time-history cell takes at most: a number of 9 significant digits with its sign,
-/// point, exponent and the comma after it ("-1.23456789e-05,"); most cells are shorter.
+/// Bytes one time-history cell takes at most, but for a three-digit exponent: a number of 9
+/// significant digits with its sign, point, exponent and the comma after it ("-1.23456789e-05,");
+/// most cells are shorter (the default batch's files average about 11).
 inline constexpr std::uint64_t kHistoryCellBytes = 16;
 
 /// [byte] the time history of one run, at most: rows (one per log period, from 0 to the end:
