@@ -438,6 +438,36 @@ TEST_F(YamlReaderTest, DeepNestingIsAConfigError) {
   EXPECT_TRUE(HasParts(error_of([&] { load(g); }), {g + ":1:", "nested deeper than 64 levels"}));
 }
 
+TEST_F(YamlReaderTest, OpenBracketsAreCountedBeforeParsing) {
+  // 257 '[' open at once: refused by the lexical count, at the 257th (column 4 + 256 = 260).
+  const std::string f = write("open.yaml", "a: " + std::string(257, '[') + "\n");
+  EXPECT_EQ(error_of([&] { load(f); }),
+            f + ":1:260: expected nesting of at most 64 levels, found a value nested deeper than 64 levels (more than "
+                "256 '[' or '{' open at once, refused before parsing)");
+  // 200,000 deep, in a file and in a --set value (more than a command line can carry, 128 KiB).
+  const std::string g = write("deep.yaml", "a: " + std::string(200000, '[') + "\n");
+  EXPECT_TRUE(HasParts(error_of([&] { load(g); }), {g + ":1:260: ", "refused before parsing"}));
+  const std::string h = write("ok.yaml", "a: 1\n");
+  EXPECT_TRUE(HasParts(error_of([&] { load(h, {"a=" + std::string(200000, '{')}); }),
+                       {"--set \"a={{{{", "...\": a: expected nesting of at most 64 levels"}));
+  std::string block = "a=";
+  for (int i = 0; i < 100000; ++i) block += "- ";
+  EXPECT_TRUE(HasParts(error_of([&] { load(h, {block + "1"}); }), {"a: expected nesting of at most 64 levels"}));
+
+  // Brackets in quoted scalars and comments are not counted; nor is a quote inside a plain word.
+  const std::string many(300, '[');
+  const std::string ok = write("quoted.yaml", "d: \"" + many + "\"\ns: '" + many + "''" + many + "'\n# " + many +
+                                                  "\np: the memo's words\nn: [1, [2]]\n");
+  const Loaded cfg = load(ok);
+  Map r = root(cfg);
+  EXPECT_EQ(r.str("d"), many);
+  EXPECT_EQ(r.str("s"), many + "'" + many);
+  EXPECT_EQ(r.str("p"), "the memo's words");
+  // A plain word's apostrophe opens no quote, so brackets after it still count.
+  const std::string sneaky = write("sneaky.yaml", "a: x' " + std::string(300, '[') + "\n");
+  EXPECT_TRUE(HasParts(error_of([&] { load(sneaky); }), {"refused before parsing"}));
+}
+
 TEST_F(YamlReaderTest, SelfReferencingAliasIsAConfigError) {
   // yaml-cpp registers the anchor before the sequence content, so *x is the sequence itself.
   const std::string f = write("alias.yaml", "a: &x [*x]\n");
@@ -526,6 +556,71 @@ TEST_F(YamlReaderTest, FileIncludedTwice) {
   EXPECT_TRUE(HasParts(error_of([&] { load(top); }), {y + ":1:10: include: file ", "is included twice"}));
 }
 
+
+TEST_F(YamlReaderTest, IncludeChainOf32FilesIsRead) {
+  // 32 files open at once: the root c0 and 31 nested includes, the deepest allowed.
+  for (int i = 0; i < 31; ++i)
+    write("c" + std::to_string(i) + ".yaml",
+          "include: c" + std::to_string(i + 1) + ".yaml\nk" + std::to_string(i) + ": 1\n");
+  write("c31.yaml", "k31: 1\n");
+  const Loaded cfg = load((dir_ / "c0.yaml").string());
+  EXPECT_EQ(cfg.files.size(), 32u);
+  EXPECT_EQ(cfg.root->entries.size(), 32u);
+}
+
+TEST_F(YamlReaderTest, IncludeChainOf33FilesIsRefusedAtTheInclude) {
+  for (int i = 0; i < 32; ++i) write("c" + std::to_string(i) + ".yaml", "include: c" + std::to_string(i + 1) + ".yaml\n");
+  write("c32.yaml", "k: 1\n");
+  const std::string c0 = (dir_ / "c0.yaml").string(), c31 = (dir_ / "c31.yaml").string();
+  // "c32.yaml" starts at column 10 of "include: c32.yaml" in c31.yaml, the 32nd file open.
+  EXPECT_TRUE(HasParts(error_of([&] { load(c0); }),
+                       {c31 + ":1:10: include: expected includes nested at most 32 files deep, found a deeper include "
+                              "chain: \"" + c0 + "\" -> ",
+                        " -> ... -> ", "c32.yaml\""}));
+}
+
+TEST_F(YamlReaderTest, IncludeChainOf20000FilesStopsAtTheLimit) {
+  // Without the limit each level is a stack frame and an open parse: such a chain crashed.
+  for (int i = 0; i < 20000; ++i)
+    write("c" + std::to_string(i) + ".yaml", "include: [c" + std::to_string(i + 1) + ".yaml]\n");
+  EXPECT_TRUE(HasParts(error_of([&] { load((dir_ / "c0.yaml").string()); }),
+                       {"c31.yaml:1:11: include[0]: expected includes nested at most 32 files deep"}));
+}
+
+TEST_F(YamlReaderTest, LongAndControlKeysAreExcerptsInTheKeyPath) {
+  const std::string big(2 << 20, 'k');
+  const std::string f = write("keys.yaml", "a:\n  ? " + big + "\n  : 1\n");
+  const Loaded cfg = load(f);
+  Map a = root(cfg).map("a");
+  EXPECT_EQ(error_of([&] { a.done(); }),
+            f + ":2:5: a.\"" + std::string(60, 'k') + "...\": unknown key (this mapping takes no keys)");
+
+  const std::string g = write("newline.yaml", "a:\n  \"x\\ny: forged\": 1\n");
+  const Loaded cfg2 = load(g);
+  Map a2 = root(cfg2).map("a");
+  EXPECT_EQ(error_of([&] { a2.done(); }), g + ":2:3: a.\"x\\ny: forged\": unknown key (this mapping takes no keys)");
+}
+
+TEST_F(YamlReaderTest, TextThatIsNotUtf8IsRefused) {
+  const std::string f = write("latin1.yaml", "name: caf\xe9\n");
+  EXPECT_EQ(error_of([&] { load(f); }),
+            f + ":1:7: name: expected a value in UTF-8, found \"caf\\xe9\" (not UTF-8 from byte 4 on)");
+  const std::string g = write("key.yaml", "ok: 1\nk\xc3: 2\n");
+  EXPECT_EQ(error_of([&] { load(g); }), g + ":2:1: expected a key in UTF-8, found \"k\\xc3\" (not UTF-8 from byte 2 on)");
+  const std::string h = write("fine.yaml", "name: caf\xc3\xa9\n");
+  EXPECT_EQ(root(load(h)).str("name"), "caf\xc3\xa9");
+  const std::string path = (dir_ / "d\xff" / "x.yaml").string();
+  EXPECT_TRUE(HasParts(error_of([&] { load(path); }), {"expected a config file path in UTF-8"}));
+  EXPECT_TRUE(HasParts(error_of([&] { load(h, {"name=\xff"}); }), {"--set \"name=\\xff\": expected an override in UTF-8"}));
+}
+
+TEST_F(YamlReaderTest, DigestCoversTheBytesParsed) {
+  const std::string f = write("one.yaml", "a: 1\n");
+  const Loaded cfg = load(f);
+  EXPECT_NE(cfg.digest_material.find(" 5:a: 1\n\n"), std::string::npos);
+  EXPECT_EQ(root(cfg).num("a"), 1.0);
+}
+
 TEST_F(YamlReaderTest, MissingIncludedFile) {
   const std::string top = write("main.yaml", "include:\n  - gone.yaml\n");
   const std::string gone = (dir_ / "gone.yaml").string();
@@ -608,6 +703,9 @@ TEST_F(YamlOverrideTest, NewMisspeltLeafIsReportedAtTheOverride) {
 TEST(YamlMarkTest, ToString) {
   EXPECT_EQ(to_string(Mark{"plant.yaml", 3, 7}), "plant.yaml:3:7");
   EXPECT_EQ(to_string(Mark{"--set a.b=1", 0, 0}), "--set a.b=1");
+  // A file name that could forge a message line, or is not UTF-8, is quoted with escapes.
+  EXPECT_EQ(to_string(Mark{"dir\nwtsim: ok/x.yaml", 2, 1}), "\"dir\\nwtsim: ok/x.yaml\":2:1");
+  EXPECT_EQ(to_string(Mark{"caf\xe9/x.yaml", 0, 0}), "\"caf\\xe9/x.yaml\"");
 }
 
 }  // namespace
