@@ -15,10 +15,12 @@
 #include <cstdio>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "models/common/random.hpp"
 #include "sim/io/csv.hpp"
+#include "sim/interrupt.hpp"
 #include "sim/io/files.hpp"
 #include "sim/run_dir.hpp"
 #include "sim/thread_pool.hpp"
@@ -168,6 +170,8 @@ RunResult fly(const Scenario& sc, const CaseSpec& c, const models::SuiteParams& 
       const std::string h = file->commit();
       if (sha256) *sha256 = h;
     }
+  } catch (const Interrupted&) {
+    throw;  // the file's temporary is gone with it; the batch stops
   } catch (const std::exception& e) {  // I/O failure: the run's status says so
     res.status = RunStatus::error;
     res.message = e.what();
@@ -344,6 +348,7 @@ void fly_all(const Scenario& sc, const BatchOptions& o, BatchWork& w, std::size_
   std::atomic<std::size_t> done{0};
   std::mutex progress_mutex;
   parallel_for(w.order.size(), jobs, [&](std::size_t i) {
+    throw_if_interrupted("");  // no new run after a stop signal
     BatchRun& r = *w.order[i];
     const bool reference = r.reference_only;
     execute(sc, o.out_dir, o.write_history && !reference, o.seed_count > 1, r);
@@ -387,7 +392,7 @@ nlohmann::json run_entry(const BatchRun& r) {
 }
 
 nlohmann::json batch_manifest(const Scenario& sc, const BatchOptions& o, const std::vector<BatchRun>& runs,
-                              std::size_t batch_runs, int jobs, double wall,
+                              const std::vector<std::pair<const CaseSpec*, std::string>>& all, int jobs, double wall,
                               const std::map<std::string, std::string>& files) {
   nlohmann::json man;
   man["version"] = kVersion;
@@ -399,7 +404,11 @@ nlohmann::json batch_manifest(const Scenario& sc, const BatchOptions& o, const s
   man["jobs"] = jobs;
   // What merge needs to check that the shards make up the whole batch.
   man["shard"] = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
-  man["batch_runs"] = batch_runs;
+  man["batch_runs"] = all.size() * o.seed_count;
+  // The whole batch's cases and IMUs (every shard's), sorted: merge refuses shards of others.
+  std::set<std::string> cases, imus;
+  for (const auto& [c, imu] : all) cases.insert(c->id), imus.insert(imu);
+  man["selection"] = {{"cases", cases}, {"imus", imus}};
   man["wall_s"] = wall;
   man["files"] = files;
   man["runs"] = nlohmann::json::array();
@@ -413,22 +422,31 @@ BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
   BatchResult br;
   const auto all = select_runs(sc, o);
   br.runs = shard_runs(all, o);
+  const io::DirectoryLock lock(o.out_dir, "wtsim run");  // a second writer is refused here
   run_dir::begin(o.out_dir);
 
   const auto t0 = std::chrono::steady_clock::now();
   BatchWork work(sc, br.runs);
   const std::size_t n = br.runs.size();
   const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(std::max<std::size_t>(work.order.size(), 1))));
-  fly_all(sc, o, work, n, jobs);
+  try {
+    fly_all(sc, o, work, n, jobs);
+  } catch (const Interrupted& e) {
+    std::size_t written = 0;
+    for (const auto& r : br.runs) written += o.write_history ? !r.files.empty() : r.wall_s > 0;
+    throw Interrupted(e.signal(), std::to_string(written) + " of " + std::to_string(n) + " runs " +
+                                      (o.write_history ? "written" : "flown") + ", no manifest: the directory is unfinished");
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const std::string summary = summary_csv(br.runs);
   std::map<std::string, std::string> files;  // name → SHA-256, for the manifest
+  throw_if_interrupted("every run written, no summary and no manifest: the directory is unfinished");
   files[run_dir::kSummary] = io::write_file_atomic(run_dir::summary_path(o.out_dir), summary);
   // A shard's summary is part of the batch: what is computed from the whole waits for merge.
   if (o.summary_outputs && o.shard_count == 1) files.merge(o.summary_outputs(o.out_dir, summary, o.reference));
-  const std::size_t batch_runs = all.size() * o.seed_count;
-  run_dir::write_manifest(o.out_dir, batch_manifest(sc, o, br.runs, batch_runs, jobs, wall, files));
+  throw_if_interrupted("every run and the summary written, no manifest: the directory is unfinished");
+  run_dir::write_manifest(o.out_dir, batch_manifest(sc, o, br.runs, all, jobs, wall, files));
 
   std::map<std::string, int> counts;
   for (const auto& r : br.runs) ++counts[to_string(r.result.status)];

@@ -15,8 +15,10 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace wtsim::sim::run_dir {
 
@@ -57,8 +59,55 @@ void write_manifest(const std::string& dir, const nlohmann::json& manifest);
 /// The bytes of `path`; throws std::runtime_error "<path>: cannot open" / "<path>: cannot read".
 std::string read_bytes(const std::string& path);
 
-/// Parses a manifest file; throws std::runtime_error as read_bytes does, nlohmann::json::parse_error
-/// for a syntax error.
-nlohmann::json read_manifest(const std::string& path);
+/// A manifest or run directory that cannot be trusted (a user error: the CLI exits 2).
+class ManifestError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Bounds checked before a manifest is parsed, so that no input can exhaust memory or the stack
+/// (nlohmann's parser and dump() recurse): the file size, and the nesting of arrays and objects
+/// counted by an iterative scan of the bytes. A manifest the batch writes is 4 levels deep.
+inline constexpr std::uint64_t kMaxManifestBytes = std::uint64_t{64} << 20;  ///< [B] 64 MiB
+inline constexpr int kMaxManifestDepth = 16;
+
+/// One run of a manifest, as checked by read_manifest.
+struct ManifestRun {
+  std::string case_id, imu, status;
+  std::uint64_t global_seed = 0;
+  std::map<std::string, std::string> files;  ///< file name (relative to DIR) → SHA-256 (hex)
+  const nlohmann::json* entry = nullptr;     ///< the run's object in Manifest::json
+};
+
+/// A manifest whose every field has been checked: present where required, of its JSON type,
+/// names that are plain file names, SHA-256s of 64 hex digits, each run's `files` naming exactly
+/// its own run file. Not copyable: the runs point into `json`.
+struct Manifest {
+  Manifest() = default;
+  Manifest(const Manifest&) = delete;
+  Manifest& operator=(const Manifest&) = delete;
+  Manifest(Manifest&&) = default;  // nlohmann::json moves its heap nodes: the pointers stay valid
+  Manifest& operator=(Manifest&&) = default;
+
+  std::string path;
+  nlohmann::json json;
+  int shard_index = 1, shard_count = 1;
+  std::uint64_t seed = 0, seeds = 1, batch_runs = 0;
+  std::map<std::string, std::string> files;  ///< summary.csv, comparison.csv → SHA-256
+  std::vector<ManifestRun> runs;
+};
+
+/// Reads and checks DIR/manifest.json (or any manifest file): at most kMaxManifestBytes, at most
+/// kMaxManifestDepth deep, valid JSON, and the shape above. Every failure is a ManifestError
+/// naming the file, the key path, what was expected and what was found.
+Manifest read_manifest(const std::string& path);
+
+/// A finished run directory, checked before any work reads it: DIR/manifest.json present (else
+/// "unfinished") and valid, every file it lists present with its SHA-256, no run file in runs/
+/// that it does not list, and summary.csv one row per run. Throws ManifestError.
+Manifest verify_finished(const std::string& dir);
+
+/// SHA-256 (hex) of a file's bytes, read in blocks; throws ManifestError naming it.
+std::string file_sha256(const std::string& path);
 
 }  // namespace wtsim::sim::run_dir

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <optional>
 
+#include "sim/interrupt.hpp"
 #include "sim/run_model.hpp"
 #include "sim/sundials.hpp"
 
@@ -49,12 +50,16 @@ class PlantSystem final : public OdeSystem {
   int nonfinite_index = -1;
   double nonfinite_t = 0;
   bool timed_out = false;
+  bool stop_signal = false;  ///< SIGINT/SIGTERM arrived (sim/interrupt.hpp)
   std::string error;  ///< an exception caught inside the right-hand side
 
   int rhs(double t, const double* y, double* ydot) noexcept override {
-    // The wall clock is read every 64th call: cheap next to the plant, and a stalled step
-    // sequence still stops within microseconds of the limit.
-    if (deadline_ && (++calls_ & 63) == 0 && Clock::now() > *deadline_) { timed_out = true; return -1; }
+    // The wall clock and the stop flag are read every 64th call: cheap next to the plant, and a
+    // stalled step sequence still stops within microseconds of the limit or the signal.
+    if ((++calls_ & 63) == 0) {
+      if (interrupted()) { stop_signal = true; return -1; }
+      if (deadline_ && Clock::now() > *deadline_) { timed_out = true; return -1; }
+    }
     for (int i = 0; i < sx::kSize; ++i)
       if (!std::isfinite(y[i])) return flag_nonfinite(i, t);
     try {
@@ -280,6 +285,7 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
       // 4. Sensors sample truth; 5. the control computer and the test input drive the servos.
       s.sensors.update(s.k, ob.truth);
       if (deadline && Clock::now() > *deadline) throw timeout();
+      throw_if_interrupted("the run stopped at t=" + std::to_string(t) + " s");
       changed = command_surfaces(m, s, t) || changed;
       // 6. Log row and summary.
       record(m, s, ob, t, rec, slack_col, res.summary);
@@ -295,6 +301,7 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
         sampler.stop = next;
         integ->advance(m.clock().seconds(next), s.x.data(), &sampler);
       } catch (const SolverError&) {
+        if (sys.stop_signal) throw_if_interrupted("the run stopped at t=" + std::to_string(t) + " s");
         if (sys.timed_out) throw timeout();
         if (auto r = rhs_failure(res, sys, *integ, t)) return *r;
         throw;
@@ -304,6 +311,8 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
     res.sim_s = m.clock().seconds(m.schedule.end);
     res.rhs_evals = integ->rhs_evals();
     res.sensor_samples = sampler.samples;
+  } catch (const Interrupted&) {
+    throw;  // not a status of this run: the batch stops (sim/interrupt.hpp)
   } catch (const Timeout& e) {
     return stopped(res, RunStatus::timeout, e.what(), t);
   } catch (const SolverError& e) {

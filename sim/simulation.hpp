@@ -44,7 +44,8 @@ struct RunResult {
 /// recorder table's (sim/recorder.hpp).
 std::vector<std::string> time_history_columns(const Scenario& sc);
 
-/// Never throws for a failure inside the run: it becomes the status. `sink` receives the rows in
+/// Never throws for a failure inside the run: it becomes the status. The one exception is a stop
+/// signal (sim/interrupt.hpp): Interrupted propagates, since the run is then abandoned, not failed. `sink` receives the rows in
 /// the file's units, `si_sink` the same rows in SI; either may be null.
 RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuiteParams& imu,
                    std::uint64_t seed, RowSink* sink, SiRowSink* si_sink = nullptr);

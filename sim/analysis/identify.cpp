@@ -24,6 +24,7 @@
 #include "sim/batch.hpp"
 #include "sim/config/load.hpp"
 #include "sim/io/csv.hpp"
+#include "sim/interrupt.hpp"
 #include "sim/io/files.hpp"
 #include "sim/rk4.hpp"
 #include "sim/run_dir.hpp"
@@ -1057,22 +1058,16 @@ std::string resolve_config(const std::string& run_dir, const std::string& cfg) {
 }  // namespace
 
 IdentifyResult identify(const IdentifyOptions& o) {
-  const fs::path dir(o.run_dir);
-  if (o.run_dir.empty() || !fs::is_directory(dir))
-    throw std::invalid_argument(o.run_dir + ": not a directory (give the output directory of wtsim run)");
-  const fs::path man = dir / run_dir::kManifest;
-  if (!fs::is_regular_file(man))
-    throw std::invalid_argument(man.string() + ": not found (give the output directory of wtsim run)");
-  nlohmann::json j;
-  try {
-    j = run_dir::read_manifest(man.string());
-  } catch (const std::exception& e) {
-    throw std::invalid_argument(man.string() + ": not a valid manifest: " + e.what());
-  }
+  // A finished directory whose files are what its manifest says, before any work.
+  const run_dir::Manifest man = run_dir::verify_finished(o.run_dir);
+  const nlohmann::json& j = man.json;
+  // Held while identifying, so a second writer of the same output is refused before its work.
+  const io::DirectoryLock lock(o.out_dir.empty() ? (fs::path(o.run_dir) / "identify").string() : o.out_dir,
+                               "wtsim identify", "--out");
   std::string cfg = o.config;
   if (cfg.empty()) {
     if (!j.contains("config") || !j["config"].is_string())
-      throw std::invalid_argument(man.string() + ": names no config (give --config)");
+      throw std::invalid_argument(man.path + ": names no config (give --config)");
     cfg = resolve_config(o.run_dir, j["config"].get<std::string>());
   }
   Scenario sc;
@@ -1098,13 +1093,8 @@ IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
   std::map<std::string, std::string> status;  // run_key(case, imu) → status
   const std::string man = (dir / run_dir::kManifest).string();
   if (fs::is_regular_file(man)) {
-    try {
-      const nlohmann::json j = run_dir::read_manifest(man);
-      for (const auto& r : j.at("runs"))
-        status[run_dir::run_key(r.at("case").get<std::string>(), r.at("imu").get<std::string>())] = r.at("status").get<std::string>();
-    } catch (const std::exception& e) {
-      throw std::invalid_argument(man + ": not a valid manifest: " + e.what());
-    }
+    const run_dir::Manifest m = run_dir::read_manifest(man);  // checked: ManifestError, a user error
+    for (const run_dir::ManifestRun& r : m.runs) status[run_dir::run_key(r.case_id, r.imu)] = r.status;
   }
   IdentifyResult res;
   std::map<std::string, ImuData> by_imu;
@@ -1155,6 +1145,7 @@ IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
   std::vector<IdentifyResult> part(work.size());
   const int jobs = o.jobs > 0 ? o.jobs : hardware_jobs();
   parallel_for(work.size(), jobs, [&](std::size_t i) {
+    throw_if_interrupted("nothing written");
     for (const Record& r : work[i]->records) work[i]->cond.push_back(condition(sc, r, o));
     identify_imu(sc, *work[i], o, part[i]);
   });
@@ -1164,6 +1155,7 @@ IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
   }
   {
     const std::string out = o.out_dir.empty() ? (dir / "identify").string() : o.out_dir;
+    throw_if_interrupted("nothing written into " + out);
     io::ensure_directory(out);
     io::write_file_atomic(out + "/identify.csv", identify_csv(res));
     res.files.push_back(out + "/identify.csv");

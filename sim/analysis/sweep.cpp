@@ -10,6 +10,7 @@
 
 #include "sim/analysis/paired.hpp"
 #include "sim/batch.hpp"
+#include "sim/interrupt.hpp"
 #include "sim/io/csv.hpp"
 #include "sim/thread_pool.hpp"
 
@@ -114,6 +115,7 @@ std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, 
       rows.push_back(r);
     }
   parallel_for(work.size(), jobs, [&](std::size_t i) {
+    throw_if_interrupted("nothing written");  // no new run after a stop signal
     RunTrace t;
     const RunResult res = fly(sc, *cs, work[i].imu, work[i].seed, "", t);
     work[i].status = res.status;

@@ -1,6 +1,7 @@
 #include "sim/io/files.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <unistd.h>
@@ -183,6 +184,99 @@ void ensure_directory(const std::string& path) {
     make_one(path.substr(0, pos), path);
   }
   if (path.back() != '/') make_one(path, path);
+}
+
+void check_output_dir(const std::string& dir, const std::string& option) {
+  if (dir.empty())
+    throw OutputDirError(option + ": expected a directory path, found an empty string");
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) == 0 && !S_ISDIR(st.st_mode))
+    throw OutputDirError(option + ": expected a directory, found '" + dir + "', an existing file that is not a directory");
+}
+
+namespace {
+
+/// What a holder wrote into its lock file ("pid N (wtsim run ...)"), printable bytes only.
+std::string holder_of(int fd) {
+  char buf[256];
+  ssize_t n;
+  do {
+    n = ::pread(fd, buf, sizeof buf - 1, 0);
+  } while (n < 0 && errno == EINTR);
+  std::string text;
+  for (ssize_t i = 0; i < n; ++i)
+    if (buf[i] >= 0x20 && buf[i] < 0x7f) text += buf[i];
+  return text.empty() ? "a process that has not yet said which" : text;
+}
+
+/// This process's command line from /proc/self/cmdline (words joined by spaces, at most 200
+/// bytes), or `fallback` where there is none.
+std::string own_command_line(const std::string& fallback) {
+  std::string text;
+  const int fd = ::open("/proc/self/cmdline", O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    char buf[512];
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    ::close(fd);
+    for (ssize_t i = 0; i < n; ++i) text += buf[i] == '\0' ? ' ' : buf[i];
+  }
+  while (!text.empty() && text.back() == ' ') text.pop_back();
+  if (text.empty()) return fallback;
+  return text.size() > 200 ? text.substr(0, 200) + "..." : text;
+}
+
+}  // namespace
+
+DirectoryLock::DirectoryLock(const std::string& dir, const std::string& command, const std::string& option)
+    : dir_(dir), path_(dir + "/" + kFileName) {
+  check_output_dir(dir, option);
+  struct stat st {};
+  created_dir_ = ::stat(dir.c_str(), &st) != 0;
+  ensure_directory(dir);
+  // The holder removes the file when it is done; a process that opened it just before must then
+  // not believe it holds the lock: after flock, the open file must still be the one at the path.
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    int fd;
+    do {
+      fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
+    } while (fd < 0 && errno == EINTR);
+    if (fd < 0) {
+      const int err = errno;
+      throw std::runtime_error("cannot create the lock file '" + path_ + "': " + error_text(err));
+    }
+    int rc;
+    do {
+      rc = ::flock(fd, LOCK_EX | LOCK_NB);
+    } while (rc != 0 && errno == EINTR);
+    if (rc != 0) {
+      const int err = errno;
+      const std::string holder = err == EWOULDBLOCK ? holder_of(fd) : "";
+      ::close(fd);
+      if (err == EWOULDBLOCK)
+        throw OutputDirError(option + ": expected a directory no other process writes, found '" + dir +
+                             "' locked by " + holder + " (" + path_ + "); wait for it to finish or choose another");
+      throw std::runtime_error("cannot lock '" + path_ + "': " + error_text(err));
+    }
+    struct stat by_fd {}, by_path {};
+    if (::fstat(fd, &by_fd) == 0 && ::stat(path_.c_str(), &by_path) == 0 && by_fd.st_dev == by_path.st_dev &&
+        by_fd.st_ino == by_path.st_ino) {
+      fd_ = fd;
+      break;
+    }
+    ::close(fd);  // removed by its holder between our open and flock: take the new one
+  }
+  if (fd_ < 0) throw std::runtime_error("cannot lock '" + path_ + "': it keeps being replaced");
+  const std::string text = "pid " + std::to_string(::getpid()) + " (" + own_command_line(command) + ")\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, text.data(), text.size(), 0) != static_cast<ssize_t>(text.size())) {
+    // The lock holds without the text; a second writer is then told less. Not worth failing for.
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ < 0) return;
+  ::unlink(path_.c_str());  // while still locked: see the constructor
+  ::close(fd_);
+  if (created_dir_) ::rmdir(dir_.c_str());  // only succeeds when nothing was written
 }
 
 }  // namespace wtsim::io

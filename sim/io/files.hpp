@@ -5,6 +5,7 @@
 // truncated CSV that a later merge step would take for a finished run. rename(2) within one
 // directory is atomic on POSIX file systems; that is why the temporary lives in the same directory.
 #include <cstddef>
+#include <stdexcept>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -79,5 +80,46 @@ std::string write_file_atomic(const std::string& path, std::string_view contents
 /// mkdir -p: creates `path` and any missing parents (mode 0777 & ~umask). Succeeds when it already
 /// is a directory; throws std::runtime_error naming the path (and the failing component) otherwise.
 void ensure_directory(const std::string& path);
+
+}  // namespace wtsim::io
+
+namespace wtsim::io {
+
+/// A command's output directory that it may not write: an empty or unusable --out, or a directory
+/// another process is writing (a user error: the CLI exits 2 before anything is written).
+class OutputDirError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Refuses, as OutputDirError naming `option` and the path, an output directory that is empty
+/// (which "DIR/runs" would turn into "/runs") or names an existing file that is not a directory.
+/// A path that does not exist yet is fine: the writer creates it.
+void check_output_dir(const std::string& dir, const std::string& option = "--out");
+
+/// An advisory lock on an output directory, held from construction to destruction: flock(2) on
+/// DIR/.wtsim.lock (created O_CLOEXEC, so no child inherits it), the holder's pid and command
+/// written into it, so that a second writer is told who holds the directory. The constructor
+/// checks the path (check_output_dir), creates DIR (mkdir -p) and takes the lock without waiting
+/// (the file then reads "pid N (its command line)", `command` where /proc gives none);
+/// another holder is an OutputDirError naming its pid and command. The kernel drops the lock when
+/// the holder dies, even by SIGKILL (the file then stays, unlocked, and the next writer takes it).
+/// Destruction removes the file while still holding the lock, and DIR itself when the lock created
+/// it and nothing else was written there. The file is hidden and in no manifest.
+class DirectoryLock {
+ public:
+  static constexpr const char* kFileName = ".wtsim.lock";
+  DirectoryLock(const std::string& dir, const std::string& command, const std::string& option = "--out");
+  ~DirectoryLock();
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+  const std::string& dir() const { return dir_; }
+
+ private:
+  std::string dir_, path_;
+  int fd_ = -1;
+  bool created_dir_ = false;
+};
 
 }  // namespace wtsim::io

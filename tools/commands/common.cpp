@@ -4,6 +4,7 @@
 #include <spawn.h>
 #include <signal.h>
 #include <sys/wait.h>
+#include <time.h>
 
 #include <cerrno>
 #include <charconv>
@@ -14,6 +15,7 @@
 #include "sim/analysis/comparison.hpp"
 #include "sim/config/load.hpp"
 #include "sim/config/yaml_reader.hpp"
+#include "sim/interrupt.hpp"
 
 extern char** environ;
 
@@ -94,45 +96,53 @@ sim::run_dir::SummaryOutputs comparison_outputs(const std::string& command) {
 namespace {
 
 /// Starts argv[0] with argv (no shell, so no word is re-read: spaces, quotes and '$' stay as they
-/// are) and waits for it, with the signals as system(3) sets them: SIGINT and SIGQUIT ignored and
-/// SIGCHLD blocked in this process while it waits (Ctrl-C stops the child, and the command still
-/// reports it and removes its temporary files), both back at their defaults in the child.
+/// are) and waits for it. Without a stop handler (sim/interrupt.hpp), the signals are as system(3)
+/// sets them: SIGINT and SIGQUIT ignored in this process while it waits (Ctrl-C stops the child,
+/// and the command still reports it). With one, SIGINT and SIGTERM only set its flag here, and the
+/// wait passes the signal on to the child, so both end together and the command reports it. The
+/// child starts with the default actions either way.
 int spawn_and_wait(std::vector<std::string> words) {
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
 
+  const bool handler = sim::interrupt_handler_active();
   struct sigaction ignore {}, old_int {}, old_quit {};
   ignore.sa_handler = SIG_IGN;
   sigemptyset(&ignore.sa_mask);
-  sigaction(SIGINT, &ignore, &old_int);
+  if (!handler) sigaction(SIGINT, &ignore, &old_int);
   sigaction(SIGQUIT, &ignore, &old_quit);
-  sigset_t chld, old_mask, defaults;
-  sigemptyset(&chld);
-  sigaddset(&chld, SIGCHLD);
-  pthread_sigmask(SIG_BLOCK, &chld, &old_mask);
+  sigset_t defaults;
   sigemptyset(&defaults);
-  if (old_int.sa_handler != SIG_IGN) sigaddset(&defaults, SIGINT);
+  sigaddset(&defaults, SIGINT);
+  sigaddset(&defaults, SIGTERM);
   if (old_quit.sa_handler != SIG_IGN) sigaddset(&defaults, SIGQUIT);
 
   posix_spawnattr_t attr;
   posix_spawnattr_init(&attr);
   posix_spawnattr_setsigdefault(&attr, &defaults);
-  posix_spawnattr_setsigmask(&attr, &old_mask);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF);
   pid_t pid = 0;
   int rc = posix_spawn(&pid, argv[0], nullptr, &attr, argv.data(), environ) == 0 ? 0 : 127;  // 127: as sh's "not found"
   posix_spawnattr_destroy(&attr);
   if (rc == 0) {
     int status = 0;
-    pid_t w;
-    while ((w = waitpid(pid, &status, 0)) < 0 && errno == EINTR) {}
-    rc = w < 0 ? 1 : WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    bool passed_on = false;
+    for (;;) {
+      const pid_t w = waitpid(pid, &status, WNOHANG);
+      if (w == pid) { rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); break; }
+      if (w < 0 && errno != EINTR) { rc = 1; break; }
+      if (const int sig = sim::interrupt_signal(); sig && !passed_on) {
+        ::kill(pid, sig);
+        passed_on = true;
+      }
+      const timespec pause{0, 20'000'000};  // 20 ms: a script runs for seconds
+      nanosleep(&pause, nullptr);
+    }
   }
 
-  sigaction(SIGINT, &old_int, nullptr);
+  if (!handler) sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGQUIT, &old_quit, nullptr);
-  pthread_sigmask(SIG_SETMASK, &old_mask, nullptr);
   return rc;
 }
 

@@ -5,6 +5,7 @@
 #include "command.hpp"
 #include "common.hpp"
 #include "sim/analysis/identify.hpp"
+#include "sim/interrupt.hpp"
 
 namespace wtsim::cli {
 namespace {
@@ -27,7 +28,10 @@ void add_options(CLI::App& cmd, Options& o) {
       "                  cable loads removed; standard errors corrected for residual autocorrelation.\n"
       "  output-error:   Gauss-Newton on the equations of motion driven by the measured surfaces, from the\n"
       "                  equation-error estimates; Fisher-information standard errors, same correction.\n"
-      "Exit code: 0 done, 1 a failure while identifying, 2 bad command line, directory or config.");
+      "DIR must be finished (its manifest.json) and unchanged since (every file's SHA-256 as the manifest\n"
+      "says, no run file it does not list).\n"
+      "Exit code: 0 done, 1 a failure while identifying, 2 bad command line, directory or config, or OUT in\n"
+      "use by another wtsim; 130/143 stopped by SIGINT/SIGTERM.");
   auto& id = o.identify;
   add_run_dir_option(cmd, id.run_dir);
   cmd.add_option("--out", id.out_dir, "output directory (default: DIR/identify)");
@@ -48,6 +52,7 @@ int run(const Options& o) {
   id.method = o.method == "equation-error" ? sim::IdentifyMethod::equation_error
             : o.method == "output-error"   ? sim::IdentifyMethod::output_error
                                            : sim::IdentifyMethod::both;
+  const sim::InterruptHandler stop_on_signal;
   const auto r = sim::identify(id);
   for (const auto& w : r.warnings) std::cerr << "wtsim identify: warning: " << w << "\n";
   const std::string out = id.out_dir.empty() ? id.run_dir + "/identify" : id.out_dir;

@@ -3,6 +3,7 @@
 
 #include "command.hpp"
 #include "common.hpp"
+#include "sim/interrupt.hpp"
 #include "sim/merge.hpp"
 
 namespace wtsim::cli {
@@ -18,14 +19,18 @@ void add_options(CLI::App& cmd, Options& o) {
       "Join the output directories of `wtsim run --shard K/N` (every K of one N, same config, --seed,\n"
       "--seeds and --reference) into one: runs/* copied after checking each file's SHA-256 against its\n"
       "shard's manifest, summary.csv rebuilt in the batch's order (byte-identical to an unsharded run),\n"
-      "comparison.csv computed from it (shards write none), manifest.json last.\n"
+      "comparison.csv computed from it (shards write none), manifest.json last. Every shard is checked\n"
+      "before anything is written; the output is staged beside --out and moved into it at the end.\n"
       "Exit code: 0 merged and every run ok, 1 merged but some run not ok, 2 the directories do not\n"
-      "make up one batch (a shard missing, twice, unfinished, from another config, seed or seeds).");
+      "make up one batch (a shard missing, twice, unfinished, from another config, seed, seeds or\n"
+      "selection, a manifest malformed, a file changed), --out is a shard or in use; 130/143 stopped by\n"
+      "SIGINT/SIGTERM (--out untouched).");
   cmd.add_option("dirs", o.dirs, "the shard output directories")->required();
   cmd.add_option("--out", o.out, "the merged output directory")->required();
 }
 
 int run(const Options& o) {
+  const sim::InterruptHandler stop_on_signal;
   const auto r = sim::merge_shards(o.dirs, o.out, comparison_outputs("merge"));
   std::cerr << "wtsim merge: " << r.summary_line << "\n";
   std::cout << o.out << "\n";

@@ -4,6 +4,8 @@
 
 #include "command.hpp"
 #include "common.hpp"
+#include "sim/interrupt.hpp"
+#include "sim/io/files.hpp"
 #include "sim/run_dir.hpp"
 
 namespace wtsim::cli {
@@ -20,7 +22,8 @@ void add_options(CLI::App& cmd, Options& o) {
       "figs. 18-19 (true and measured rate, surface, one line per IMU), control OFF->ON transients like\n"
       "fig. 16, alpha against wind over the quasi-static trim, a metrics table, and the memo's findings\n"
       "as verdicts computed by stated rules from the directory (tools/plots/findings.py). Uses\n"
-      "python3-matplotlib (tools/setup installs it).");
+      "python3-matplotlib (tools/setup installs it). DIR must be finished (its manifest.json) and unchanged\n"
+      "since (every file's SHA-256 as the manifest says, no run file it does not list), else exit 2.");
   add_run_dir_option(cmd, o.dir);
   cmd.add_option("--config", o.config, "config for the trim curve (default config/table4.yaml)");
 }
@@ -29,11 +32,10 @@ int run(const Options& o) {
   std::error_code ec;
   // The script runs this executable again for the trim curve.
   const std::string exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
-  const std::string summary = wtsim::sim::run_dir::summary_path(o.dir);
-  if (!std::filesystem::is_regular_file(summary)) {
-    std::cerr << "wtsim report: " << summary << ": not found (give the directory of a wtsim run)\n";
-    return kExitUsage;
-  }
+  // A finished directory whose files are what its manifest says (else run_dir::ManifestError, exit 2).
+  sim::run_dir::verify_finished(o.dir);
+  const io::DirectoryLock lock(o.dir, "wtsim report", "DIR");  // report.md and figures/ go into DIR
+  const sim::InterruptHandler stop_on_signal;
   if (run_plot("report.py", {o.dir, exe, o.config.empty() ? default_config() : o.config}) != 0) {
     std::cerr << "wtsim report: the report script failed (python3-matplotlib; run tools/setup)\n";
     return 1;

@@ -7,6 +7,8 @@
 #include "command.hpp"
 #include "common.hpp"
 #include "sim/batch.hpp"
+#include "sim/interrupt.hpp"
+#include "sim/io/files.hpp"
 
 namespace wtsim::cli {
 namespace {
@@ -26,7 +28,8 @@ void add_options(CLI::App& cmd, Options& o) {
       "Fly every selected Table 4 case with every selected IMU variant and write\n"
       "DIR/runs/<case>__<imu>.csv (<case>__<imu>__s<seed>.csv with --seeds > 1), DIR/summary.csv,\n"
       "DIR/comparison.csv (each IMU against --reference, when it is flown) and DIR/manifest.json.\n"
-      "Exit code: 0 every run ok, 1 some run not ok (all files still written), 2 bad command line or config.");
+      "Exit code: 0 every run ok, 1 some run not ok (all files still written), 2 bad command line or config,\n"
+      "or DIR in use by another wtsim (DIR/.wtsim.lock), 130/143 stopped by SIGINT/SIGTERM (no manifest).");
   add_config_options(cmd, o.config);
   cmd.add_option("--out", o.batch.out_dir, "output directory (default: results)");
   cmd.add_option("--cases", o.cases, "comma list of case ids, '*' and '?' globs (e.g. 19-*,20-0?); default all");
@@ -50,6 +53,8 @@ void add_options(CLI::App& cmd, Options& o) {
 }
 
 int run(const Options& o) {
+  io::check_output_dir(o.batch.out_dir);
+  const sim::InterruptHandler stop_on_signal;
   const auto sc = load_config(o.config);
   if (!sc) return kExitUsage;
   sim::BatchOptions bo = o.batch;

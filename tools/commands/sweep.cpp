@@ -5,6 +5,7 @@
 #include "command.hpp"
 #include "common.hpp"
 #include "sim/analysis/sweep.hpp"
+#include "sim/interrupt.hpp"
 #include "sim/io/files.hpp"
 
 namespace wtsim::cli {
@@ -60,6 +61,8 @@ void parse_grid(const Options& o, const sim::Scenario& sc, std::vector<int>& bit
 }
 
 int run(const Options& o) {
+  io::check_output_dir(o.out);
+  const sim::InterruptHandler stop_on_signal;
   const auto sc = load_config(o.config);
   if (!sc) return kExitUsage;
   std::vector<int> bits = sc->sweep.bits;
@@ -70,9 +73,15 @@ int run(const Options& o) {
     std::cerr << "wtsim sweep: --bits/--update-ms: bad value \"" << e.what() << "\" (bits 2..24; periods in ms, whole ticks)\n";
     return kExitUsage;
   }
-  const auto rows = sim::run_sweep(*sc, o.case_id.empty() ? sc->sweep.case_id : o.case_id, o.base.empty() ? sc->sweep.base : o.base,
-                                   bits, update_s, o.seeds ? o.seeds : sc->sweep.seeds, o.jobs);
-  io::ensure_directory(o.out);
+  const io::DirectoryLock lock(o.out, "wtsim sweep");  // before the sweep: a second writer waits for nothing
+  std::vector<sim::SweepRow> rows;
+  try {
+    rows = sim::run_sweep(*sc, o.case_id.empty() ? sc->sweep.case_id : o.case_id, o.base.empty() ? sc->sweep.base : o.base,
+                          bits, update_s, o.seeds ? o.seeds : sc->sweep.seeds, o.jobs);
+  } catch (const sim::Interrupted& e) {
+    throw sim::Interrupted(e.signal(), "nothing written into " + o.out);
+  }
+  sim::throw_if_interrupted("nothing written");
   io::write_file_atomic(o.out + "/sweep.csv", sim::sweep_csv(rows));
   const std::string title = "osc_index, " + (o.case_id.empty() ? sc->sweep.case_id : o.case_id) + ", base " +
                             (o.base.empty() ? sc->sweep.base : o.base) + ", " +
