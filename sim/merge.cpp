@@ -101,7 +101,7 @@ void check_one_batch(const std::vector<Shard>& shards) {
   const Shard& first = shards.front();
   std::set<int> seen;
   for (const Shard& s : shards) {
-    for (const char* k : {"version", "config_sha256", "seed", "seeds", "reference", "batch_runs", "selection"}) {
+    for (const char* k : {"version", "config_sha256", "seed", "seeds", "reference", "selection", "batch_runs"}) {
       const json want = value_or(first.manifest.json, k), got = value_or(s.manifest.json, k);
       if (got != want) {
         const auto shown = [](const json& v) {

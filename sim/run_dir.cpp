@@ -43,6 +43,16 @@ void begin(const std::string& dir) {
   const std::string man = manifest_path(dir);
   if (::unlink(man.c_str()) != 0 && errno != ENOENT)
     throw std::runtime_error("cannot remove '" + man + "': " + io::error_text(errno));
+  // The run files of an earlier batch: the new manifest would not list them, and identify and
+  // report refuse a directory with run files its manifest does not list.
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(runs_path(dir), ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.empty() || name[0] == '.' || it->path().extension() != ".csv") continue;
+    const std::string p = it->path().string();
+    if (::unlink(p.c_str()) != 0 && errno != ENOENT)
+      throw std::runtime_error("cannot remove the earlier run file '" + p + "': " + io::error_text(errno));
+  }
 }
 
 void write_manifest(const std::string& dir, const nlohmann::json& manifest) {

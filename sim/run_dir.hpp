@@ -49,7 +49,9 @@ using SummaryOutputs = std::function<std::map<std::string, std::string>(
     const std::string& dir, const std::string& summary, const std::string& reference)>;
 
 /// Prepares DIR for new output: creates DIR/runs and removes a previous manifest before the first
-/// file is replaced (a stale manifest would vouch for files a stopped batch left half-replaced).
+/// file is replaced (a stale manifest would vouch for files a stopped batch left half-replaced),
+/// then the previous run files (runs/*.csv), which the new manifest would not list. The caller
+/// holds DIR's io::DirectoryLock.
 /// Throws std::runtime_error.
 void begin(const std::string& dir);
 

@@ -12,6 +12,7 @@
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/mount.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -111,6 +112,23 @@ pid_t spawn_quiet(const std::vector<std::string>& args) {
   return rc == 0 ? pid : -1;
 }
 
+/// Starts wtsim with stdout on /dev/null and stderr into `log`; returns its pid.
+pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<std::string> argv_s{WTSIM_BINARY};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int rc = ::posix_spawn(&pid, WTSIM_BINARY, &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  return rc == 0 ? pid : -1;
+}
+
 int wait_status(pid_t pid) {
   int st = 0;
   while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
@@ -145,6 +163,16 @@ int count_hidden(const std::string& dir) {
   for (const auto& e : fs::recursive_directory_iterator(dir))
     if (e.is_regular_file() && e.path().filename().string()[0] == '.') ++n;
   return n;
+}
+
+/// Every regular file under `dir` with its bytes, hidden ones included: what "byte-identical" compares.
+std::map<std::string, std::string> every_file(const std::string& dir) {
+  std::map<std::string, std::string> out;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = read_bytes(e.path().string());
+  return out;
 }
 
 int count_runs(const std::map<std::string, std::string>& files) {
@@ -523,12 +551,284 @@ TEST(AtomicOutput, ShardsMergeToTheUnshardedRun) {
     const std::size_t at = bytes.size() / 2;
     bytes[at] = bytes[at] == '1' ? '2' : '1';
     std::ofstream(victim, std::ios::binary | std::ios::trunc) << bytes;
-    // Into merged2, a finished merge: the refusal comes while the run files are being copied, after
-    // the first of them may have been replaced, so the old manifest must be gone by then.
+    // Into merged2, a finished merge: every file is checked before anything is written, so the
+    // finished output keeps every byte, its manifest too.
+    const auto before = every_file(merged2);
     expect_refused(wtsim({"merge", d1, d2, d3, "--out", merged2}), {victim, "SHA-256"});
-    EXPECT_FALSE(fs::exists(merged2 + "/manifest.json")) << "a refused merge must not look finished";
+    EXPECT_TRUE(every_file(merged2) == before) << "a refused merge changed the finished output " << merged2;
   }
-  EXPECT_FALSE(fs::exists(bad + "/manifest.json")) << "a refused merge must not look finished";
+  EXPECT_FALSE(fs::exists(bad)) << "a refused merge creates nothing";
+}
+
+// ---------------------------------------------------------------------------------------------
+// Refused merges, locks and signals
+
+/// Waits up to `seconds` for `ready()`, polling every 5 ms; returns whether it became true.
+template <class Ready>
+bool wait_for(Ready ready, double seconds = 30) {
+  for (const auto deadline = Clock::now() + std::chrono::duration<double>(seconds); Clock::now() < deadline;) {
+    if (ready()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return ready();
+}
+
+/// A batch that runs for tens of seconds with little output: case 19-01 held for 3000 s with
+/// every IMU, one row per second (as the hardening check flies it), so a test can act while a
+/// run is in flight without depending on when.
+std::vector<std::string> long_run_args(const std::string& out) {
+  return {"run", kConfig, "--cases", "19-01", "--imu", "all", "--jobs", "1", "--set", "cases[0].duration_s=3000",
+          "--set", "run.log_rate_hz=1", "--out", out};
+}
+
+/// A run's temporary file exists in DIR/runs: the run is being flown (AtomicFile opens it first).
+bool run_in_flight(const std::string& dir) {
+  std::error_code ec;
+  for (fs::directory_iterator it(dir + "/runs", ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().filename().string().find(".tmp.") != std::string::npos) return true;
+  return false;
+}
+
+/// Names left under `dir` (recursively) that contain `part`.
+std::vector<std::string> names_with(const std::string& dir, const std::string& part) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.path().filename().string().find(part) != std::string::npos) out.push_back(e.path().string());
+  return out;
+}
+
+TEST(AtomicOutput, SecondWriterOfOneOutIsRefusedNamingTheHolder) {
+  TempDir root;
+  const std::string out = root / "out";
+  const pid_t first = spawn_quiet(long_run_args(out));
+  ASSERT_GT(first, 0);
+  const std::string lock = out + "/.wtsim.lock";
+  const bool holding = wait_for([&] { return read_bytes(lock).rfind("pid ", 0) == 0; });
+  // The second writer: another run, and a merge, into the same --out, while the first holds it.
+  const Result run2 = wtsim({"run", kConfig, "--cases", "19-04", "--imu", "ideal", "--out", out});
+  const Result sweep2 = wtsim({"sweep", kConfig, "--case", "19-03", "--bits", "8", "--update-ms", "1", "--seeds", "1",
+                               "--out", out});
+  const bool still_running = ::waitpid(first, nullptr, WNOHANG) == 0;
+  ::kill(first, SIGTERM);
+  const int st = wait_status(first);
+  ASSERT_TRUE(holding) << "the first batch never wrote its lock file " << lock;
+  EXPECT_TRUE(still_running) << "the first batch ended before the second writer tried";
+  for (const Result* r : {&run2, &sweep2}) {
+    EXPECT_EQ(r->rc, 2) << r->out;
+    EXPECT_NE(r->out.find("pid " + std::to_string(first)), std::string::npos) << "the holder's pid not named: " << r->out;
+    EXPECT_NE(r->out.find("wtsim run"), std::string::npos) << "the holder's command not named: " << r->out;
+  }
+  EXPECT_FALSE(fs::exists(out + "/runs/19-04__ideal.csv")) << "the refused run wrote its file";
+  EXPECT_FALSE(fs::exists(out + "/sweep.csv")) << "the refused sweep wrote its file";
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 143) << "status " << st;
+  EXPECT_FALSE(fs::exists(lock)) << "the lock file outlived its holder's clean exit";
+  // Once the holder is gone, the directory is free again.
+  EXPECT_EQ(wtsim({"run", kConfig, "--cases", "19-04", "--imu", "ideal", "--out", out}).rc, 0);
+}
+
+TEST(AtomicOutput, SigtermAndSigintStopABatchCleanly) {
+  TempDir root;
+  for (const int sig : {SIGTERM, SIGINT}) {
+    const std::string name = sig == SIGTERM ? "SIGTERM" : "SIGINT";
+    SCOPED_TRACE(name);
+    const std::string out = root / name, log = root / (name + ".log");
+    const pid_t pid = spawn_logged(long_run_args(out), log);
+    ASSERT_GT(pid, 0);
+    const bool flying = wait_for([&] { return run_in_flight(out); });
+    ::kill(pid, sig);
+    const int st = wait_status(pid);
+    ASSERT_TRUE(flying) << "no run was in flight";
+    ASSERT_TRUE(WIFEXITED(st)) << "killed by the signal instead of stopping: status " << st;
+    EXPECT_EQ(WEXITSTATUS(st), 128 + sig);
+    EXPECT_TRUE(names_with(out, ".tmp.").empty()) << "temporary files left: " << names_with(out, ".tmp.").front();
+    EXPECT_FALSE(fs::exists(out + "/manifest.json")) << "an interrupted batch must read as unfinished";
+    EXPECT_FALSE(fs::exists(out + "/summary.csv"));
+    EXPECT_FALSE(fs::exists(out + "/.wtsim.lock"));
+    const std::string err = read_bytes(log);
+    EXPECT_NE(err.find("wtsim run: interrupted by " + name + ": "), std::string::npos) << err;
+    EXPECT_NE(err.find("runs written, no manifest: the directory is unfinished"), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << "one line: " << err;
+  }
+}
+
+TEST(AtomicOutput, RefusedMergesLeaveEveryDirectoryAsItWas) {
+  TempDir root;
+  const std::string d1 = root / "d1", d2 = root / "d2", merged = root / "merged";
+  auto shard = [&](const std::string& k, const std::string& out, const std::string& cases = "19-0*") {
+    auto a = run_args(cases, "ideal", 1, out);
+    a.insert(a.end(), {"--shard", k});
+    return wtsim(a).rc;
+  };
+  ASSERT_EQ(shard("1/2", d1), 0);
+  ASSERT_EQ(shard("2/2", d2), 0);
+  ASSERT_EQ(wtsim({"merge", d1, d2, "--out", merged}).rc, 0);
+  const auto shard1 = every_file(d1), shard2 = every_file(d2), finished = every_file(merged);
+  const auto unchanged = [&](const char* what) {
+    EXPECT_TRUE(every_file(d1) == shard1) << what << ": shard " << d1 << " changed";
+    EXPECT_TRUE(every_file(d2) == shard2) << what << ": shard " << d2 << " changed";
+    EXPECT_TRUE(every_file(merged) == finished) << what << ": the finished output " << merged << " changed";
+    EXPECT_TRUE(names_with(root.path(), ".staging.").empty()) << what << ": a staging directory left";
+  };
+  {
+    SCOPED_TRACE("--out is an input shard, lies inside one, contains one");
+    expect_refused(wtsim({"merge", d1, d2, "--out", d2}), {"--out", "is the input shard"});
+    expect_refused(wtsim({"merge", d1, d2, "--out", d1 + "/inner"}), {"--out", "lies inside the input shard"});
+    expect_refused(wtsim({"merge", d1, d2, "--out", root.path()}), {"--out", "contains the input shard"});
+    expect_refused(wtsim({"merge", d1, d2, "--out", d1 + "/."}), {"--out", "is the input shard"});
+    EXPECT_FALSE(fs::exists(d1 + "/inner"));
+    unchanged("--out among the inputs");
+  }
+  {
+    SCOPED_TRACE("shards of different case selections");
+    const std::string other = root / "other";
+    ASSERT_EQ(shard("2/2", other, "20-0*"), 0);
+    const Result r = wtsim({"merge", d1, other, "--out", root / "fresh"});
+    expect_refused(r, {"selection"});
+    EXPECT_FALSE(fs::exists(root / "fresh")) << "a refused merge creates its --out";
+    fs::remove_all(other);
+    unchanged("other selection");
+  }
+  {
+    SCOPED_TRACE("a manifest whose run lists the summary instead of its run file");
+    const std::string forged = root / "forged";
+    fs::copy(d2, forged, fs::copy_options::recursive);
+    json m = json::parse(read_bytes(forged + "/manifest.json"));
+    json& files = m["runs"][0]["files"];
+    files = json{{"summary.csv", m["files"]["summary.csv"]}};
+    std::ofstream(forged + "/manifest.json", std::ios::trunc) << m.dump(2) << "\n";
+    expect_refused(wtsim({"merge", d1, forged, "--out", root / "fresh"}), {"runs[0].files", "summary.csv", "only the run's own file"});
+    EXPECT_FALSE(fs::exists(root / "fresh"));
+    fs::remove_all(forged);
+    unchanged("forged files");
+  }
+  {
+    SCOPED_TRACE("a tampered shard, into the finished output and into a fresh one");
+    const std::string victim = d2 + "/runs/" + fs::directory_iterator(d2 + "/runs")->path().filename().string();
+    std::ofstream(victim, std::ios::app) << "0\n";
+    const auto tampered = every_file(d2);
+    expect_refused(wtsim({"merge", d1, d2, "--out", merged}), {victim, "SHA-256"});
+    expect_refused(wtsim({"merge", d1, d2, "--out", root / "fresh"}), {victim, "SHA-256"});
+    EXPECT_FALSE(fs::exists(root / "fresh")) << "a refused merge creates its --out";
+    EXPECT_TRUE(every_file(merged) == finished) << "the finished output changed";
+    EXPECT_TRUE(every_file(d2) == tampered) << "the tampered shard changed";
+    EXPECT_TRUE(every_file(d1) == shard1);
+  }
+}
+
+TEST(AtomicOutput, SigtermDuringAMergeLeavesTheOutputAsItWas) {
+  // Deterministic, without timing: one of d2's run files is replaced by a FIFO, so the merge
+  // blocks in open(2) each time it reads that file (once to check it, once to copy it). The test
+  // feeds it the right bytes the first time; the second time it sends SIGTERM first, so the
+  // signal arrives while the merge is copying into its staging directory.
+  TempDir root;
+  const std::string d1 = root / "d1", d2 = root / "d2", merged = root / "merged", old = root / "old";
+  ASSERT_EQ(wtsim(shard_args("1/3", d1)).rc, 0);
+  ASSERT_EQ(wtsim(shard_args("2/3", d2)).rc, 0);
+  ASSERT_EQ(wtsim(shard_args("3/3", root / "d3")).rc, 0);
+  ASSERT_EQ(wtsim({"merge", d1, d2, root / "d3", "--out", merged}).rc, 0);
+  // The finished output to protect: another seed's batch, so every file differs from this merge's.
+  for (const char* k : {"1/3", "2/3", "3/3"}) {
+    auto a = shard_args(k, old + k[0]);
+    a.insert(a.end(), {"--seed", "7"});
+    ASSERT_EQ(wtsim(a).rc, 0);
+  }
+  const std::string out = root / "out";
+  ASSERT_EQ(wtsim({"merge", old + "1", old + "2", old + "3", "--out", out}).rc, 0);
+  const auto before = every_file(out);
+
+  std::string fifo;
+  for (const auto& e : fs::directory_iterator(d2 + "/runs")) fifo = e.path().string();
+  const std::string bytes = read_bytes(fifo);
+  fs::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0) << std::strerror(errno);
+  const std::string log = root / "merge.log";
+  const pid_t pid = spawn_logged({"merge", d1, d2, root / "d3", "--out", out}, log);
+  ASSERT_GT(pid, 0);
+  const auto feed = [&] {  // open(2) for writing blocks until the merge opens the FIFO to read
+    std::ofstream(fifo, std::ios::binary) << bytes;
+  };
+  feed();  // the check of every file's SHA-256
+  // The check may still be reading what the pipe holds; a writer opened before it closes the
+  // FIFO would feed that read. A blocked open(2) holds no descriptor, so once none of the merge's
+  // descriptors is the FIFO, the next open to read is the copy's.
+  const auto merge_has_fifo_open = [&] {
+    std::error_code ec;
+    for (fs::directory_iterator it("/proc/" + std::to_string(pid) + "/fd", ec), end; !ec && it != end; it.increment(ec))
+      if (fs::read_symlink(it->path(), ec) == fifo) return true;
+    return false;
+  };
+  ASSERT_TRUE(wait_for([&] { return !merge_has_fifo_open(); })) << "the merge kept the FIFO open";
+  std::thread second([&] {
+    const int fd = ::open(fifo.c_str(), O_WRONLY);  // returns once the copy has opened it
+    ::kill(pid, SIGTERM);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the signal lands before the bytes
+    if (fd >= 0) {
+      (void)!::write(fd, bytes.data(), bytes.size());
+      ::close(fd);
+    }
+  });
+  const int st = wait_status(pid);
+  second.join();
+  const std::string err = read_bytes(log);
+  ASSERT_TRUE(WIFEXITED(st)) << "status " << st << ": " << err;
+  EXPECT_EQ(WEXITSTATUS(st), 143) << err;
+  EXPECT_NE(err.find("wtsim merge: interrupted by SIGTERM: nothing written into " + out), std::string::npos) << err;
+  EXPECT_TRUE(every_file(out) == before) << "the finished output changed";
+  EXPECT_TRUE(names_with(root.path(), ".staging.").empty()) << "the staging directory was left";
+  EXPECT_TRUE(names_with(root.path(), ".tmp.").empty()) << "a temporary file was left";
+}
+
+TEST(AtomicOutput, SigkillDuringAMergeNeverLeavesAFalseManifest) {
+  // A merge into a finished output of another batch, killed at spread moments: afterwards the
+  // directory is the old output, or unfinished (no manifest), or the new one; a manifest present
+  // always lists exactly the run files there, with their SHA-256.
+  TempDir root;
+  std::vector<std::string> shards, olds;
+  for (const char* k : {"1/3", "2/3", "3/3"}) {
+    shards.push_back(root / ("s" + std::string(1, k[0])));
+    olds.push_back(root / ("o" + std::string(1, k[0])));
+    ASSERT_EQ(wtsim(shard_args(k, shards.back())).rc, 0);
+    auto a = shard_args(k, olds.back());
+    a.insert(a.end(), {"--seed", "7"});
+    ASSERT_EQ(wtsim(a).rc, 0);
+  }
+  auto merge_args = [](const std::vector<std::string>& in, const std::string& out) {
+    std::vector<std::string> a{"merge"};
+    a.insert(a.end(), in.begin(), in.end());
+    a.insert(a.end(), {"--out", out});
+    return a;
+  };
+  const auto t0 = Clock::now();
+  ASSERT_EQ(wtsim(merge_args(shards, root / "timing")).rc, 0);
+  const double T = std::chrono::duration<double>(Clock::now() - t0).count();
+  constexpr int kKills = 12;
+  int old_kept = 0, unfinished = 0, new_done = 0;
+  for (int i = 0; i < kKills; ++i) {
+    const std::string out = root / ("out" + std::to_string(i));
+    ASSERT_EQ(wtsim(merge_args(olds, out)).rc, 0);
+    const auto old_files = every_file(out);
+    const pid_t pid = spawn_quiet(merge_args(shards, out));
+    ASSERT_GT(pid, 0);
+    std::this_thread::sleep_for(std::chrono::duration<double>((i + 0.5) / kKills * 1.2 * T));
+    ::kill(pid, SIGKILL);
+    wait_status(pid);
+    const auto got = every_file(out);
+    if (!got.count("manifest.json")) {
+      ++unfinished;
+      continue;
+    }
+    if (got == old_files) {
+      ++old_kept;
+      continue;
+    }
+    ++new_done;
+    const int checked = check_manifest(out, got.at("manifest.json"));
+    EXPECT_EQ(checked, count_runs(got) + 1) << out << ": the manifest lists other files than those there";
+  }
+  std::printf("%d kills of a %.3f s merge: %d before it touched the output, %d unfinished, %d finished\n", kKills, T,
+              old_kept, unfinished, new_done);
 }
 
 // ---------------------------------------------------------------------------------------------
