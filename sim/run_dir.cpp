@@ -86,8 +86,8 @@ std::string describe(const json& v) {
       if (t.size() > 40) shown += " (" + std::to_string(t.size()) + " bytes, first 40 shown)";
       return "the string " + shown;
     }
-    case json::value_t::array: return "an array of " + std::to_string(v.size()) + " elements";
-    case json::value_t::object: return "an object of " + std::to_string(v.size()) + " keys";
+    case json::value_t::array: return "an array of " + std::to_string(v.size()) + (v.size() == 1 ? " element" : " elements");
+    case json::value_t::object: return "an object of " + std::to_string(v.size()) + (v.size() == 1 ? " key" : " keys");
     default: return "a value of another kind";
   }
 }

@@ -100,6 +100,7 @@ std::set<std::string> listing(const fs::path& dir) {
 }
 
 void generate(const Generate& g, const fs::path& path) {
+  fs::create_directories(path.parent_path());  // a file in a directory of its own, e.g. a shard's manifest
   std::ofstream out(path, std::ios::binary);
   out << g.head;
   const std::uintmax_t target = static_cast<std::uintmax_t>(g.mib) << 20;
@@ -177,7 +178,8 @@ TEST_P(BadInput, ExitsTwoWithTheMessage) {
   EXPECT_NE(r.rc, 124) << "timed out after " << kTimeoutS << " s (a hang)";
   EXPECT_EQ(r.rc, 2) << r.out;
   for (const std::string& e : f.expect) EXPECT_NE(r.out.find(e), std::string::npos) << "expected \"" << e << "\" in:\n" << r.out;
-  for (const char* crash : {"terminate called", "Sanitizer", "Segmentation", "Aborted", "core dumped", "std::bad_alloc"})
+  for (const char* crash : {"terminate called", "Sanitizer", "Segmentation", "Aborted", "core dumped", "std::bad_alloc",
+                            "[json.exception"})
     EXPECT_EQ(r.out.find(crash), std::string::npos) << crash << " in:\n" << r.out;
   EXPECT_LE(r.out_bytes, kMaxOutput) << "a message of " << r.out_bytes << " bytes";
 
@@ -227,8 +229,8 @@ TEST(BadInputIndex, CoversEveryInputKind) {
     EXPECT_FALSE(f.expect.empty()) << f.name << " asserts no message";
     EXPECT_EQ(f.replaces.empty(), f.file.empty()) << f.name << ": `replaces` and `file` go together";
   }
-  for (const char* kind : {"yaml", "set", "csv", "args"}) EXPECT_GT(per_kind[kind], 0) << "no fixture of kind " << kind;
-  EXPECT_EQ(per_kind.size(), 4u) << "kinds are yaml, set, csv and args";
+  for (const char* kind : {"yaml", "set", "csv", "args", "dir"}) EXPECT_GT(per_kind[kind], 0) << "no fixture of kind " << kind;
+  EXPECT_EQ(per_kind.size(), 5u) << "kinds are yaml, set, csv, args and dir";
 }
 
 TEST(BadInputIndex, EveryFixtureFileIsListed) {
