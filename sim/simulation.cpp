@@ -294,7 +294,7 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
       // 4. Sensors sample truth; 5. the control computer and the test input drive the servos.
       s.sensors.update(s.k, ob.truth);
       if (deadline && Clock::now() > *deadline) throw timeout();
-      throw_if_interrupted("the run stopped at t=" + std::to_string(t) + " s");
+      if (interrupted()) throw_if_interrupted("the run stopped at t=" + std::to_string(t) + " s");  // text only then
       changed = command_surfaces(m, s, t) || changed;
       // 6. Log row and summary.
       record(m, s, ob, t, rec, slack_col, res.summary);
