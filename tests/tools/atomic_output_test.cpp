@@ -95,24 +95,8 @@ Result run_sh(const std::vector<std::string>& args, const std::string& prefix = 
 
 Result wtsim(const std::vector<std::string>& args) { return run_sh(args); }
 
-/// Starts wtsim with stdout and stderr on /dev/null; returns its pid.
-pid_t spawn_quiet(const std::vector<std::string>& args) {
-  std::vector<std::string> argv_s{WTSIM_BINARY};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  const int rc = ::posix_spawn(&pid, WTSIM_BINARY, &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  return rc == 0 ? pid : -1;
-}
-
-/// Starts wtsim with stdout on /dev/null and stderr into `log`; returns its pid.
+/// Starts wtsim with stdout on /dev/null and stderr into `log` (/dev/null when empty); returns
+/// its pid.
 pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log) {
   std::vector<std::string> argv_s{WTSIM_BINARY};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
@@ -122,12 +106,16 @@ pid_t spawn_logged(const std::vector<std::string>& args, const std::string& log)
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (log.empty()) posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  else posix_spawn_file_actions_addopen(&fa, STDERR_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = -1;
   const int rc = ::posix_spawn(&pid, WTSIM_BINARY, &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   return rc == 0 ? pid : -1;
 }
+
+/// Starts wtsim with stdout and stderr on /dev/null; returns its pid.
+pid_t spawn_quiet(const std::vector<std::string>& args) { return spawn_logged(args, ""); }
 
 int wait_status(pid_t pid) {
   int st = 0;
