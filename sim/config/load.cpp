@@ -310,7 +310,10 @@ void load_clock(Map m, TickClock& clk) {
 void load_cables(Map m, models::PlantParams& plant) {
   const auto names = m.keys();
   if (names.empty() || names.size() > 8) m.fail_here("expected 1 to 8 cables, found " + std::to_string(names.size()));
-  for (const auto& n : names) plant.cables.push_back(load_cable(m.map(n), n, plant.airframe));
+  for (const auto& n : names) {
+    check_name(m, n, n, true);  // it names the run files' tension columns (T_<name>_N)
+    plant.cables.push_back(load_cable(m.map(n), n, plant.airframe));
+  }
   m.done();
 }
 
