@@ -8,6 +8,9 @@
 # rudder give negative pitching, positive rolling and negative yawing moment.
 aero:
   air_density_kg_m3: 1.225   # assumed: ISA sea level; the tunnel is at atmospheric pressure
+  # Optional, not set here: enabled (default true). false removes every aerodynamic force and
+  # moment, for verification runs against analytic solutions (config/verification/, README
+  # "Verification").
   derivatives:
     CL0: 0.05
     # Low-aspect-ratio (b^2/S = 2.0) delta: slender-wing theory gives pi A / 2 = 3.1 per rad,

@@ -8,6 +8,10 @@ computer:
   # (about 1 us in a 1 ms pulse range): 0.04 deg steps at +-20 deg.
   command_bits: 10
 sas:
+  # Optional, not set here: enabled (default true, the rig as the memo flew it). false: the SAS
+  # never engages, the control computer holds the initial deflections for the whole run and the
+  # cases' sas_off_s / sas_on_s / reengage_after_s are ignored (each run's message says so).
+  # Required false with initial_state.from: given (a given state has no trim to work about).
   # Gains carry their signs (see aero.yaml's control-derivative signs). Designed on the linear
   # model (sim/linearize.cpp) with an ideal IMU by a bounded random search that maximised the
   # smallest damping ratio of the governed modes at 30, 35 and 40 m/s; README "SAS design" gives

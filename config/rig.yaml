@@ -10,6 +10,7 @@ tunnel:
     length_scale_m: 0.5
     update_s: 0.01       # gust samples, interpolated linearly between
 cables:
+  # `cables: {}` is a free body (verification runs), which needs initial_state.from: given.
   # Memo sec. 1, fig. 2: a front cable through the front fuselage stretched in the horizontal
   # plane between the side walls, a rear cable through the rear fuselage stretched vertically
   # between floor and ceiling. Anchors in the tunnel frame (x upstream, y right, z down, origin at
@@ -51,7 +52,14 @@ cables:
     pretension_N: 300.0
     stiffness_N_m: 2000.0
     damping_N_s_m: 20.0
+environment:
+  # Standard gravity g_n (CGPM 1901; the default when this mapping is left out), along +z_T
+  # (down). The tunnel's local gravity differs from it by well under 0.3 %. Must be >= 0: 0 is
+  # a weightless verification run (config/verification/torque_free.yaml).
+  gravity_mps2: 9.80665
 envelope:
+  # Optional, not set here: enabled (default true). false turns the hard limits and the guard
+  # off, for verification runs only (a tumbling or falling body leaves any tunnel).
   # Assumed: the model must stay well clear of the walls and the cable anchors; the guard
   # re-engages a disengaged SAS at half of any limit, as the rig operator would. With the
   # default rig and airframe no Table 4 response case reaches it: over seeds 1-5 and the

@@ -5,6 +5,13 @@
 # OFF -> ON transient as in fig. 16, and the alpha-sweep 40.4 -> 30 m/s with control ON.
 include: [airframe.yaml, aero.yaml, rig.yaml, actuators.yaml, control.yaml, sensors.yaml, run.yaml]
 
+# Optional, not set here: initial_state (top level, or per case: a case's own replaces it as a
+# whole; README "Initial state and switches"). Default `from: trim`: the SAS-engaged trim at the
+# case's wind, plus an optional `offset: {position_m, velocity_mps, attitude_deg, rates_deg_s}`
+# (each default [0, 0, 0]; position and velocity in the tunnel frame T, attitude phi theta psi,
+# body rates p q r). `from: given` with position_m, velocity_mps, attitude_deg (3-2-1),
+# rates_deg_s and surfaces_deg (de da dr, default [0, 0, 0]) starts there, no trim solved;
+# sas.enabled: false only.
 case_defaults:
   # Assumed: Table 4 does not give the response tests' wind speed; 35 m/s is mid-range of the
   # 30-40.4 m/s the memo flew.

@@ -19,7 +19,8 @@ AeroLoads aero_loads(const AeroParams& aero, const AirframeParams& af, const Air
   const AeroDerivatives& d = aero.d;
   AeroLoads out;
   const double V = air.airspeed;
-  if (!(V > 1e-6)) {  // no flow, no aerodynamic load (the rig at rest)
+  // No flow (the rig at rest) or the aerodynamics switched off (aero.enabled: false): no load.
+  if (!aero.enabled || !(V > 1e-6)) {
     out.F0_B.setZero(); out.M0_B.setZero();
     out.F_per_alphadot_B.setZero(); out.M_per_alphadot_B.setZero();
     return out;

@@ -23,6 +23,7 @@ struct AeroDerivatives {
 struct AeroParams {
   AeroDerivatives d;
   double air_density_kg_m3 = 1.225;  ///< [kg/m^3] tunnel air density
+  bool enabled = true;               ///< config aero.enabled: false, no aerodynamic force or moment at all
 };
 
 /// Air-relative flow state seen by the airframe, all in body axes.

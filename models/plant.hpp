@@ -32,9 +32,10 @@ enum Surface { kElevator = 0, kAileron = 1, kRudder = 2 };
 struct PlantParams {
   AirframeParams airframe;
   AeroParams aero;
-  std::vector<CableParams> cables;          ///< the default rig has "front" and "rear"
+  std::vector<CableParams> cables;          ///< the default rig has "front" and "rear"; none: a free body
   std::array<ActuatorParams, 3> actuators;  ///< elevator, aileron, rudder
-  Eigen::Vector3d gravity_T = Eigen::Vector3d(0, 0, 9.80665);  ///< [m/s^2] +z_T is down
+  /// [m/s^2] +z_T is down; the loader sets it from environment.gravity_mps2 (config/rig.yaml)
+  Eigen::Vector3d gravity_T = Eigen::Vector3d(0, 0, 9.80665);
 };
 
 /// Inputs held constant or ramped linearly between events.

@@ -47,7 +47,8 @@ class ScheduledLaw final : public ComputerLaw {
 controllers::TrimSchedule trim_schedule(const Scenario& sc, const CaseSpec& cs, const TrimResult& tr) {
   controllers::TrimSchedule ref;
   ref.points.push_back({cs.wind_mps, tr.surfaces, tr.euler(1)});
-  if (cs.wind_end_mps != cs.wind_mps) {
+  // A given start has no trim; its law is never engaged (sas.enabled false), one point will do.
+  if (cs.wind_end_mps != cs.wind_mps && cs.initial_state.from == InitialStateParams::From::trim) {
     const int n = std::max(2, static_cast<int>(std::ceil(std::fabs(cs.wind_end_mps - cs.wind_mps))) + 1);
     for (int i = 1; i < n; ++i) {
       const double V = cs.wind_mps + (cs.wind_end_mps - cs.wind_mps) * i / (n - 1);
@@ -58,6 +59,48 @@ controllers::TrimSchedule trim_schedule(const Scenario& sc, const CaseSpec& cs, 
               [](const auto& a, const auto& b) { return a.wind_mps < b.wind_mps; });
   }
   return ref;
+}
+
+/// What the run works about: the trim (from: trim), or the given state itself (from: given, no
+/// trim solved), with what a trim would report filled in from that state.
+TrimResult start_reference(const Scenario& sc, const CaseSpec& cs) {
+  const InitialStateParams& is = cs.initial_state;
+  if (is.from == InitialStateParams::From::trim) return trim(sc, cs.wind_mps);
+  TrimResult r;
+  r.wind_mps = cs.wind_mps;
+  r.x = models::PlantState::Zero();
+  r.x.segment<3>(sx::p) = is.p_T;
+  r.x.segment<3>(sx::v) = is.v_T;
+  r.x.segment<4>(sx::q) = models::quaternion_from_euler(is.euler(0), is.euler(1), is.euler(2));
+  r.x.segment<3>(sx::w) = is.w_B;
+  r.x.segment<3>(sx::d) = is.surfaces;
+  r.euler = is.euler;
+  r.surfaces = is.surfaces;
+  models::PlantInputs u;
+  u.wind_mps = cs.wind_mps;
+  u.surface_cmd = is.surfaces;
+  double xdot[sx::kSize];
+  models::PlantOutputs out;
+  models::plant_derivatives(sc.plant, 0.0, r.x.data(), u, xdot, &out);
+  r.alpha = out.air.alpha;
+  r.beta = out.air.beta;
+  for (const auto& c : out.cables) r.tensions_N.push_back(c.tension_N);
+  return r;
+}
+
+/// The first state: the reference, plus the offsets of a from-trim start when it has any (without
+/// one the trim's own bits, so a run without an offset is the run it always was).
+models::PlantState start_state(const TrimResult& ref, const InitialStateParams& is) {
+  models::PlantState x = ref.x;
+  if (is.from != InitialStateParams::From::trim || !is.has_offset) return x;
+  x.segment<3>(sx::p) += is.p_T;
+  x.segment<3>(sx::v) += is.v_T;
+  x.segment<3>(sx::w) += is.w_B;
+  if ((is.euler.array() != 0.0).any()) {
+    const Eigen::Vector3d e = ref.euler + is.euler;
+    x.segment<4>(sx::q) = models::quaternion_from_euler(e(0), e(1), e(2));
+  }
+  return x;
 }
 
 /// The PWM command quantisers, one per surface over ± its deflection limit (none: exact commands).
@@ -94,8 +137,9 @@ RunModel::RunModel(const Scenario& sc, const CaseSpec& c, const models::SuitePar
       seed(s),
       faulted_(faulted_scenario(sc, c.id)),
       sc_(faulted_ ? &*faulted_ : &sc),
-      trim(sim::trim(*sc_, c.wind_mps)),
-      schedule(make_schedule(sc_->clock, c, sc_->envelope)),
+      trim(start_reference(*sc_, c)),
+      x0(start_state(trim, c.initial_state)),
+      schedule(make_schedule(sc_->clock, c, sc_->envelope, sc_->sas_enabled)),
       control_period(to_ticks_or_throw(sc_->clock, sc_->computer.period_s, "computer.period_s")),
       output_delay(to_ticks_or_throw(sc_->clock, sc_->computer.output_delay_s, "computer.output_delay_s")),
       log_period(to_ticks_or_throw(sc_->clock, 1.0 / sc_->run.log_rate_hz, "1/log_rate_hz")),
@@ -111,7 +155,7 @@ RunModel::RunModel(const Scenario& sc, const CaseSpec& c, const models::SuitePar
 }
 
 RunState::RunState(const RunModel& m)
-    : x(m.trim.x),
+    : x(m.x0),
       law(m.scenario().law->initial_state()),
       // Noise and drift: per run (case seed and variant) and per sensor (the suite derives one per chain).
       sensors(m.imu, m.clock(), derive_seed(m.seed, "sensors/" + m.imu.name)),
@@ -122,6 +166,7 @@ RunState::RunState(const RunModel& m)
       log{m.log_period, 0},
       gust{m.gust_period, 0} {
   inputs.surface_cmd = m.trim.surfaces;
+  sas.engaged = m.schedule.sas_enabled;
   inputs.wind_mps = m.cs.wind_mps;
   sensor_next = sensors.next_event(-1);
 }

@@ -73,7 +73,8 @@ class Turbulence {
 
 class RunModel {
  public:
-  /// Trims at the case's wind (and along an α-sweep's ramp), converts the schedule to ticks.
+  /// Trims at the case's wind (and along an α-sweep's ramp) unless the case starts from a given
+  /// state, converts the schedule to ticks.
   /// Throws what the trim or the tick conversions throw.
   RunModel(const Scenario& sc, const CaseSpec& cs, const models::SuiteParams& imu, std::uint64_t seed);
   RunModel(const RunModel&) = delete;
@@ -91,7 +92,12 @@ class RunModel {
   const Scenario* sc_;
 
  public:
-  const TrimResult trim;           ///< the equilibrium the run starts from, SAS on
+  /// The reference the run works about: with initial_state.from: trim, the SAS-engaged
+  /// equilibrium at the case's wind; with from: given, no trim is solved and this holds the given
+  /// state (its attitude and position are then what the attitude limits, the summary's offsets
+  /// and the disengaged computer's held deflections refer to; the SAS cannot be enabled).
+  const TrimResult trim;
+  const models::PlantState x0;     ///< the state the run starts from: the trim plus the case's offsets, or the given state
   const Schedule schedule;
   const Tick control_period;       ///< [tick] the control computer's sample period
   const Tick output_delay;         ///< [tick] from a sample to its D/A output

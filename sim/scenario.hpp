@@ -36,12 +36,27 @@ struct EnvelopeParams {
   Eigen::Vector3d position_limit_m = Eigen::Vector3d(1, 1, 1);     ///< [m] |x|, |y|, |z| of the CM
   Eigen::Vector3d attitude_limit = Eigen::Vector3d(0.5, 0.5, 0.5);  ///< [rad] |φ|, |θ − θ_trim|, |ψ|
   double guard_fraction = 0.6;                                      ///< [-]
+  bool enabled = true;  ///< config envelope.enabled: false turns the limits and the guard off (verification runs)
 };
 
 struct ComputerParams {
   double period_s = 0.005;        ///< [s] control computer sample period
   double output_delay_s = 0;      ///< [s] computation delay from sample to D/A output
   int command_bits = 0;           ///< PWM command resolution over ±each surface's limit (0: exact)
+};
+
+/// Where a run starts (config `initial_state`, top level or per case; README "Initial state and switches").
+/// from trim: the SAS-engaged trim at the case's wind plus the offsets below (zero: the trim
+/// itself); from given: the state below as it stands, no trim solved (only with sas.enabled false).
+struct InitialStateParams {
+  enum class From { trim, given };
+  From from = From::trim;
+  Eigen::Vector3d p_T = Eigen::Vector3d::Zero();      ///< [m] CM position in T (trim: its offset)
+  Eigen::Vector3d v_T = Eigen::Vector3d::Zero();      ///< [m/s] CM velocity in T (trim: its offset)
+  Eigen::Vector3d euler = Eigen::Vector3d::Zero();    ///< [rad] φ, θ, ψ, 3-2-1 (trim: offsets added to the trim's)
+  Eigen::Vector3d w_B = Eigen::Vector3d::Zero();      ///< [rad/s] body rates p, q, r (trim: its offset)
+  Eigen::Vector3d surfaces = Eigen::Vector3d::Zero(); ///< [rad] δe, δa, δr (given only)
+  bool has_offset = false;                            ///< trim: an `offset:` was given
 };
 
 struct CaseSpec {
@@ -59,6 +74,7 @@ struct CaseSpec {
   std::optional<double> sas_on_s;        ///< [s] control back ON at a fixed time (hold cases)
   double input_start_s = 0.9;     ///< [s] first edge of the test input (fig. 18)
   double reengage_after_s = 1.0;  ///< [s] control ON this long after the input ends
+  InitialStateParams initial_state;  ///< the case's own `initial_state`, else the top level's
 };
 
 struct RunDefaults {
@@ -95,6 +111,9 @@ struct Scenario {
   EnvelopeParams envelope;
   ComputerParams computer;
   std::shared_ptr<const controllers::ControlLaw> law;  ///< config `sas:` (controllers/control_law.hpp)
+  /// config sas.enabled: false keeps the control computer's output at the initial deflections for
+  /// the whole run and ignores the cases' SAS times (the law is never engaged)
+  bool sas_enabled = true;
   IntegratorParams integrator;
   TrimParams trim;
   std::map<std::string, models::SuiteParams> imus;

@@ -17,8 +17,9 @@ Tick to_ticks_or_throw(const TickClock& c, double s, const char* what) {
   return t;
 }
 
-Schedule make_schedule(const TickClock& clk, const CaseSpec& cs, const EnvelopeParams& envelope) {
+Schedule make_schedule(const TickClock& clk, const CaseSpec& cs, const EnvelopeParams& envelope, bool sas_enabled) {
   Schedule s;
+  s.sas_enabled = sas_enabled;
   s.end = to_ticks_or_throw(clk, cs.duration_s, "duration_s");
   s.envelope = envelope;
   s.wind_begin_mps = cs.wind_mps;
@@ -26,12 +27,12 @@ Schedule make_schedule(const TickClock& clk, const CaseSpec& cs, const EnvelopeP
   if (cs.signal) s.signal.emplace(cs.signal, to_ticks_or_throw(clk, cs.input_start_s, "input_start_s"));
   s.surface = cs.surface ? static_cast<int>(*cs.surface) : -1;
   std::vector<Tick>& sw = s.switches;
-  if (cs.sas_off_s) sw.push_back(s.sas_off = to_ticks_or_throw(clk, *cs.sas_off_s, "sas_off_s"));
-  if (cs.sas_on_s) sw.push_back(s.sas_on = to_ticks_or_throw(clk, *cs.sas_on_s, "sas_on_s"));
+  if (cs.sas_off_s && sas_enabled) sw.push_back(s.sas_off = to_ticks_or_throw(clk, *cs.sas_off_s, "sas_off_s"));
+  if (cs.sas_on_s && sas_enabled) sw.push_back(s.sas_on = to_ticks_or_throw(clk, *cs.sas_on_s, "sas_on_s"));
   if (s.signal) {
     for (Tick e : s.signal->edge_ticks()) sw.push_back(e);
     // An input flown with the SAS off: control comes back a set time after the input ends.
-    if (cs.sas_off_s)
+    if (cs.sas_off_s && sas_enabled)
       sw.push_back(s.sas_on = s.signal->end_tick() + to_ticks_or_throw(clk, cs.reengage_after_s, "reengage_after_s"));
   }
   if (cs.ramp_duration_s > 0) {

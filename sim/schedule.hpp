@@ -30,6 +30,8 @@ struct Schedule {
   int surface = -1;             ///< the surface index the input is added to (−1: none)
   std::vector<Tick> switches;   ///< [tick] where an input steps or a mode switches: ascending, unique, ends at `end`
   EnvelopeParams envelope;      ///< the hard limits and the guard's fraction of them
+  /// sas.enabled: false: the SAS never engages (no OFF/ON switches, no guard)
+  bool sas_enabled = true;
 
   /// [m/s] the tunnel speed at tick k: constant, then linear along the ramp.
   double wind_at(Tick k) const;
@@ -46,9 +48,10 @@ struct Schedule {
   }
   /// Some |p_T| [m] or |att| [rad] component is beyond `fraction` × its hard limit. Inline, and
   /// no string: asked at every event, true almost never.
+  /// Never with envelope.enabled false.
   bool beyond(const Eigen::Vector3d& p_T, const Eigen::Vector3d& att, double fraction) const {
-    return (p_T.cwiseAbs().array() > fraction * envelope.position_limit_m.array()).any() ||
-           (att.cwiseAbs().array() > fraction * envelope.attitude_limit.array()).any();
+    return envelope.enabled && ((p_T.cwiseAbs().array() > fraction * envelope.position_limit_m.array()).any() ||
+           (att.cwiseAbs().array() > fraction * envelope.attitude_limit.array()).any());
   }
   /// Which hard limit the CM position p_T [m] or the attitude's deviation from trim att [rad]
   /// is beyond, by how much, at t_s (empty when none: ask `beyond(p_T, att, 1)` first).
@@ -60,8 +63,10 @@ struct Schedule {
 };
 
 /// The schedule of a case on the clock. Throws std::invalid_argument naming a time that is not a
-/// whole number of ticks, or a test input the signal rejects.
-Schedule make_schedule(const TickClock& clock, const CaseSpec& cs, const EnvelopeParams& envelope);
+/// whole number of ticks, or a test input the signal rejects. With sas_enabled false the case's
+/// SAS times are left out: the SAS stays disengaged from the first tick to the last.
+Schedule make_schedule(const TickClock& clock, const CaseSpec& cs, const EnvelopeParams& envelope,
+                       bool sas_enabled = true);
 
 /// Whether the SAS is engaged, and how it came back.
 struct SasEngagement {
@@ -76,6 +81,7 @@ struct SasEngagement {
 /// sensor events a variant adds between samples. Inline: called at every event.
 inline void switch_sas(const Schedule& s, Tick k, double t_s, const Eigen::Vector3d& p_T,
                        const Eigen::Vector3d& att, bool computer_sample, SasEngagement& e) {
+  if (!s.sas_enabled) return;  // engaged is false from the start (RunState)
   if (k == s.sas_off) e.engaged = false;
   if (k == s.sas_on && !e.engaged) { e.engaged = true; e.reengage_s = t_s; }
   if (!e.engaged && computer_sample && k > s.sas_off && s.guard_trips(p_T, att)) {

@@ -253,8 +253,10 @@ double wall_clock_limit_s(const RunDefaults& run, const CaseSpec& cs) {
   return std::max(kMinWallClockLimit_s, kWallClockPerSimSecond * cs.duration_s);
 }
 
-RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuiteParams& imu,
-                   std::uint64_t seed, RowSink* sink, SiRowSink* si_sink) {
+namespace {
+
+RunResult simulate_run(const Scenario& sc, const CaseSpec& cs, const models::SuiteParams& imu,
+                       std::uint64_t seed, RowSink* sink, SiRowSink* si_sink) {
   RunResult res;
   double t = 0;
   // Always finite: the configured limit or the default for this case's length.
@@ -330,6 +332,21 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
                        " s, h=" + std::to_string(e.h_s) + " s)", t);
   } catch (const std::exception& e) {
     return stopped(res, RunStatus::error, e.what(), t);
+  }
+  return res;
+}
+
+}  // namespace
+
+RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuiteParams& imu,
+                   std::uint64_t seed, RowSink* sink, SiRowSink* si_sink) {
+  RunResult res = simulate_run(sc, cs, imu, seed, sink, si_sink);
+  if (!sc.sas_enabled) {
+    // Say so in every run's message: the case's SAS times did not happen.
+    const std::string note = std::string("sas.enabled is false: the SAS never engaged, the surfaces were held at their "
+                                         "initial deflections") + (cs.signal ? " (plus the case's test input)" : "") +
+                             " for the whole run, the case's SAS times ignored";
+    res.message = res.message.empty() ? note : res.message + " (" + note + ")";
   }
   return res;
 }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
 
 #include "sim/sundials.hpp"
 
@@ -64,6 +65,9 @@ std::string take_name(char* s) {
 }  // namespace
 
 TrimResult trim(const Scenario& sc, double wind) {
+  if (sc.plant.cables.empty())
+    throw std::invalid_argument("no trim for a free body (cables: {}): it has no equilibrium; start it from "
+                                "initial_state.from: given");
   const auto& af = sc.plant.airframe;
   const auto& d = sc.plant.aero.d;
   TrimProblem prob{&sc, wind};

@@ -52,6 +52,13 @@ models::AirframeParams load_airframe(Map m) {
 
 models::AeroParams load_aero(Map m) {
   models::AeroParams a;
+  a.enabled = m.boolean("enabled", a.enabled);
+  // Switched off, the aerodynamics need nothing else (`aero: {enabled: false}`); what is given is
+  // still checked.
+  if (!a.enabled && !m.has("derivatives") && !m.has("air_density_kg_m3")) {
+    m.done();
+    return a;
+  }
   a.air_density_kg_m3 = m.num("air_density_kg_m3", Bounds::open(0.0, 10.0));
   Map d = m.map("derivatives");
   auto& x = a.d;
@@ -157,6 +164,53 @@ class MapReader final : public controllers::ParamReader {
   Map* fallback_;
 };
 
+/// `initial_state` (README "Initial state and switches"): from trim plus an optional offset, or a given state.
+/// Needs the SAS's switch and the actuators' limits read first.
+InitialStateParams load_initial_state(Map m, const Scenario& sc) {
+  InitialStateParams p;
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  if (m.choice("from", "trim", {"trim", "given"}) == "given") {
+    // Asked first, so that the reason comes before any missing given value.
+    if (sc.sas_enabled)
+      m.fail("from", "from: trim while sas.enabled is true (a given state has no trim for the SAS to work about; "
+             "set sas.enabled: false)", "given");
+    p.from = InitialStateParams::From::given;
+    p.p_T = m.vec3("position_m");
+    p.v_T = m.vec3("velocity_mps");
+    p.euler = m.vec3("attitude_deg") * units::kRadPerDeg;
+    p.w_B = m.vec3("rates_deg_s") * units::kRadPerDeg;
+    p.surfaces = m.vec3("surfaces_deg", zero) * units::kRadPerDeg;
+    for (int i = 0; i < 3; ++i) {
+      const double lim = sc.plant.actuators[i].limit;
+      if (std::fabs(p.surfaces(i)) > lim)
+        m.fail("surfaces_deg", "deflections within the actuators' limits (|d| <= " + show(lim * units::kDegPerRad) +
+               " deg for " + (i == 0 ? "the elevator" : i == 1 ? "the aileron" : "the rudder") + ")",
+               show(p.surfaces(i) * units::kDegPerRad) + " deg");
+    }
+  } else if (m.has("offset")) {
+    Map o = m.map("offset");
+    p.has_offset = true;
+    p.p_T = o.vec3("position_m", zero);
+    p.v_T = o.vec3("velocity_mps", zero);
+    p.euler = o.vec3("attitude_deg", zero) * units::kRadPerDeg;
+    p.w_B = o.vec3("rates_deg_s", zero) * units::kRadPerDeg;
+    o.done();
+  }
+  m.done();
+  return p;
+}
+
+/// `environment` (optional): gravity along +z_T, default standard gravity.
+void load_environment(Map& r, models::PlantParams& plant) {
+  double g = units::kStandardGravity;
+  if (r.has("environment")) {
+    Map e = r.map("environment");
+    g = e.num("gravity_mps2", g, Bounds::nonnegative());
+    e.done();
+  }
+  plant.gravity_T = Eigen::Vector3d(0, 0, g);
+}
+
 /// Case keys: the case's own value, else case_defaults', else the built-in default.
 struct CaseReader {
   Map c;
@@ -253,7 +307,7 @@ const std::vector<std::string>& case_keys() {
       }
     }
     for (const char* key : {"input_start_s", "reengage_after_s", "sas_off_s", "sas_on_s", "wind_end_mps",
-                            "ramp_start_s", "ramp_duration_s"})
+                            "ramp_start_s", "ramp_duration_s", "initial_state"})
       k.emplace_back(key);
     return k;
   }();
@@ -269,7 +323,8 @@ void check_name(Map& m, const std::string& key, const std::string& name, bool is
   m.fail(key, safe_name_rule(), found);
 }
 
-CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::string>& ids) {
+CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, const InitialStateParams& initial,
+                   std::set<std::string>& ids) {
   CaseSpec s;
   CaseReader r{c, defaults};
   s.id = c.str("id");
@@ -298,6 +353,8 @@ CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::strin
   load_sas_times(r, s, response, clk);
   if (s.input == "alpha_sweep") load_ramp(c, s, clk);
   else s.wind_end_mps = s.wind_mps;
+  // The case's own initial_state replaces the top level's as a whole.
+  s.initial_state = c.has("initial_state") ? load_initial_state(c.map("initial_state"), sc) : initial;
   c.done(case_keys());
   return s;
 }
@@ -309,7 +366,8 @@ void load_clock(Map m, TickClock& clk) {
 
 void load_cables(Map m, models::PlantParams& plant) {
   const auto names = m.keys();
-  if (names.empty() || names.size() > 8) m.fail_here("expected 1 to 8 cables, found " + std::to_string(names.size()));
+  // None is a free body (`cables: {}`), which needs initial_state.from: given (checked with the cases).
+  if (names.size() > 8) m.fail_here("expected 0 to 8 cables, found " + std::to_string(names.size()));
   for (const auto& n : names) {
     check_name(m, n, n, true);  // it names the run files' tension columns (T_<name>_N)
     plant.cables.push_back(load_cable(m.map(n), n, plant.airframe));
@@ -340,6 +398,12 @@ TunnelParams load_tunnel(Map t, const TickClock& clk) {
 
 EnvelopeParams load_envelope(Map e, const TunnelParams& tunnel) {
   EnvelopeParams p;
+  p.enabled = e.boolean("enabled", p.enabled);
+  // Switched off, the envelope needs no limits (`envelope: {enabled: false}`).
+  if (!p.enabled && e.keys().size() == 1) {
+    e.done();
+    return p;
+  }
   p.position_limit_m = e.vec3("position_limit_m", Bounds::positive());
   p.attitude_limit = e.vec3("attitude_limit_deg", Bounds::open_closed(0.0, 180.0)) * units::kRadPerDeg;
   p.guard_fraction = e.num("guard_fraction", Bounds::open_closed(0.0, 1.0));
@@ -367,7 +431,8 @@ ComputerParams load_computer(Map c, const TickClock& clk) {
 
 /// The control law: `type:` (default: the first of controllers::law_types(), sas) picks the
 /// law, whose own reader takes the other keys.
-std::shared_ptr<const controllers::ControlLaw> load_law(Map s, const TickClock& clk) {
+std::shared_ptr<const controllers::ControlLaw> load_law(Map s, const TickClock& clk, bool& enabled) {
+  enabled = s.boolean("enabled", true);
   const auto& types = controllers::law_types();
   std::string type = types.front().name;
   // Asked for only when present, so that without it the keys an unknown-key error lists are the
@@ -464,9 +529,18 @@ SweepDefaults load_sweep(Map s, const Scenario& sc) {
 void load_cases(Map& r, Scenario& sc) {
   std::optional<Map> defaults;
   if (r.has("case_defaults")) defaults = r.map("case_defaults");
+  const InitialStateParams initial =
+      r.has("initial_state") ? load_initial_state(r.map("initial_state"), sc) : InitialStateParams{};
   std::set<std::string> ids;
-  for (Map c : r.map_list("cases")) sc.cases.push_back(load_case(c, defaults ? &*defaults : nullptr, sc, ids));
+  for (Map c : r.map_list("cases"))
+    sc.cases.push_back(load_case(c, defaults ? &*defaults : nullptr, sc, initial, ids));
   if (sc.cases.empty()) r.fail("cases", "at least one case", "an empty list");
+  // A free body has no equilibrium to trim to: every case must start from a given state.
+  if (sc.plant.cables.empty())
+    for (const CaseSpec& c : sc.cases)
+      if (c.initial_state.from == InitialStateParams::From::trim)
+        r.fail("cables", "cables, or initial_state.from: given for a free body (no cables: no trim to start from)",
+               "no cables and initial_state.from: trim (case " + io::quote(c.id) + ")");
   if (defaults) {
     // Keys only the response tests use may go unread when every case overrides them.
     std::vector<std::string> keys = {"wind_mps", "duration_s", "sas_off_s", "input_start_s", "reengage_after_s"};
@@ -505,7 +579,8 @@ std::vector<FaultParams> load_faults(Map& r, const std::vector<CaseSpec>& cases)
 // out (yaml_reader.hpp load). Keep in step with the readers below and in sensors_load.cpp.
 const std::vector<std::string>& optional_mappings() {
   static const std::vector<std::string> p = {
-      "case_defaults", "case_defaults.mseq", "cases[*].mseq", "sweep",
+      "case_defaults", "case_defaults.mseq", "cases[*].mseq", "sweep", "environment",
+      "initial_state", "initial_state.offset", "cases[*].initial_state", "cases[*].initial_state.offset",
       "imus.*.gyro.clock", "imus.*.accel.clock", "imus.*.vertical_gyro.clock", "imus.*.position.clock",
       "imus.*.heading.clock",
       "imus.*.*.stages[*].gauss_markov", "imus.*.*.stages[*].dac", "imus.*.*.stages[*].filter",
@@ -524,11 +599,12 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   sc.plant.airframe = load_airframe(r.map("airframe"));
   sc.plant.aero = load_aero(r.map("aero"));
   load_cables(r.map("cables"), sc.plant);
+  load_environment(r, sc.plant);
   load_actuators(r.map("actuators"), sc.plant);
   sc.tunnel = load_tunnel(r.map("tunnel"), sc.clock);
   sc.envelope = load_envelope(r.map("envelope"), sc.tunnel);
   sc.computer = load_computer(r.map("computer"), sc.clock);
-  sc.law = load_law(r.map("sas"), sc.clock);
+  sc.law = load_law(r.map("sas"), sc.clock, sc.sas_enabled);
   sc.integrator = load_integrator(r.map("integrator"), sc.clock);
   sc.trim = load_trim(r.map("trim"));
   // Shared chain definitions the variants reuse by YAML alias; read through the variants.

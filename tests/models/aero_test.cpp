@@ -197,5 +197,25 @@ TEST(AeroLoads, ZeroAirspeedGivesZeroLoads) {
   EXPECT_EQ(L.M_per_alphadot_B.norm(), 0.0) << "M per alpha-dot";
 }
 
+TEST(AeroLoads, SwitchedOffGivesNoLoadAtAll) {
+  // aero.enabled: false: every coefficient nonzero, a fast oblique flow, rates and deflections,
+  // and still not a newton nor a newton metre, the α̇ parts included.
+  AeroDerivatives d;
+  d.CL0 = 0.1; d.CL_alpha = 4; d.CL_q = 3; d.CL_alphadot = 1; d.CL_de = 0.5;
+  d.CD0 = 0.05; d.CD_alpha = 0.1; d.CD_alpha2 = 1; d.Cm0 = 0.02; d.Cm_alpha = -1; d.Cm_q = -8;
+  d.Cm_alphadot = -2; d.Cm_de = -1; d.CY_beta = -0.5; d.Cl_beta = -0.1; d.Cn_beta = 0.1;
+  d.Cl_p = -0.4; d.Cn_r = -0.2; d.Cl_da = 0.2; d.Cn_dr = -0.1;
+  AeroParams p = only(d);
+  p.enabled = false;
+  const AirData air = air_data(Eigen::Vector3d(35, 2, 3));
+  const AeroLoads L = aero_loads(p, test_airframe(), air, Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(0.1, 0.1, 0.1));
+  EXPECT_EQ(L.F0_B, Eigen::Vector3d::Zero());
+  EXPECT_EQ(L.M0_B, Eigen::Vector3d::Zero());
+  EXPECT_EQ(L.F_per_alphadot_B, Eigen::Vector3d::Zero());
+  EXPECT_EQ(L.M_per_alphadot_B, Eigen::Vector3d::Zero());
+  p.enabled = true;  // the same with it on is not zero: the test can fail
+  EXPECT_GT(aero_loads(p, test_airframe(), air, Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(0.1, 0.1, 0.1)).F0_B.norm(), 1.0);
+}
+
 }  // namespace
 }  // namespace wtsim::models

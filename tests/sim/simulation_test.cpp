@@ -9,6 +9,7 @@
 #include <map>
 
 #include "sim/config/load.hpp"
+#include "sim/trim.hpp"
 
 namespace wtsim::sim {
 namespace {
@@ -127,6 +128,63 @@ TEST(Simulation, NonFiniteBecomesAStatusNotACrash) {
   sc.plant.airframe.inertia_B(1, 1) = std::numeric_limits<double>::quiet_NaN();
   const RunResult r = simulate(sc, find_case(sc, "19-01"), sc.imus.at("ideal"), 1, nullptr);
   EXPECT_NE(r.status, RunStatus::ok);
+}
+
+TEST(Simulation, FromTrimWithAnOffsetStartsThereAndWithoutOneAtTheTrim) {
+  // initial_state.offset adds to the trim: z 1 cm lower (z down), pitch rate 3 deg/s more.
+  Scenario sc = load_scenario(kDefault, {"initial_state.offset.position_m=[0,0,0.01]",
+                                         "initial_state.offset.rates_deg_s=[0,3,0]"});
+  const Scenario plain = load_scenario(kDefault);
+  CaseSpec c = find_case(sc, "21-2");
+  c.duration_s = 1;
+  Rows a, b;
+  ASSERT_EQ(simulate(sc, c, sc.imus.at("ideal"), 1, &a).status, RunStatus::ok);
+  CaseSpec cp = find_case(plain, "21-2");
+  cp.duration_s = 1;
+  ASSERT_EQ(simulate(plain, cp, plain.imus.at("ideal"), 1, &b).status, RunStatus::ok);
+  const auto& ra = a.rows.front();
+  const auto& rb = b.rows.front();
+  EXPECT_NEAR(ra[a.idx("z_m")] - rb[b.idx("z_m")], 0.01, 1e-12);
+  EXPECT_NEAR(ra[a.idx("x_m")] - rb[b.idx("x_m")], 0.0, 1e-12);
+  EXPECT_NEAR(ra[a.idx("q_deg_s")] - rb[b.idx("q_deg_s")], 3.0, 1e-12);
+  EXPECT_NEAR(ra[a.idx("theta_deg")], rb[b.idx("theta_deg")], 1e-12) << "no attitude offset given";
+  // Without an offset the first row is the trim itself: at rest.
+  EXPECT_EQ(rb[b.idx("q_deg_s")], 0.0);
+}
+
+TEST(Simulation, SasDisabledHoldsTheTrimDeflectionsAndIgnoresTheCasesTimes) {
+  // 21-2 switches the SAS OFF at 1 s and ON at 12 s; with sas.enabled false it is never ON, and
+  // the surfaces stay at the trim's deflections to the 10-bit PWM's half step (20 deg / 512 / 2).
+  Scenario sc = load_scenario(kDefault, {"sas.enabled=false"});
+  CaseSpec c = find_case(sc, "21-2");
+  c.duration_s = 14;
+  const TrimResult tr = trim(sc, c.wind_mps);
+  Rows h;
+  const RunResult r = simulate(sc, c, sc.imus.at("ideal"), 1, &h);
+  EXPECT_TRUE(r.status == RunStatus::ok || r.status == RunStatus::envelope) << r.message;
+  EXPECT_NE(r.message.find("sas.enabled is false"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("SAS times ignored"), std::string::npos) << r.message;
+  EXPECT_FALSE(r.summary.guard_reengaged);
+  const double half_lsb_deg = 20.0 / 512 / 2 + 1e-9;
+  for (const auto& row : h.rows) {
+    EXPECT_EQ(row[h.idx("sas_on")], 0.0);
+    for (int i = 0; i < 3; ++i)
+      EXPECT_LE(std::fabs(row[h.idx(i == 0 ? "de_deg" : i == 1 ? "da_deg" : "dr_deg")] - tr.surfaces(i) * 180 / M_PI),
+                half_lsb_deg);
+  }
+}
+
+TEST(Simulation, EnvelopeDisabledLetsARunGoOnBeyondItsLimits) {
+  // 1.3 m below the centre is past the 1.2 m z limit: the run ends at once with the envelope on,
+  // and goes on to its end with it off.
+  for (const bool enabled : {true, false}) {
+    Scenario sc = load_scenario(kDefault, {"initial_state.offset.position_m=[0,0,1.3]",
+                                           std::string("envelope.enabled=") + (enabled ? "true" : "false")});
+    CaseSpec c = find_case(sc, "21-2");
+    c.duration_s = 0.5;
+    const RunResult r = simulate(sc, c, sc.imus.at("ideal"), 1, nullptr);
+    EXPECT_EQ(r.status, enabled ? RunStatus::envelope : RunStatus::ok) << r.message;
+  }
 }
 
 }  // namespace

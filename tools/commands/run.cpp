@@ -81,6 +81,9 @@ int run(const Options& o) {
     return fail("run", e, kExitUsage);
   }
   const auto br = sim::run_batch(*sc, bo);
+  if (!sc->sas_enabled)
+    std::cerr << "wtsim run: sas.enabled is false: the SAS never engages; the surfaces stay at their initial "
+                 "deflections and the cases' SAS times are ignored (each run's message says so)\n";
   std::cerr << "wtsim run: " << br.summary_line << "\n";
   for (const auto& r : br.runs)
     if (r.result.status != sim::RunStatus::ok)

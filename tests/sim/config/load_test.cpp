@@ -152,5 +152,77 @@ TEST(ControlLaw, TypeDefaultsToTheSas) {
   EXPECT_EQ(ga.integrates, gb.integrates);
 }
 
+TEST(InitialState, DefaultIsTheTrimWithEverySwitchOn) {
+  const Scenario sc = load_scenario(kDefault);
+  for (const auto& c : sc.cases) {
+    EXPECT_EQ(c.initial_state.from, InitialStateParams::From::trim) << c.id;
+    EXPECT_FALSE(c.initial_state.has_offset) << c.id;
+  }
+  EXPECT_TRUE(sc.plant.aero.enabled);
+  EXPECT_TRUE(sc.envelope.enabled);
+  EXPECT_TRUE(sc.sas_enabled);
+  EXPECT_EQ(sc.plant.gravity_T, Eigen::Vector3d(0, 0, 9.80665));  // standard gravity, +z_T down
+  EXPECT_EQ(sc.plant.cables.size(), 2u);
+}
+
+TEST(InitialState, SetReachesKeysInsideMappingsTheFilesLeaveOut) {
+  // The default config has neither initial_state nor its offset: --set creates them.
+  const Scenario sc = load_scenario(kDefault, {"initial_state.offset.position_m=[0,0,0.01]",
+                                               "initial_state.offset.rates_deg_s=[0,2,0]"});
+  for (const auto& c : sc.cases) {
+    EXPECT_TRUE(c.initial_state.has_offset) << c.id;
+    EXPECT_EQ(c.initial_state.p_T, Eigen::Vector3d(0, 0, 0.01)) << c.id;
+    EXPECT_NEAR(c.initial_state.w_B.y(), 2 * M_PI / 180, 1e-15) << c.id;
+    EXPECT_EQ(c.initial_state.v_T, Eigen::Vector3d::Zero()) << "an offset's keys default to zero";
+  }
+}
+
+TEST(InitialState, TheCasesOwnWins) {
+  const Scenario sc = load_scenario(kDefault, {"sas.enabled=false", "initial_state.offset.position_m=[0,0,0.01]",
+                                               "cases[3].initial_state.from=given",
+                                               "cases[3].initial_state.position_m=[0,0.1,0]",
+                                               "cases[3].initial_state.velocity_mps=[1,0,0]",
+                                               "cases[3].initial_state.attitude_deg=[0,5,0]",
+                                               "cases[3].initial_state.rates_deg_s=[0,0,0]",
+                                               "cases[3].initial_state.surfaces_deg=[-2,0,1]"});
+  EXPECT_FALSE(sc.sas_enabled);
+  const InitialStateParams& own = sc.cases[3].initial_state;
+  EXPECT_EQ(own.from, InitialStateParams::From::given);
+  EXPECT_EQ(own.p_T, Eigen::Vector3d(0, 0.1, 0));
+  EXPECT_EQ(own.v_T, Eigen::Vector3d(1, 0, 0));
+  EXPECT_NEAR(own.euler.y(), 5 * M_PI / 180, 1e-15);
+  EXPECT_NEAR(own.surfaces.x(), -2 * M_PI / 180, 1e-15);
+  EXPECT_NEAR(own.surfaces.z(), 1 * M_PI / 180, 1e-15);
+  EXPECT_EQ(sc.cases[2].initial_state.from, InitialStateParams::From::trim);
+  EXPECT_EQ(sc.cases[2].initial_state.p_T, Eigen::Vector3d(0, 0, 0.01));
+}
+
+TEST(InitialState, EveryVerificationSetIsAcceptedOnTheDefaultConfig) {
+  // The free body of README "Verification", made from the default config by --set alone.
+  const Scenario sc = load_scenario(kDefault, {"cables={}", "aero.enabled=false", "envelope.enabled=false",
+                                               "sas.enabled=false", "tunnel.turbulence.intensity_pct=0",
+                                               "initial_state.from=given", "initial_state.position_m=[0,0,0]",
+                                               "initial_state.velocity_mps=[0,0,0]",
+                                               "initial_state.attitude_deg=[0,0,0]",
+                                               "initial_state.rates_deg_s=[20,5,10]", "environment.gravity_mps2=0"});
+  EXPECT_TRUE(sc.plant.cables.empty());
+  EXPECT_FALSE(sc.plant.aero.enabled);
+  EXPECT_FALSE(sc.envelope.enabled);
+  EXPECT_EQ(sc.plant.gravity_T, Eigen::Vector3d::Zero());
+  EXPECT_NEAR(sc.cases[0].initial_state.w_B.x(), 20 * M_PI / 180, 1e-15);
+}
+
+TEST(InitialState, GivenSurfacesBeyondTheirLimitAreRefused) {
+  try {
+    load_scenario(kDefault, {"sas.enabled=false", "initial_state.from=given", "initial_state.position_m=[0,0,0]",
+                             "initial_state.velocity_mps=[0,0,0]", "initial_state.attitude_deg=[0,0,0]",
+                             "initial_state.rates_deg_s=[0,0,0]", "initial_state.surfaces_deg=[0,0,25]"});
+    FAIL() << "accepted a rudder at 25 deg (limit 20)";
+  } catch (const yamlcfg::ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("initial_state.surfaces_deg: expected deflections within the actuators' limits"));
+    EXPECT_THAT(e.what(), HasSubstr("found 25 deg"));
+  }
+}
+
 }  // namespace
 }  // namespace wtsim::sim
