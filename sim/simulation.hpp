@@ -30,7 +30,7 @@ struct RunSummary {
 
 struct RunResult {
   RunStatus status = RunStatus::ok;
-  std::string message;   ///< empty when ok
+  std::string message;   ///< empty when ok, but for the note every run with sas.enabled false carries
   double sim_s = 0;      ///< [s] simulated time reached
   RunSummary summary;
   long rhs_evals = 0;

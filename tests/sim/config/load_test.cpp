@@ -98,8 +98,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"missing_parent", {"no_such_section.x=1"}, {"no_such_section"}},
         BadCase{"unknown_imu_in_run", {"run.imus=[ideal,nope]"}, {"run.imus", "nope"}},
         BadCase{"unknown_law", {"sas.type=pid"}, {"sas.type", "expected one of: sas", "pid"}},
-        // Without a type the unknown-key hint lists only the law's own keys, as before laws had types.
-        BadCase{"unknown_law_key", {"sas.pitchh=1"}, {"sas.pitchh", "unknown key (expected one of: pitch, roll, yaw, lift, lateral)"}},
+        // Without a type the unknown-key hint lists the switch `enabled` and the law's own keys, as before laws had types.
+        BadCase{"unknown_law_key", {"sas.pitchh=1"}, {"sas.pitchh", "unknown key (expected one of: enabled, pitch, roll, yaw, lift, lateral)"}},
         // Names that become parts of file names (sim/config/names.hpp).
         BadCase{"case_id_slash", {"cases[3].id=19/03"}, {"cases[3].id", "expected a name of 1 to 64 characters", "\"19/03\" (a '/')"}},
         BadCase{"case_id_dotdot", {"cases[3].id=.."}, {"cases[3].id", "\"..\" (a leading '.')"}},
@@ -110,7 +110,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"unknown_case_key", {"cases[21].wind_mph=3"},
                 {"cases[21].wind_mph", "unknown key (expected one of: id, table4, input, surface, wind_mps, duration_s, "
                  "amplitude_deg, pulse_width_s, mseq, input_start_s, reengage_after_s, sas_off_s, sas_on_s, "
-                 "wind_end_mps, ramp_start_s, ramp_duration_s)"}},
+                 "wind_end_mps, ramp_start_s, ramp_duration_s, initial_state)"}},
         BadCase{"unknown_case_defaults_key", {"case_defaults.wind_mph=3"},
                 {"case_defaults.wind_mph", "unknown key (expected one of: wind_mps, duration_s, sas_off_s, input_start_s, "
                  "reengage_after_s, mseq)"}},
