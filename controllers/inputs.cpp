@@ -15,6 +15,7 @@ namespace wtsim::controllers {
 std::shared_ptr<const InputSignal> read_doublet(ParamReader&);
 std::shared_ptr<const InputSignal> read_s3211(ParamReader&);
 std::shared_ptr<const InputSignal> read_mseq(ParamReader&);
+std::shared_ptr<const InputSignal> read_recorded(ParamReader&);
 
 const std::vector<InputType>& input_types() {
   // One line per signal.
@@ -22,6 +23,7 @@ const std::vector<InputType>& input_types() {
       {"doublet", read_doublet, nullptr},
       {"3211", read_s3211, nullptr},
       {"mseq", read_mseq, "mseq"},
+      {"file", read_recorded, nullptr, true},
   };
   return types;
 }
@@ -31,6 +33,16 @@ ScheduledInput::ScheduledInput(std::shared_ptr<const InputSignal> s, Tick start)
   if (start < 0) throw std::invalid_argument("input start_tick must be >= 0 (got " + std::to_string(start) + ")");
   if (s_->end() > std::numeric_limits<Tick>::max() - start)
     throw std::invalid_argument("input does not fit the tick range: start_tick + its length overflows");
+  if (s_->on_run_clock()) {
+    // On the run's clock: flown from `start` (the value there may be a row's) to the signal's end.
+    if (s_->end() <= start)
+      throw std::invalid_argument("the recorded command ends (t = " + std::to_string(s_->end()) +
+                                  " ticks) at or before the input starts (" + std::to_string(start) + " ticks)");
+    edges_.push_back(start);
+    for (Tick b : s_->breakpoints())
+      if (b > start) edges_.push_back(b);
+    return;
+  }
   edges_.reserve(s_->breakpoints().size());
   for (Tick b : s_->breakpoints()) edges_.push_back(start + b);
 }

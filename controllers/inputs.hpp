@@ -12,12 +12,16 @@
 //   3211    : +A for 3w, −A for 2w, +A for w, −A for w    (7 w in all)         inputs/s3211.cpp
 //   mseq    : one period of an n-bit LFSR m-sequence, each bit one w; bit 1 → +A, bit 0 → −A
 //             ((2^n − 1) w in all)                                             inputs/mseq.cpp
+//   file    : a recorded command read from a CSV file (t_s on the run's clock, de/da/dr_deg
+//             increments), held or linearly interpolated between rows         inputs/recorded.cpp
 // A negative amplitude flips the whole signal (Table 4: "−4.0" starts with the negative pulse).
 // The register length n is not given by the seed (SEED-DIGEST sec. 6, *assumed*); the default of
 // 5 bits gives 31 bits per period.
 //
 // Config (a case's keys): amplitude_deg, pulse_width_s; mseq also mseq: {register_bits,
 // initial_state} (from the case or case_defaults).
+#include <Eigen/Dense>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -40,6 +44,19 @@ class InputSignal {
   virtual double amplitude_rad() const = 0;
   virtual double pulse_width_s() const = 0;
   Tick end() const { return breakpoints().back(); }
+  /// [rad] δe, δa, δr increments at tick t of the signal's own time: value(t) on `surface` for a
+  /// signal of one surface (the pulse trains); a recorded command may drive several.
+  virtual Eigen::Vector3d increments(Tick t, int surface) const {
+    Eigen::Vector3d d = Eigen::Vector3d::Zero();
+    if (surface >= 0 && surface < 3) d(surface) = value(t);
+    return d;
+  }
+  /// The surface whose increment value() gives, when the signal names it itself (a recorded
+  /// command); −1 when the case's `surface:` says.
+  virtual int own_surface() const { return -1; }
+  /// The signal's time is the run's (a recorded command's rows carry the record's time): it is not
+  /// shifted to start at the case's input_start_s, only cut off before it.
+  virtual bool on_run_clock() const { return false; }
 };
 
 /// An entry of the config's `input:` list: the signal's name, its reader (which reads the case's
@@ -49,6 +66,9 @@ struct InputType {
   const char* name;
   std::shared_ptr<const InputSignal> (*read)(ParamReader& case_keys);
   const char* section;
+  /// The signal names its surfaces itself (a recorded command): the case may not give `surface`,
+  /// `amplitude_deg` or `pulse_width_s`.
+  bool own_surfaces = false;
 };
 
 /// Every signal type, in the order the config's error messages list them.
@@ -59,14 +79,19 @@ class ScheduledInput {
  public:
   /// Throws std::invalid_argument for a negative start or an end beyond the tick range.
   ScheduledInput(std::shared_ptr<const InputSignal> s, Tick start_tick);
-  /// [rad] at run tick k. O(log breakpoints) for the pulse trains.
-  double value(Tick k) const { return k < start_ ? 0.0 : s_->value(k - start_); }
+  /// [rad] at run tick k. O(log breakpoints).
+  double value(Tick k) const { return k < start_ ? 0.0 : s_->value(own_time(k)); }
+  /// [rad] δe, δa, δr increments at run tick k, `surface` the case's (see InputSignal::increments).
+  Eigen::Vector3d increments(Tick k, int surface) const {
+    return k < start_ ? Eigen::Vector3d::Zero() : s_->increments(own_time(k), surface);
+  }
   /// [tick] the breakpoints on the run's clock.
   const std::vector<Tick>& edge_ticks() const { return edges_; }
   /// [tick] when the signal returns to 0.
   Tick end_tick() const { return edges_.back(); }
 
  private:
+  Tick own_time(Tick k) const { return s_->on_run_clock() ? k : k - start_; }
   std::shared_ptr<const InputSignal> s_;
   Tick start_;
   std::vector<Tick> edges_;
@@ -146,5 +171,34 @@ std::vector<std::uint8_t> mseq_bits(const MseqParams&);
 
 /// One period as runs of equal bits (equal bits merge: no edge inside a run).
 std::vector<PulseRun> mseq_runs(const MseqParams&);
+
+// --- the recorded command (inputs/recorded.cpp) ------------------------------------------------
+
+/// A recorded surface command: rows (t_k, δ_k) on the run's clock, each a whole number of ticks.
+/// hold: the value of the last row at or before t; linear: interpolated between the rows around t.
+/// 0 before the first row and from the last row's time on (where control comes back after
+/// reengage_after_s, as after any other input).
+class RecordedCommand final : public InputSignal {
+ public:
+  enum class Interpolation { hold, linear };
+  /// `ticks` strictly ascending, at least two; `increments_rad` [rad] δe, δa, δr at each tick;
+  /// `driven`: which of them the file gave (at least one). Throws std::invalid_argument otherwise
+  /// (the file's reader has said where already).
+  RecordedCommand(std::vector<Tick> ticks, std::vector<Eigen::Vector3d> increments_rad,
+                  std::array<bool, 3> driven, Interpolation how);
+  double value(Tick t) const override { return increments(t, own_)(own_); }
+  Eigen::Vector3d increments(Tick t, int surface) const override;
+  const std::vector<Tick>& breakpoints() const override { return ticks_; }
+  double amplitude_rad() const override;
+  double pulse_width_s() const override { return 0.0; }
+  int own_surface() const override { return own_; }
+  bool on_run_clock() const override { return true; }
+
+ private:
+  std::vector<Tick> ticks_;
+  std::vector<Eigen::Vector3d> d_;
+  int own_;  // the first surface the file drives, in δe, δa, δr order
+  Interpolation how_;
+};
 
 }  // namespace wtsim::controllers

@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "models/common/ticks.hpp"
 
@@ -35,6 +36,21 @@ struct Duration {
   Tick ticks = 0;  ///< [tick]
 };
 
+/// A table of numbers from a CSV file (a recorded command): the loader reads it with the
+/// program's one CSV reader and checks its syntax; what the numbers may be is the caller's to say.
+struct NumericTable {
+  std::string file;                  ///< the path as opened, for messages
+  std::vector<std::string> names;    ///< the header line's fields, blanks trimmed
+  std::vector<int> name_columns;     ///< [1-based] where each name starts on the header line
+  long header_line = 1;
+  struct Row {
+    long line = 0;                   ///< [1-based]
+    std::vector<double> values;      ///< one per name; nan and inf are passed on
+    std::vector<int> columns;        ///< [1-based] where each field starts
+  };
+  std::vector<Row> rows;             ///< the data rows in file order, blank lines left out
+};
+
 class ParamReader {
  public:
   virtual ~ParamReader() = default;
@@ -45,6 +61,21 @@ class ParamReader {
   /// A duration in seconds that is a whole number of clock ticks and at least min_ticks long
   /// (min_ticks >= 1: also > 0; min_ticks = 0: >= 0).
   virtual Duration duration(const std::string& key, Tick min_ticks) = 0;
+  /// A string out of `allowed` (no default: the key must be there).
+  virtual std::string choice(const std::string& key, const std::vector<std::string>& allowed) = 0;
+  /// The CSV file the string `key` names: a path relative to the directory of the config file that
+  /// holds the key (of the working directory for a --set), or absolute. Refused with the loader's
+  /// error: a missing or unreadable file, not a regular file, more than max_bytes, a control
+  /// byte, an empty field in the header, a data row whose field count differs from the header's
+  /// or whose field is not a decimal number (nan and inf pass).
+  virtual NumericTable csv_table(const std::string& key, std::size_t max_bytes) = 0;
+  /// The run's tick clock (for a signal that places its own times on it).
+  virtual const TickClock& clock() const = 0;
+  /// [rad] the deflection limit of surface i (0 δe, 1 δa, 2 δr) of the loaded actuators.
+  virtual double surface_limit_rad(int surface) const = 0;
+  /// Throws the loader's error at a place in a file a csv_table() read:
+  /// "<file>:<line>:<column>: <what>".
+  [[noreturn]] virtual void fail_at(const std::string& file, long line, long column, const std::string& what) = 0;
   /// A nested mapping; call its done() after its last key.
   virtual std::unique_ptr<ParamReader> map(const std::string& key) = 0;
   /// Throws the loader's "<place>: <path.key>: expected <expected>, found <found>".

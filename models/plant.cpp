@@ -85,7 +85,10 @@ void plant_derivatives(const PlantParams& P, double t, const double* x, const Pl
     out->alpha_dot = alpha_dot;
     out->F_aero_B = F_aero_B;
     out->M_aero_B = M_aero_B;
-    out->specific_force_B = (F_aero_B + R.transpose() * F_cable_T) / m;
+    out->F_cable_B = R.transpose() * F_cable_T;
+    out->M_cable_B = M_cable_B;
+    out->gust_T = u.gust_T + u.gust_rate_T * (t - u.t0);  // the gust this evaluation's air data saw
+    out->specific_force_B = (F_aero_B + out->F_cable_B) / m;
     out->w_dot_B = w_dot_B;
     out->cables.assign(loads, loads + nc);
     out->CL = aero.CL; out->CD = aero.CD; out->Cm = aero.Cm;

@@ -60,7 +60,9 @@ struct PlantOutputs {
   Eigen::Matrix3d R_TB;
   AirData air;
   double alpha_dot = 0;              ///< [rad/s]
-  Eigen::Vector3d F_aero_B, M_aero_B;
+  Eigen::Vector3d F_aero_B, M_aero_B;   ///< [N], [N m] aerodynamic force in body axes, moment about the CM
+  Eigen::Vector3d F_cable_B, M_cable_B; ///< [N], [N m] the cables' resultant in body axes, moment about the CM
+  Eigen::Vector3d gust_T;               ///< [m/s] the turbulence velocity at t in T (the air moves at −V x_T + gust_T)
   Eigen::Vector3d specific_force_B;  ///< [m/s^2] non-gravitational acceleration of the CM, body axes
   Eigen::Vector3d w_dot_B;           ///< [rad/s^2]
   std::vector<CableLoad> cables;

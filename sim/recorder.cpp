@@ -58,6 +58,26 @@ constexpr std::array<ColumnDef, kColCount> kTable{{
          if (c.slack) return 1.0;
        return 0.0;
      }},
+    // For a verifier: the state's CM velocity in T, and the loads and gust of the right-hand-side
+    // evaluation at this instant (the one the sensors' truth comes from, not a second one).
+    {Col::vx, "vx_mps", Unit::m_s, [](I i, C) { return i.x(sx::v + 0); }},
+    {Col::vy, "vy_mps", Unit::m_s, [](I i, C) { return i.x(sx::v + 1); }},
+    {Col::vz, "vz_mps", Unit::m_s, [](I i, C) { return i.x(sx::v + 2); }},
+    {Col::Fx_aero, "Fx_aero_N", Unit::N, [](I i, C) { return i.plant.F_aero_B(0); }},
+    {Col::Fy_aero, "Fy_aero_N", Unit::N, [](I i, C) { return i.plant.F_aero_B(1); }},
+    {Col::Fz_aero, "Fz_aero_N", Unit::N, [](I i, C) { return i.plant.F_aero_B(2); }},
+    {Col::L_aero, "L_aero_Nm", Unit::Nm, [](I i, C) { return i.plant.M_aero_B(0); }},
+    {Col::M_aero, "M_aero_Nm", Unit::Nm, [](I i, C) { return i.plant.M_aero_B(1); }},
+    {Col::N_aero, "N_aero_Nm", Unit::Nm, [](I i, C) { return i.plant.M_aero_B(2); }},
+    {Col::ug, "ug_mps", Unit::m_s, [](I i, C) { return i.plant.gust_T(0); }},
+    {Col::vg, "vg_mps", Unit::m_s, [](I i, C) { return i.plant.gust_T(1); }},
+    {Col::wg, "wg_mps", Unit::m_s, [](I i, C) { return i.plant.gust_T(2); }},
+    {Col::Fx_cable, "Fx_cable_N", Unit::N, [](I i, C) { return i.plant.F_cable_B(0); }},
+    {Col::Fy_cable, "Fy_cable_N", Unit::N, [](I i, C) { return i.plant.F_cable_B(1); }},
+    {Col::Fz_cable, "Fz_cable_N", Unit::N, [](I i, C) { return i.plant.F_cable_B(2); }},
+    {Col::L_cable, "L_cable_Nm", Unit::Nm, [](I i, C) { return i.plant.M_cable_B(0); }},
+    {Col::M_cable, "M_cable_Nm", Unit::Nm, [](I i, C) { return i.plant.M_cable_B(1); }},
+    {Col::N_cable, "N_cable_Nm", Unit::Nm, [](I i, C) { return i.plant.M_cable_B(2); }},
 }};
 
 constexpr bool in_order() {
@@ -78,6 +98,7 @@ const char* to_string(Unit u) {
     case Unit::deg_s: return "deg/s";
     case Unit::g: return "g";
     case Unit::N: return "N";
+    case Unit::Nm: return "N m";
     case Unit::flag: return "-";
   }
   return "?";

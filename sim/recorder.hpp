@@ -18,28 +18,32 @@
 namespace wtsim::sim {
 
 /// A column's unit in the file. Inside, every value is SI (rad, rad/s, m/s²).
-enum class Unit { s, m, m_s, deg, deg_s, g, N, flag };
-/// "s", "m", "m/s", "deg", "deg/s", "g", "N", "-".
+enum class Unit { s, m, m_s, deg, deg_s, g, N, Nm, flag };
+/// "s", "m", "m/s", "deg", "deg/s", "g", "N", "N m", "-".
 const char* to_string(Unit u);
 /// The file's value of an SI value: rad → deg, rad/s → deg/s, m/s² → g; the others unchanged.
 double to_user(Unit u, double si);
 /// The SI value of a file's value (the inverse of to_user, up to rounding).
 double to_si(Unit u, double user);
 
-/// The recorded quantities, in column order. `tension` stands for one column per cable.
+/// The recorded quantities, in column order. `tension` stands for one column per cable. The
+/// verifier's columns (CM velocity, aerodynamic and cable loads, gust) come after `slack`, so the
+/// columns before them keep their places.
 enum class Col {
   t, x, y, z, phi, theta, psi, p, q, r, alpha, beta, airspeed, wind, de, da, dr,
   de_cmd, da_cmd, dr_cmd, input, sas_on,
   p_meas, q_meas, r_meas, ax_meas, ay_meas, az_meas, phi_meas, theta_meas, psi_meas,
   x_meas, y_meas, z_meas, ax, ay, az, tension, slack,
+  vx, vy, vz, Fx_aero, Fy_aero, Fz_aero, L_aero, M_aero, N_aero, ug, vg, wg,
+  Fx_cable, Fy_cable, Fz_cable, L_cable, M_cable, N_cable,
 };
-inline constexpr std::size_t kColCount = static_cast<std::size_t>(Col::slack) + 1;
+inline constexpr std::size_t kColCount = static_cast<std::size_t>(Col::N_cable) + 1;
 
 /// The run at one log tick, as the accessors read it (SI throughout).
 struct Instant {
   double t_s;                            ///< [s]
   const models::PlantState& x;           ///< the plant state
-  const models::PlantOutputs& plant;     ///< air data, cable loads
+  const models::PlantOutputs& plant;     ///< air data, loads and gust of the evaluation at t_s
   const models::SensorTruth& truth;      ///< attitude, specific force at the CM
   const models::Measurements& meas;      ///< what the control computer reads
   const Eigen::Vector3d& surface_cmd;    ///< [rad] the commands applied to the servos

@@ -27,7 +27,7 @@ struct Schedule {
   double wind_end_mps = 0;      ///< [m/s] the ramp's end
   double ramp_rate_mps2 = 0;    ///< [m/s²] dV/dt along the ramp
   std::optional<controllers::ScheduledInput> signal;  ///< the test input (none in hold and sweep cases)
-  int surface = -1;             ///< the surface index the input is added to (−1: none)
+  int surface = -1;             ///< the surface index the input is added to, a recorded command's first (−1: none)
   std::vector<Tick> switches;   ///< [tick] where an input steps or a mode switches: ascending, unique, ends at `end`
   EnvelopeParams envelope;      ///< the hard limits and the guard's fraction of them
 
@@ -39,6 +39,11 @@ struct Schedule {
   double wind_rate_from(Tick k) const { return k == ramp_begin && ramp_end > ramp_begin ? ramp_rate_mps2 : 0.0; }
   /// [rad] the test input at tick k (0 without one).
   double input_at(Tick k) const { return signal ? signal->value(k) : 0.0; }
+  /// [rad] δe, δa, δr increments of the test input at tick k: input_at(k) on `surface`, or each
+  /// surface a recorded command drives.
+  Eigen::Vector3d increments_at(Tick k) const {
+    return signal ? signal->increments(k, surface) : Eigen::Vector3d::Zero().eval();
+  }
   /// [tick] the first switch after k (`end` when none is left). Inline: asked at every event.
   Tick next_switch(Tick k) const {
     const auto it = std::upper_bound(switches.begin(), switches.end(), k);

@@ -187,7 +187,7 @@ bool command_surfaces(const RunModel& m, RunState& s, double t) {
   }
   s.input_rad = m.schedule.input_at(s.k);
   Eigen::Vector3d out = s.computer_out;
-  if (m.schedule.surface >= 0) out(m.schedule.surface) += s.input_rad;
+  if (m.schedule.surface >= 0) out += m.schedule.increments_at(s.k);  // a recorded command may drive all three
   if (m.pwm)
     for (int i = 0; i < 3; ++i) out(i) = models::sensors::quantize((*m.pwm)[i], out(i));
   if (out == s.applied_out) return false;

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "sim/config/names.hpp"
@@ -127,12 +129,46 @@ Tick whole_ticks(Map& m, const std::string& key, double seconds, const TickClock
   return t;
 }
 
+/// The bytes of a data file a config key names (a recorded command), refused before reading when
+/// it is missing, not a regular file, or over max_bytes; errors at the key's place.
+std::string read_data_file(Map& m, const std::string& key, const std::string& path, std::size_t max_bytes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  const std::string what = "a readable CSV file (" + io::quote(path) + ")";
+  if (!fs::exists(status)) m.fail(key, what, "no such file");
+  if (fs::is_directory(status)) m.fail(key, what, "a directory");
+  if (!fs::is_regular_file(status)) m.fail(key, what, "a device, socket or pipe");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > max_bytes)
+    m.fail(key, "a CSV file of at most " + std::to_string(max_bytes) + " bytes (" + io::quote(path) + ")",
+           std::to_string(size) + " bytes");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) m.fail(key, what, "a file that cannot be opened");
+  std::string bytes;
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    bytes.append(chunk, static_cast<std::size_t>(in.gcount()));
+    if (bytes.size() > max_bytes)  // grew while read
+      m.fail(key, "a CSV file of at most " + std::to_string(max_bytes) + " bytes (" + io::quote(path) + ")", "more");
+  }
+  return bytes;
+}
+
+/// What a case's readers see of the rest of the scenario: the actuators' limits, and where the
+/// bytes of the data files they read go (the config digest).
+struct CaseContext {
+  const models::PlantParams* plant = nullptr;
+  std::string* digest_material = nullptr;
+};
+
 /// The loader's side of controllers::ParamReader: each call is one strict Map read, so a law's or
 /// a signal's own reader gives the same messages as the loader itself.
 class MapReader final : public controllers::ParamReader {
  public:
   /// fallback: where map() looks when `m` lacks the key (a case's case_defaults), or nullptr.
-  MapReader(Map m, const TickClock& clk, Map* fallback = nullptr) : m_(std::move(m)), clk_(clk), fallback_(fallback) {}
+  MapReader(Map m, const TickClock& clk, Map* fallback = nullptr, CaseContext ctx = {})
+      : m_(std::move(m)), clk_(clk), fallback_(fallback), ctx_(ctx) {}
   double num(const std::string& key, const controllers::Range& r) override { return m_.num(key, bounds(r)); }
   std::int64_t integer(const std::string& key, std::int64_t lo, std::int64_t hi) override {
     return m_.integer(key, lo, hi);
@@ -141,9 +177,21 @@ class MapReader final : public controllers::ParamReader {
     const double s = m_.num(key, min_ticks >= 1 ? Bounds::positive() : Bounds::nonnegative());
     return {s, whole_ticks(m_, key, s, clk_, static_cast<double>(min_ticks) * clk_.tick_s)};
   }
+  std::string choice(const std::string& key, const std::vector<std::string>& allowed) override {
+    return m_.choice(key, allowed);
+  }
+  controllers::NumericTable csv_table(const std::string& key, std::size_t max_bytes) override;
+  const TickClock& clock() const override { return clk_; }
+  double surface_limit_rad(int surface) const override {
+    if (!ctx_.plant || surface < 0 || surface > 2) throw std::logic_error("surface_limit_rad: no actuators here");
+    return ctx_.plant->actuators[static_cast<std::size_t>(surface)].limit;
+  }
+  [[noreturn]] void fail_at(const std::string& file, long line, long column, const std::string& what) override {
+    throw yamlcfg::ConfigError(yamlcfg::Mark{file, static_cast<int>(line), static_cast<int>(column)}, table_key_, what);
+  }
   std::unique_ptr<controllers::ParamReader> map(const std::string& key) override {
     Map& from = m_.has(key) || !fallback_ ? m_ : *fallback_;
-    return std::make_unique<MapReader>(from.map(key), clk_);
+    return std::make_unique<MapReader>(from.map(key), clk_, nullptr, ctx_);
   }
   [[noreturn]] void fail(const std::string& key, const std::string& expected, const std::string& found) override {
     m_.fail(key, expected, found);
@@ -155,7 +203,68 @@ class MapReader final : public controllers::ParamReader {
   Map m_;
   const TickClock& clk_;
   Map* fallback_;
+  CaseContext ctx_;
+  std::string table_key_;  // the key path of the last csv_table(), for fail_at's messages
 };
+
+controllers::NumericTable MapReader::csv_table(const std::string& key, std::size_t max_bytes) {
+  const std::string named = m_.str(key);
+  if (named.empty()) m_.fail(key, "a file name", "an empty string");
+  // Relative to the file that holds the key (an include's own directory), like `include:` itself;
+  // a --set has no file: the working directory.
+  const yamlcfg::Mark mk = m_.mark(key);
+  const std::string path = named.front() == '/' || mk.line == 0 ? named : loaded_dir(mk.file) + "/" + named;
+  table_key_ = (m_.path().empty() ? "" : m_.path() + ".") + key;
+  const std::string bytes = read_data_file(m_, key, path, max_bytes);
+  if (ctx_.digest_material) {
+    std::string& d = *ctx_.digest_material;
+    d += "file " + std::to_string(path.size()) + ":" + path + " " + std::to_string(bytes.size()) + ":";
+    d += bytes;
+    d += "\n";
+  }
+  controllers::NumericTable t;
+  t.file = path;
+  bool header = true;
+  io::CsvLimits limits;
+  limits.max_fields = 16;         // t_s and three surfaces, with room for a message about more
+  limits.max_field_bytes = 64;    // a number is at most 32
+  try {
+    io::read_csv(bytes, [&](const io::CsvRecord& rec) {
+      if (io::trim_blanks(rec.text).empty()) return;  // blank lines (a trailing one) carry nothing
+      if (header) {
+        header = false;
+        t.header_line = rec.line;
+        for (std::size_t j = 0; j < rec.fields.size(); ++j) {
+          const std::string name(io::trim_blanks(rec.fields[j]));
+          if (name.empty()) fail_at(path, rec.line, rec.columns[j], "expected a column name, found an empty field");
+          t.names.push_back(name);
+          t.name_columns.push_back(rec.columns[j]);
+        }
+        return;
+      }
+      if (rec.fields.size() != t.names.size())
+        fail_at(path, rec.line, 1, "expected " + std::to_string(t.names.size()) + " fields as in the header, found " +
+                                       std::to_string(rec.fields.size()));
+      controllers::NumericTable::Row row;
+      row.line = rec.line;
+      for (std::size_t j = 0; j < rec.fields.size(); ++j) {
+        const auto v = io::parse_number(rec.fields[j], false);
+        if (!v)
+          fail_at(path, rec.line, rec.columns[j], "column " + t.names[j] + ": expected a decimal number, found " +
+                                                      io::quote(io::trim_blanks(rec.fields[j])));
+        row.values.push_back(*v);
+        row.columns.push_back(rec.columns[j]);
+      }
+      t.rows.push_back(std::move(row));
+    }, limits);
+  } catch (const io::CsvError& e) {
+    const std::string w = e.what();  // "line:column: what"
+    const auto colon = w.find(": ");
+    fail_at(path, e.line, e.column, colon == std::string::npos ? w : w.substr(colon + 2));
+  }
+  if (header) fail_at(path, 1, 1, "expected a header line (t_s and de_deg, da_deg or dr_deg), found an empty file");
+  return t;
+}
 
 /// Case keys: the case's own value, else case_defaults', else the built-in default.
 struct CaseReader {
@@ -169,8 +278,9 @@ struct CaseReader {
 
 /// The response-test keys: the signal's own (its reader's), then when the input starts and when
 /// control comes back on.
-void load_response(CaseReader& r, CaseSpec& s, const controllers::InputType& type, const TickClock& clk) {
-  MapReader keys(r.c, clk, r.defaults);
+void load_response(CaseReader& r, CaseSpec& s, const controllers::InputType& type, const TickClock& clk,
+                   CaseContext ctx) {
+  MapReader keys(r.c, clk, r.defaults, ctx);
   s.signal = type.read(keys);
   s.input_start_s = r.num("input_start_s", Bounds::nonnegative());
   whole_ticks(r.src("input_start_s"), "input_start_s", s.input_start_s, clk);
@@ -225,6 +335,17 @@ class KeyRecorder final : public controllers::ParamReader {
     note(key);
     return {1.0, std::max<Tick>(min_ticks, 1)};
   }
+  std::string choice(const std::string& key, const std::vector<std::string>& allowed) override {
+    note(key);
+    return allowed.empty() ? std::string() : allowed.front();
+  }
+  controllers::NumericTable csv_table(const std::string& key, std::size_t) override {
+    note(key);
+    throw Stop{};  // no file to read: the keys so far are all
+  }
+  const TickClock& clock() const override { return clk_; }
+  double surface_limit_rad(int) const override { return 1.0; }
+  [[noreturn]] void fail_at(const std::string&, long, long, const std::string&) override { throw Stop{}; }
   std::unique_ptr<controllers::ParamReader> map(const std::string& key) override {
     note(key);
     return std::make_unique<KeyRecorder>(nested_);  // a section's own keys are not the case's
@@ -238,6 +359,7 @@ class KeyRecorder final : public controllers::ParamReader {
   }
   std::vector<std::string>& keys_;
   std::vector<std::string> nested_;
+  TickClock clk_;
 };
 
 /// Every key a case accepts, whatever its input: what an unknown key's message lists.
@@ -269,7 +391,7 @@ void check_name(Map& m, const std::string& key, const std::string& name, bool is
   m.fail(key, safe_name_rule(), found);
 }
 
-CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::string>& ids) {
+CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::string>& ids, CaseContext ctx) {
   CaseSpec s;
   CaseReader r{c, defaults};
   s.id = c.str("id");
@@ -285,16 +407,32 @@ CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, std::set<std::strin
   for (const auto& t : controllers::input_types())
     if (s.input == t.name) signal = &t;
   const bool response = signal != nullptr;
-  const std::string surf = c.choice("surface", response ? "" : "none", {"elevator", "aileron", "rudder", "none"});
-  if (surf.empty()) c.fail("surface", "elevator, aileron or rudder for a response test", "nothing");
-  if (surf != "none")
-    s.surface = surf == "elevator" ? models::kElevator : surf == "aileron" ? models::kAileron : models::kRudder;
-  if (response && !s.surface) c.fail("surface", "elevator, aileron or rudder for a response test", "none");
+  if (signal && signal->own_surfaces) {
+    // A recorded command names its surfaces and gives its deflections in its file's columns.
+    for (const char* k : {"surface", "amplitude_deg", "pulse_width_s"})
+      if (c.has(k))
+        c.fail_key(k, std::string("no ") + k + " with input: " + signal->name +
+                          " (the file's columns de_deg, da_deg, dr_deg name the surfaces and their increments)",
+                   std::string(k) + " given");
+  } else {
+    const std::string surf = c.choice("surface", response ? "" : "none", {"elevator", "aileron", "rudder", "none"});
+    if (surf.empty()) c.fail("surface", "elevator, aileron or rudder for a response test", "nothing");
+    if (surf != "none")
+      s.surface = surf == "elevator" ? models::kElevator : surf == "aileron" ? models::kAileron : models::kRudder;
+    if (response && !s.surface) c.fail("surface", "elevator, aileron or rudder for a response test", "none");
+  }
   const TickClock& clk = sc.clock;
   s.wind_mps = r.num("wind_mps", Bounds::open(0.0, 100.0));
   s.duration_s = r.num("duration_s", Bounds::positive());
   whole_ticks(r.src("duration_s"), "duration_s", s.duration_s, clk);
-  if (response) load_response(r, s, *signal, clk);
+  if (response) load_response(r, s, *signal, clk, ctx);
+  if (signal && signal->own_surfaces) {
+    s.surface = static_cast<models::Surface>(s.signal->own_surface());
+    // The command must reach past the input's start, or nothing of it is flown.
+    if (s.signal->end() <= static_cast<Tick>(std::llround(s.input_start_s / clk.tick_s)))
+      c.fail("file", "a command whose last row comes after input_start_s (" + show(s.input_start_s) +
+                         " s: rows before it are not flown)", "its last row at " + show(clk.seconds(s.signal->end())) + " s");
+  }
   load_sas_times(r, s, response, clk);
   if (s.input == "alpha_sweep") load_ramp(c, s, clk);
   else s.wind_end_mps = s.wind_mps;
@@ -461,11 +599,12 @@ SweepDefaults load_sweep(Map s, const Scenario& sc) {
   return p;
 }
 
-void load_cases(Map& r, Scenario& sc) {
+void load_cases(Map& r, Scenario& sc, std::string& data_digest) {
   std::optional<Map> defaults;
   if (r.has("case_defaults")) defaults = r.map("case_defaults");
   std::set<std::string> ids;
-  for (Map c : r.map_list("cases")) sc.cases.push_back(load_case(c, defaults ? &*defaults : nullptr, sc, ids));
+  const CaseContext ctx{&sc.plant, &data_digest};
+  for (Map c : r.map_list("cases")) sc.cases.push_back(load_case(c, defaults ? &*defaults : nullptr, sc, ids, ctx));
   if (sc.cases.empty()) r.fail("cases", "at least one case", "an empty list");
   if (defaults) {
     // Keys only the response tests use may go unread when every case overrides them.
@@ -536,7 +675,10 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   load_imus(r.map("imus"), sc, loaded_dir(path));
   sc.run = load_run(r.map("run"), sc);
   if (r.has("sweep")) sc.sweep = load_sweep(r.map("sweep"), sc);
-  load_cases(r, sc);
+  // The recorded commands' bytes enter the digest too: config_sha256 covers every byte a run read.
+  std::string data_digest;
+  load_cases(r, sc, data_digest);
+  if (!data_digest.empty()) sc.config_sha256 = io::sha256_hex(loaded.digest_material + data_digest);
   if (r.has("faults")) sc.faults = load_faults(r, sc.cases);
   r.done();
   return sc;

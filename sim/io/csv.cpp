@@ -39,8 +39,14 @@ constexpr char kDigitPairs[] =
 char* format9_fixed(char* first, double v) {
   const double a = std::fabs(v);
   if (!(a >= 1e-4 && a < 999999999.5)) return nullptr;
-  int e = -4;
-  while (e < 8 && a >= kDecade[e + 5]) ++e;  // 10^e <= a < 10^(e+1), up to the guess's rounding
+  // The decade from the binary exponent: floor(e2 log10 2) is the decimal exponent or one below
+  // it (1233/4096 is log10 2 to 4e-5, exact enough for |e2| < 40); the mantissa check corrects it.
+  // A linear search over the decades cost 4 instructions a decade, about 20 a number.
+  std::uint64_t bits;
+  std::memcpy(&bits, &a, sizeof bits);
+  const int e2 = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
+  int e = (e2 * 1233) >> 12;  // arithmetic shift: floor for negative e2 too
+  e = e < -4 ? -4 : e > 8 ? 8 : e;
   double scaled = a * kPow10[8 - e];          // exact power; one rounding
   if (scaled < 1e8) { if (--e < -4) return nullptr; scaled = a * kPow10[8 - e]; }
   else if (scaled >= 1e9) { if (++e > 8) return nullptr; scaled = a * kPow10[8 - e]; }
@@ -54,7 +60,7 @@ char* format9_fixed(char* first, double v) {
     if (++e > 8) return nullptr;
   }
   // Nine digits: the leading one, then four pairs.
-  char digits[9];
+  char digits[16];
   digits[0] = static_cast<char>('0' + m / 100000000u);
   std::uint32_t r = m % 100000000u;
   for (int i = 7; i >= 1; i -= 2) {
@@ -65,21 +71,23 @@ char* format9_fixed(char* first, double v) {
   }
   int last = 8;  // last significant digit after trailing zeros are cut
   while (last > 0 && digits[last] == '0') --last;
+  // Copies of a fixed 9 or 8 bytes, which compile to two moves, and the end pointer set to what
+  // counts: a variable-length memcpy was a library call per part. The widest write, sign + 9
+  // digits + point + 8 digits, is 19 bytes of the caller's kMaxNumberChars.
   char* p = first;
   if (v < 0) *p++ = '-';
   if (e >= 0) {
-    std::memcpy(p, digits, static_cast<std::size_t>(e + 1));
+    std::memcpy(p, digits, 9);
     p += e + 1;
     if (last > e) {
       *p++ = '.';
-      std::memcpy(p, digits + e + 1, static_cast<std::size_t>(last - e));
+      std::memcpy(p, digits + e + 1, 8);
       p += last - e;
     }
   } else {
-    *p++ = '0';
-    *p++ = '.';
-    for (int i = 0; i < -e - 1; ++i) *p++ = '0';
-    std::memcpy(p, digits, static_cast<std::size_t>(last + 1));
+    std::memcpy(p, "0.000", 5);  // "0." and up to three zeros, -e - 1 of which count
+    p += 2 + (-e - 1);
+    std::memcpy(p, digits, 9);
     p += last + 1;
   }
   return p;
@@ -171,7 +179,22 @@ void CsvWriter::end_row() {
 }
 
 void CsvWriter::row(const double* values, std::size_t count) {
-  for (std::size_t i = 0; i < count; ++i) cell(values[i]);
+  if (cells_ > 0 || count == 0) {  // after cell() calls (or an empty row: emit() says why not)
+    for (std::size_t i = 0; i < count; ++i) cell(values[i]);
+    end_row();
+    return;
+  }
+  // A whole row of numbers, formatted straight into the line: room for the widest of each, then
+  // cut to what was written (an append per cell cost 35 instructions a number).
+  line_.resize(count * (kMaxNumberChars + 1));
+  char* const begin = line_.data();
+  char* p = begin;
+  for (std::size_t i = 0; i < count; ++i) {
+    p = format_number_to(p, values[i], significant_);
+    *p++ = ',';
+  }
+  line_.resize(static_cast<std::size_t>(p - begin) - 1);  // without the last ','; no reallocation
+  cells_ = count;
   end_row();
 }
 

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -448,14 +449,79 @@ TEST(InputSignal, RejectionMessageNamesTheField) {
 TEST(InputTypes, NamesInTheConfigOrder) {
   // The config's `input:` names, as the loader's error message lists them; only the m-sequence
   // has a section of its own (mseq:, which case_defaults may supply).
+  // The recorded command (file) names its own surfaces.
   const auto& t = input_types();
-  ASSERT_EQ(t.size(), 3u);
+  ASSERT_EQ(t.size(), 4u);
   EXPECT_STREQ(t[0].name, "doublet");
   EXPECT_STREQ(t[1].name, "3211");
   EXPECT_STREQ(t[2].name, "mseq");
+  EXPECT_STREQ(t[3].name, "file");
   EXPECT_EQ(t[0].section, nullptr);
   EXPECT_EQ(t[1].section, nullptr);
   EXPECT_STREQ(t[2].section, "mseq");
+  EXPECT_EQ(t[3].section, nullptr);
+  EXPECT_FALSE(t[0].own_surfaces);
+  EXPECT_TRUE(t[3].own_surfaces);
+}
+
+// The file  t_s,de_deg,dr_deg / 1.0,0,2 / 1.4,-1,0 / 2.0,0.5,-4  on 1 µs ticks.
+RecordedCommand recorded(RecordedCommand::Interpolation how) {
+  return RecordedCommand({ticks(1.0), ticks(1.4), ticks(2.0)},
+                         {Eigen::Vector3d(0, 0, 2 * kDeg), Eigen::Vector3d(-1 * kDeg, 0, 0),
+                          Eigen::Vector3d(0.5 * kDeg, 0, -4 * kDeg)},
+                         {true, false, true}, how);
+}
+
+// hold: the last row at or before t; 0 before the first row and from the last row's time on.
+TEST(RecordedCommand, HoldIsTheRowAtOrBefore) {
+  const RecordedCommand c = recorded(RecordedCommand::Interpolation::hold);
+  EXPECT_EQ(c.own_surface(), 0);  // de_deg comes first in δe, δa, δr order
+  EXPECT_TRUE(c.on_run_clock());
+  EXPECT_EQ(c.value(ticks(0.5)), 0.0);
+  EXPECT_EQ(c.value(ticks(1.0)), 0.0);                     // row 1: de 0
+  EXPECT_EQ(c.increments(ticks(1.0), 0)(2), 2 * kDeg);      // row 1: dr 2
+  EXPECT_EQ(c.value(ticks(1.399999)), 0.0);                 // still row 1
+  EXPECT_EQ(c.value(ticks(1.4)), -1 * kDeg);                // row 2 from its own time
+  EXPECT_EQ(c.increments(ticks(1.7), 0)(2), 0.0);
+  EXPECT_EQ(c.increments(ticks(1.7), 0)(1), 0.0);           // da not in the file
+  EXPECT_EQ(c.value(ticks(2.0)), 0.0);                      // the last row ends the command
+  EXPECT_EQ(c.breakpoints(), (std::vector<Tick>{ticks(1.0), ticks(1.4), ticks(2.0)}));
+  EXPECT_EQ(c.amplitude_rad(), -1 * kDeg);                  // the largest |de|, signed
+}
+
+// linear: between rows (t0, v0), (t1, v1) the value is v0 + (v1 − v0)(t − t0)/(t1 − t0):
+// de at 1.2 s is 0 + (−1 − 0)(0.2/0.4) = −0.5 deg; dr at 1.7 s is 0 + (−4 − 0)(0.3/0.6) = −2 deg.
+TEST(RecordedCommand, LinearInterpolatesBetweenRows) {
+  const RecordedCommand c = recorded(RecordedCommand::Interpolation::linear);
+  EXPECT_NEAR(c.value(ticks(1.2)), -0.5 * kDeg, 1e-15);
+  EXPECT_NEAR(c.increments(ticks(1.2), 0)(2), 1.0 * kDeg, 1e-15);  // 2 + (0 − 2)(0.5)
+  EXPECT_NEAR(c.increments(ticks(1.7), 0)(2), -2.0 * kDeg, 1e-15);
+  EXPECT_NEAR(c.value(ticks(1.7)), -0.25 * kDeg, 1e-15);            // −1 + (0.5 + 1)(0.5)
+  EXPECT_EQ(c.value(ticks(1.4)), -1 * kDeg);                         // at a row: the row
+  EXPECT_EQ(c.value(ticks(0.9)), 0.0);
+  EXPECT_EQ(c.value(ticks(2.0)), 0.0);
+}
+
+// On the run's clock: scheduled from 1.2 s, the command is cut off before 1.2 s and not shifted;
+// its edges are the start and the rows after it.
+TEST(RecordedCommand, ScheduledOnTheRunsClock) {
+  const auto c = std::make_shared<RecordedCommand>(recorded(RecordedCommand::Interpolation::hold));
+  const ScheduledInput s(c, ticks(1.2));
+  EXPECT_EQ(s.value(ticks(1.1)), 0.0);
+  EXPECT_EQ(s.increments(ticks(1.1), 0)(2), 0.0);            // dr's row 1 is before the start
+  EXPECT_EQ(s.increments(ticks(1.2), 0)(2), 2 * kDeg);       // from the start: row 1 held
+  EXPECT_EQ(s.value(ticks(1.5)), -1 * kDeg);
+  EXPECT_EQ(s.edge_ticks(), (std::vector<Tick>{ticks(1.2), ticks(1.4), ticks(2.0)}));
+  EXPECT_EQ(s.end_tick(), ticks(2.0));
+  EXPECT_THROW(ScheduledInput(c, ticks(2.0)), std::invalid_argument);  // nothing left to fly
+}
+
+TEST(RecordedCommand, RejectsAMalformedTable) {
+  using I = RecordedCommand::Interpolation;
+  const Eigen::Vector3d z = Eigen::Vector3d::Zero();
+  EXPECT_THROW(RecordedCommand({1}, {z}, {true, false, false}, I::hold), std::invalid_argument);
+  EXPECT_THROW(RecordedCommand({2, 1}, {z, z}, {true, false, false}, I::hold), std::invalid_argument);
+  EXPECT_THROW(RecordedCommand({1, 2}, {z, z}, {false, false, false}, I::hold), std::invalid_argument);
 }
 
 }  // namespace

@@ -365,12 +365,12 @@ TEST(OutputBound, BatchPredictionSumsItsRunsAndNamesTheLargest) {
   o.case_patterns = {"19-03", "21-4"};
   o.imus = {"ideal", "fog_analog"};
   const OutputPrediction p = predict_output(sc, o);
-  // The record's columns: the 39 of the column table, the tension entry once per cable (front,
-  // rear): 38 + 2 = 40.
-  EXPECT_EQ(p.columns, 40u);
+  // The record's columns: the 57 of the column table, the tension entry once per cable (front,
+  // rear): 56 + 2 = 58.
+  EXPECT_EQ(p.columns, 58u);
   EXPECT_EQ(p.files, 4u);
-  // 19-03 flies 20 s (case_defaults), 21-4 30 s: (4001 + 6001) rows x 40 x 16 bytes, twice.
-  EXPECT_EQ(p.bytes, 2u * (4001u + 6001u) * 40u * 16u);
+  // 19-03 flies 20 s (case_defaults), 21-4 30 s: (4001 + 6001) rows x 58 x 16 bytes, twice.
+  EXPECT_EQ(p.bytes, 2u * (4001u + 6001u) * 58u * 16u);
   ASSERT_NE(p.largest, nullptr);
   EXPECT_EQ(p.largest->id, "21-4");
   EXPECT_EQ(p.largest_rows, 6001.0);
@@ -386,17 +386,17 @@ TEST(OutputBound, RefusedAboveTheConfiguredBoundBeforeAnythingIsWritten) {
   o.out_dir = out.string();
   o.case_patterns = {"19-03"};
   o.imus = {"ideal"};
-  const Scenario small = load_scenario(kDefault, {"run.max_output_bytes=2560640"});
+  const Scenario small = load_scenario(kDefault, {"run.max_output_bytes=3712928"});
   EXPECT_NO_THROW(check_output_size(small, o));  // exactly the prediction: allowed
-  const Scenario smaller = load_scenario(kDefault, {"run.max_output_bytes=2560639"});
+  const Scenario smaller = load_scenario(kDefault, {"run.max_output_bytes=3712927"});
   try {
     check_output_size(smaller, o);
     FAIL() << "accepted";
   } catch (const std::invalid_argument& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("run.max_output_bytes: expected a batch output of at most 2.4 MiB (2560639 bytes), found a "
-                     "prediction of 2.4 MiB (2560640 bytes)"), std::string::npos) << m;
-    EXPECT_NE(m.find("4001 rows (case 19-03: duration_s 20 x run.log_rate_hz 200) x 40 columns x 16 bytes"),
+    EXPECT_NE(m.find("run.max_output_bytes: expected a batch output of at most 3.5 MiB (3712927 bytes), found a "
+                     "prediction of 3.5 MiB (3712928 bytes)"), std::string::npos) << m;
+    EXPECT_NE(m.find("4001 rows (case 19-03: duration_s 20 x run.log_rate_hz 200) x 58 columns x 16 bytes"),
               std::string::npos) << m;
   }
   // Far beyond any disk, with the configured bound out of the way: the free space refuses it.

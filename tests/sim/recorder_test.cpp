@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "models/common/units.hpp"
 #include "sim/config/load.hpp"
@@ -33,13 +35,19 @@ TEST(Recorder, EveryNameEndsInItsUnit) {
       case Unit::deg_s: EXPECT_TRUE(ends_with(c.name, "_deg_s")); break;
       case Unit::g: EXPECT_TRUE(ends_with(c.name, "_g")); break;
       case Unit::N: EXPECT_TRUE(ends_with(c.name, "_N")); break;
+      case Unit::Nm: EXPECT_TRUE(ends_with(c.name, "_Nm")); break;
       case Unit::flag: break;
     }
   }
   // One tension column per cable, named after it, between az_g and slack.
   EXPECT_EQ(layout.columns()[layout.index(Col::tension, 1)].name, "T_rear_N");
   EXPECT_EQ(layout.index(Col::tension, 0), layout.index(Col::az) + 1);
-  EXPECT_EQ(layout.index(Col::slack), layout.size() - 1);
+  // The verifier's columns follow slack, the cable moment last.
+  EXPECT_EQ(layout.index(Col::vx), layout.index(Col::slack) + 1);
+  EXPECT_EQ(layout.columns()[layout.index(Col::vx)].name, "vx_mps");
+  EXPECT_EQ(layout.columns()[layout.index(Col::L_aero)].name, "L_aero_Nm");
+  EXPECT_EQ(layout.columns()[layout.index(Col::wg)].name, "wg_mps");
+  EXPECT_EQ(layout.index(Col::N_cable), layout.size() - 1);
 }
 
 // 1 rad = 180/π deg and 1 g = 9.80665 m/s² by definition; to_si undoes to_user to rounding.
@@ -96,6 +104,93 @@ TEST(Recorder, SiOnlyRunEvaluatesWhatItReads) {
     EXPECT_EQ(alone.rows[i][theta], 0.0) << i;
   }
   EXPECT_NE(both.rows.back()[theta], 0.0);  // the trimmed θ is not 0, so the check above can fail
+}
+
+/// The rows of one run of case `id` with the ideal IMU, turbulence off, and the column lookup.
+struct History {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;
+  Scenario sc;
+  std::size_t at(const std::string& name) const {
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) throw std::logic_error("no column " + name);
+    return static_cast<std::size_t>(it - names.begin());
+  }
+};
+History fly(const std::string& id) {
+  History h{{}, {}, load_scenario(kDefault, {"tunnel.turbulence.intensity_pct=0"})};
+  const auto cs = std::find_if(h.sc.cases.begin(), h.sc.cases.end(), [&](const CaseSpec& c) { return c.id == id; });
+  if (cs == h.sc.cases.end()) throw std::logic_error("no case " + id);
+  UserRows user;
+  const RunResult r = simulate(h.sc, *cs, h.sc.imus.at("ideal"), 1, &user, nullptr);
+  if (r.status != RunStatus::ok) throw std::runtime_error(r.message);
+  h.names = user.names;
+  h.rows = std::move(user.rows);
+  return h;
+}
+
+// At a trim point (the first row of a run: the SAS-engaged trim, no turbulence; later rows move
+// off it, since the PWM command is quantised) the body is at rest, so Newton and Euler about the
+// CM say F_aero_B + F_cable_B + m R_BT g_T = 0 and M_aero_B + M_cable_B = 0 (gravity acts at the
+// CM). The gravity term is built here from the recorded Euler angles, not taken from the plant.
+// Tolerance: 1e-6 of the weight (N, and N m for the moments): the trim solver's residual and the
+// record's 9 significant digits are far below it; a wrong sign, frame or missing term is a good
+// fraction of the weight. Two winds, so two trim points.
+TEST(Recorder, LoadsBalanceAtTrim) {
+  for (const char* id : {"21-1", "21-3"}) {
+    SCOPED_TRACE(id);
+    const History h = fly(id);
+    const double m = h.sc.plant.airframe.mass_kg, W = m * h.sc.plant.gravity_T.norm();
+    const double deg = units::kRadPerDeg;
+    const std::vector<double>& r = h.rows.front();
+    ASSERT_EQ(r[h.at("t_s")], 0.0);
+    const Eigen::Matrix3d R_TB = (Eigen::AngleAxisd(r[h.at("psi_deg")] * deg, Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(r[h.at("theta_deg")] * deg, Eigen::Vector3d::UnitY()) *
+                                  Eigen::AngleAxisd(r[h.at("phi_deg")] * deg, Eigen::Vector3d::UnitX()))
+                                     .toRotationMatrix();
+    const Eigen::Vector3d G_B = R_TB.transpose() * (m * h.sc.plant.gravity_T);
+    const char* axis[3] = {"x", "y", "z"};
+    const char* moment[3] = {"L", "M", "N"};
+    for (int k = 0; k < 3; ++k) {
+      const double F = r[h.at(std::string("F") + axis[k] + "_aero_N")] + r[h.at(std::string("F") + axis[k] + "_cable_N")] + G_B(k);
+      const double M = r[h.at(std::string(moment[k]) + "_aero_Nm")] + r[h.at(std::string(moment[k]) + "_cable_Nm")];
+      EXPECT_NEAR(F, 0.0, 1e-6 * W) << axis[k];
+      EXPECT_NEAR(M, 0.0, 1e-6 * W) << moment[k];
+    }
+    for (const char* v : {"vx_mps", "vy_mps", "vz_mps", "ug_mps", "vg_mps", "wg_mps"}) EXPECT_EQ(r[h.at(v)], 0.0) << v;
+    // Not trivially balanced: the air and the cables each carry a good part of the weight.
+    const Eigen::Vector3d F_aero(r[h.at("Fx_aero_N")], r[h.at("Fy_aero_N")], r[h.at("Fz_aero_N")]);
+    const Eigen::Vector3d F_cable(r[h.at("Fx_cable_N")], r[h.at("Fy_cable_N")], r[h.at("Fz_cable_N")]);
+    EXPECT_GT(F_aero.norm(), 0.05 * W);
+    EXPECT_GT(F_cable.norm(), 0.05 * W);
+  }
+}
+
+// The velocity columns are the derivative of the position columns: over one log step h the
+// trapezoid rule gives x(t+h) − x(t) = h (v(t) + v(t+h))/2 with an error of at most
+// h³/12 max|x'''|. The bound on x''' is read from the record's own second differences of v, with a
+// factor 2 for the sampling, plus the 9-digit rounding of x (1e-9 relative, at most 1 m).
+TEST(Recorder, VelocityIsTheRateOfThePosition) {
+  const History h = fly("19-03");
+  double vmax = 0;
+  for (const char* ax : {"x", "y", "z"}) {
+    SCOPED_TRACE(ax);
+    const std::size_t ix = h.at(std::string(ax) + "_m"), iv = h.at(std::string("v") + ax + "_mps"), it = h.at("t_s");
+    double jerk = 0;
+    for (std::size_t i = 1; i + 1 < h.rows.size(); ++i) {
+      const double dt = h.rows[i + 1][it] - h.rows[i][it];
+      if (std::fabs(dt - (h.rows[i][it] - h.rows[i - 1][it])) > 1e-9) continue;  // the end row may be closer
+      jerk = std::max(jerk, std::fabs(h.rows[i + 1][iv] - 2 * h.rows[i][iv] + h.rows[i - 1][iv]) / (dt * dt));
+    }
+    for (std::size_t i = 0; i + 1 < h.rows.size(); ++i) {
+      const double dt = h.rows[i + 1][it] - h.rows[i][it];
+      const double dx = h.rows[i + 1][ix] - h.rows[i][ix];
+      const double trap = dt * 0.5 * (h.rows[i][iv] + h.rows[i + 1][iv]);
+      ASSERT_NEAR(dx, trap, 2 * dt * dt * dt / 12 * jerk + 2e-9) << "t_s = " << h.rows[i][it];
+      vmax = std::max(vmax, std::fabs(h.rows[i][iv]));
+    }
+  }
+  EXPECT_GT(vmax, 1e-3);  // the 3211 moves the model: the check above compares something
 }
 
 // A ramp from 40 to 30 m/s over 2 s from t = 1 s on a 1 ms clock: 35 m/s at t = 2 s.
