@@ -59,18 +59,21 @@ char* format9_fixed(char* first, double v) {
     m = 100000000u;
     if (++e > 8) return nullptr;
   }
-  // Nine digits: the leading one, then four pairs.
+  // Nine digits: the leading one, then the other eight at once in the eight bytes of a word (SWAR:
+  // each split, 4+4 digits, 2+2, 1+1, is one multiply for every lane at a time), first digit in the
+  // lowest byte. A loop over digit pairs was a chain of dependent divisions.
   char digits[16];
   digits[0] = static_cast<char>('0' + m / 100000000u);
-  std::uint32_t r = m % 100000000u;
-  for (int i = 7; i >= 1; i -= 2) {
-    const std::uint32_t pair = r % 100u;
-    r /= 100u;
-    digits[i] = kDigitPairs[2 * pair];
-    digits[i + 1] = kDigitPairs[2 * pair + 1];
-  }
-  int last = 8;  // last significant digit after trailing zeros are cut
-  while (last > 0 && digits[last] == '0') --last;
+  const std::uint64_t r = m % 100000000u;
+  const std::uint64_t x = (r / 10000) | ((r % 10000) << 32);                 // 2 lanes of 4 digits
+  const std::uint64_t q2 = ((x * 5243) >> 19) & 0x0000007F0000007Full;         // lane / 100 (exact below 43699)
+  const std::uint64_t y = q2 | ((x - 100 * q2) << 16);                         // 4 lanes of 2 digits
+  const std::uint64_t q1 = ((y * 103) >> 10) & 0x000F000F000F000Full;          // lane / 10 (exact below 179)
+  const std::uint64_t z = q1 | ((y - 10 * q1) << 8);                           // 8 lanes of 1 digit
+  const std::uint64_t ascii = z + 0x3030303030303030ull;
+  std::memcpy(digits + 1, &ascii, 8);
+  // Last significant digit after trailing zeros are cut: the zero bytes at the top of z.
+  const int last = z == 0 ? 0 : 8 - __builtin_clzll(z) / 8;
   // Copies of a fixed 9 or 8 bytes, which compile to two moves, and the end pointer set to what
   // counts: a variable-length memcpy was a library call per part. The widest write, sign + 9
   // digits + point + 8 digits, is 19 bytes of the caller's kMaxNumberChars.
@@ -184,18 +187,25 @@ void CsvWriter::row(const double* values, std::size_t count) {
     end_row();
     return;
   }
-  // A whole row of numbers, formatted straight into the line: room for the widest of each, then
-  // cut to what was written (an append per cell cost 35 instructions a number).
-  line_.resize(count * (kMaxNumberChars + 1));
-  char* const begin = line_.data();
+  // A whole row of numbers, formatted straight into a buffer kept from row to row (sized once,
+  // never filled): an append per cell cost 35 instructions a number.
+  const std::size_t need = count * (kMaxNumberChars + 1);
+  if (row_buf_.size() < need) row_buf_.resize(need);
+  char* const begin = row_buf_.data();
   char* p = begin;
   for (std::size_t i = 0; i < count; ++i) {
     p = format_number_to(p, values[i], significant_);
     *p++ = ',';
   }
-  line_.resize(static_cast<std::size_t>(p - begin) - 1);  // without the last ','; no reallocation
-  cells_ = count;
-  end_row();
+  p[-1] = '\n';
+  if (columns_ == 0) columns_ = count;
+  else if (count != columns_)
+    throw std::logic_error("CsvWriter: row " + std::to_string(rows_ + 1) + " has " + std::to_string(count) +
+                           " cells, the table has " + std::to_string(columns_));
+  const std::string_view line(begin, static_cast<std::size_t>(p - begin));
+  if (file_) file_->write(line);
+  else text_->append(line);
+  ++rows_;
 }
 
 void CsvWriter::emit() {

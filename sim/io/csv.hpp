@@ -87,6 +87,7 @@ class CsvWriter {
   std::string* text_ = nullptr;
   int significant_;
   std::string line_;
+  std::vector<char> row_buf_;  // row(): a whole row of numbers
   std::size_t cells_ = 0;    // cells in the line being built
   std::size_t columns_ = 0;
   std::size_t rows_ = 0;
