@@ -193,6 +193,42 @@ TEST(Recorder, VelocityIsTheRateOfThePosition) {
   EXPECT_GT(vmax, 1e-3);  // the 3211 moves the model: the check above compares something
 }
 
+// A recorded command (tests/fixtures/bad_input/cmd_root.yaml flies cmd_ok.csv, named relative to
+// the root file: t_s,de_deg / 0,0 / 1.0,1.5 / 1.4,-1.0 / 1.8,0; input from 0.9 s) replayed on the
+// run's clock: input_deg at a log row is the file's value there. hold: the row at or before t;
+// linear, by hand: 0.95 s is 0.95 of the way from (0, 0) to (1.0, 1.5): 1.425; 1.2 s is half way
+// from (1.0, 1.5) to (1.4, −1.0): 0.25; 1.7 s is 3/4 from (1.4, −1.0) to (1.8, 0): −0.25.
+TEST(Recorder, InputDegIsTheRecordedCommand) {
+  const std::string root = WTSIM_SOURCE_DIR "/tests/fixtures/bad_input/cmd_root.yaml";
+  struct Expect { double t_s, hold_deg, linear_deg; };
+  const Expect at[] = {{0.5, 0, 0}, {0.95, 0, 1.425}, {1.2, 1.5, 0.25}, {1.6, -1.0, -0.5}, {1.7, -1.0, -0.25},
+                       {1.9, 0, 0}, {2.5, 0, 0}};
+  for (const char* how : {"hold", "linear"}) {
+    SCOPED_TRACE(how);
+    const Scenario sc = load_scenario(root, {std::string("cases[0].interpolation=") + how});
+    ASSERT_EQ(sc.cases.size(), 1u);
+    EXPECT_EQ(sc.cases[0].surface, models::kElevator);
+    UserRows user;
+    const RunResult r = simulate(sc, sc.cases[0], sc.imus.at("ideal"), 1, &user, nullptr);
+    ASSERT_EQ(r.status, RunStatus::ok) << r.message;
+    const auto col = [&](const std::string& n) {
+      return static_cast<std::size_t>(std::find(user.names.begin(), user.names.end(), n) - user.names.begin());
+    };
+    const std::size_t it = col("t_s"), in = col("input_deg"), sas = col("sas_on");
+    for (const Expect& e : at) {
+      const auto row = std::find_if(user.rows.begin(), user.rows.end(),
+                                    [&](const std::vector<double>& v) { return std::fabs(v[it] - e.t_s) < 1e-9; });
+      ASSERT_NE(row, user.rows.end()) << e.t_s;
+      EXPECT_NEAR((*row)[in], std::string(how) == "hold" ? e.hold_deg : e.linear_deg, 1e-9) << "t_s = " << e.t_s;
+    }
+    // Control OFF from 0.8 s, ON again 1 s after the last row (1.8 s + 1.0 s).
+    for (const auto& v : user.rows) {
+      const bool off = v[it] >= 0.8 - 1e-9 && v[it] < 2.8 - 1e-9;
+      EXPECT_EQ(v[sas], off ? 0.0 : 1.0) << "t_s = " << v[it];
+    }
+  }
+}
+
 // A ramp from 40 to 30 m/s over 2 s from t = 1 s on a 1 ms clock: 35 m/s at t = 2 s.
 TEST(Schedule, WindRampAndSwitchesInTicks) {
   TickClock clk;

@@ -419,7 +419,7 @@ TEST(AtomicOutput, FullDiskNamesTheFileAndLeavesNoPartialFile) {
   // A write that fails part-way, as on a disk that fills while the batch runs: write(2) past
   // `ulimit -f`, which the free-space check before the batch cannot see.
   check_file_size_limit(root, ref);
-  // A disk too small from the start (the batch writes about 7 MB, predicted 9.8 MiB): refused
+  // A disk too small from the start (the batch writes about 10 MB, predicted 14.2 MiB): refused
   // before anything is written, naming the free space (README "Bad input").
   for (const char* size : {"128k", "2m"}) {
     SCOPED_TRACE(size);
@@ -434,7 +434,7 @@ TEST(AtomicOutput, FullDiskNamesTheFileAndLeavesNoPartialFile) {
     const std::string out = disk + "/out";
     const Result r = wtsim(run_args(kDiskCases, kDiskImus, 2, out));
     EXPECT_EQ(r.rc, 2) << r.out;
-    EXPECT_NE(r.out.find("free on its filesystem, found a prediction of 9.8 MiB"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("free on its filesystem, found a prediction of 14.2 MiB"), std::string::npos) << r.out;
     EXPECT_FALSE(fs::exists(out)) << "written before the refusal";
   }
 }
