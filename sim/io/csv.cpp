@@ -47,6 +47,9 @@ char* format9_fixed(char* first, double v) {
   const int e2 = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
   int e = (e2 * 1233) >> 12;  // arithmetic shift: floor for negative e2 too
   e = e < -4 ? -4 : e > 8 ? 8 : e;
+  // Then one compare with the next decade, without a branch: a correction taken for half the
+  // numbers was a mispredicted branch for half the numbers.
+  e += static_cast<int>(e < 8 && a >= kDecade[e + 5]);
   double scaled = a * kPow10[8 - e];          // exact power; one rounding
   if (scaled < 1e8) { if (--e < -4) return nullptr; scaled = a * kPow10[8 - e]; }
   else if (scaled >= 1e9) { if (++e > 8) return nullptr; scaled = a * kPow10[8 - e]; }
@@ -62,7 +65,7 @@ char* format9_fixed(char* first, double v) {
   // Nine digits: the leading one, then the other eight at once in the eight bytes of a word (SWAR:
   // each split, 4+4 digits, 2+2, 1+1, is one multiply for every lane at a time), first digit in the
   // lowest byte. A loop over digit pairs was a chain of dependent divisions.
-  char digits[16];
+  char digits[24];  // 9 digits, then scratch that the fixed-size copies may read
   digits[0] = static_cast<char>('0' + m / 100000000u);
   const std::uint64_t r = m % 100000000u;
   const std::uint64_t x = (r / 10000) | ((r % 10000) << 32);                 // 2 lanes of 4 digits
@@ -78,7 +81,8 @@ char* format9_fixed(char* first, double v) {
   // counts: a variable-length memcpy was a library call per part. The widest write, sign + 9
   // digits + point + 8 digits, is 19 bytes of the caller's kMaxNumberChars.
   char* p = first;
-  if (v < 0) *p++ = '-';
+  *p = '-';
+  p += v < 0;  // no branch on the sign, which changes from number to number
   if (e >= 0) {
     std::memcpy(p, digits, 9);
     p += e + 1;
