@@ -39,8 +39,17 @@ constexpr char kDigitPairs[] =
 char* format9_fixed(char* first, double v) {
   const double a = std::fabs(v);
   if (!(a >= 1e-4 && a < 999999999.5)) return nullptr;
-  int e = -4;
-  while (e < 8 && a >= kDecade[e + 5]) ++e;  // 10^e <= a < 10^(e+1), up to the guess's rounding
+  // The decade from the binary exponent: floor(e2 log10 2) is the decimal exponent or one below
+  // it (1233/4096 is log10 2 to 4e-5, exact enough for |e2| < 40); the mantissa check corrects it.
+  // A linear search over the decades cost 4 instructions a decade, about 20 a number.
+  std::uint64_t bits;
+  std::memcpy(&bits, &a, sizeof bits);
+  const int e2 = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
+  int e = (e2 * 1233) >> 12;  // arithmetic shift: floor for negative e2 too
+  e = e < -4 ? -4 : e > 8 ? 8 : e;
+  // Then one compare with the next decade, without a branch: a correction taken for half the
+  // numbers was a mispredicted branch for half the numbers.
+  e += static_cast<int>(e < 8 && a >= kDecade[e + 5]);
   double scaled = a * kPow10[8 - e];          // exact power; one rounding
   if (scaled < 1e8) { if (--e < -4) return nullptr; scaled = a * kPow10[8 - e]; }
   else if (scaled >= 1e9) { if (++e > 8) return nullptr; scaled = a * kPow10[8 - e]; }
@@ -53,33 +62,39 @@ char* format9_fixed(char* first, double v) {
     m = 100000000u;
     if (++e > 8) return nullptr;
   }
-  // Nine digits: the leading one, then four pairs.
-  char digits[9];
+  // Nine digits: the leading one, then the other eight at once in the eight bytes of a word (SWAR:
+  // each split, 4+4 digits, 2+2, 1+1, is one multiply for every lane at a time), first digit in the
+  // lowest byte. A loop over digit pairs was a chain of dependent divisions.
+  char digits[24];  // 9 digits, then scratch that the fixed-size copies may read
   digits[0] = static_cast<char>('0' + m / 100000000u);
-  std::uint32_t r = m % 100000000u;
-  for (int i = 7; i >= 1; i -= 2) {
-    const std::uint32_t pair = r % 100u;
-    r /= 100u;
-    digits[i] = kDigitPairs[2 * pair];
-    digits[i + 1] = kDigitPairs[2 * pair + 1];
-  }
-  int last = 8;  // last significant digit after trailing zeros are cut
-  while (last > 0 && digits[last] == '0') --last;
+  const std::uint64_t r = m % 100000000u;
+  const std::uint64_t x = (r / 10000) | ((r % 10000) << 32);                 // 2 lanes of 4 digits
+  const std::uint64_t q2 = ((x * 5243) >> 19) & 0x0000007F0000007Full;         // lane / 100 (exact below 43699)
+  const std::uint64_t y = q2 | ((x - 100 * q2) << 16);                         // 4 lanes of 2 digits
+  const std::uint64_t q1 = ((y * 103) >> 10) & 0x000F000F000F000Full;          // lane / 10 (exact below 179)
+  const std::uint64_t z = q1 | ((y - 10 * q1) << 8);                           // 8 lanes of 1 digit
+  const std::uint64_t ascii = z + 0x3030303030303030ull;
+  std::memcpy(digits + 1, &ascii, 8);
+  // Last significant digit after trailing zeros are cut: the zero bytes at the top of z.
+  const int last = z == 0 ? 0 : 8 - __builtin_clzll(z) / 8;
+  // Copies of a fixed 9 or 8 bytes, which compile to two moves, and the end pointer set to what
+  // counts: a variable-length memcpy was a library call per part. The widest write, sign + 9
+  // digits + point + 8 digits, is 19 bytes of the caller's kMaxNumberChars.
   char* p = first;
-  if (v < 0) *p++ = '-';
+  *p = '-';
+  p += v < 0;  // no branch on the sign, which changes from number to number
   if (e >= 0) {
-    std::memcpy(p, digits, static_cast<std::size_t>(e + 1));
+    std::memcpy(p, digits, 9);
     p += e + 1;
     if (last > e) {
       *p++ = '.';
-      std::memcpy(p, digits + e + 1, static_cast<std::size_t>(last - e));
+      std::memcpy(p, digits + e + 1, 8);
       p += last - e;
     }
   } else {
-    *p++ = '0';
-    *p++ = '.';
-    for (int i = 0; i < -e - 1; ++i) *p++ = '0';
-    std::memcpy(p, digits, static_cast<std::size_t>(last + 1));
+    std::memcpy(p, "0.000", 5);  // "0." and up to three zeros, -e - 1 of which count
+    p += 2 + (-e - 1);
+    std::memcpy(p, digits, 9);
     p += last + 1;
   }
   return p;
@@ -171,8 +186,30 @@ void CsvWriter::end_row() {
 }
 
 void CsvWriter::row(const double* values, std::size_t count) {
-  for (std::size_t i = 0; i < count; ++i) cell(values[i]);
-  end_row();
+  if (cells_ > 0 || count == 0) {  // after cell() calls (or an empty row: emit() says why not)
+    for (std::size_t i = 0; i < count; ++i) cell(values[i]);
+    end_row();
+    return;
+  }
+  // A whole row of numbers, formatted straight into a buffer kept from row to row (sized once,
+  // never filled): an append per cell cost 35 instructions a number.
+  const std::size_t need = count * (kMaxNumberChars + 1);
+  if (row_buf_.size() < need) row_buf_.resize(need);
+  char* const begin = row_buf_.data();
+  char* p = begin;
+  for (std::size_t i = 0; i < count; ++i) {
+    p = format_number_to(p, values[i], significant_);
+    *p++ = ',';
+  }
+  p[-1] = '\n';
+  if (columns_ == 0) columns_ = count;
+  else if (count != columns_)
+    throw std::logic_error("CsvWriter: row " + std::to_string(rows_ + 1) + " has " + std::to_string(count) +
+                           " cells, the table has " + std::to_string(columns_));
+  const std::string_view line(begin, static_cast<std::size_t>(p - begin));
+  if (file_) file_->write(line);
+  else text_->append(line);
+  ++rows_;
 }
 
 void CsvWriter::emit() {
