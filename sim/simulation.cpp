@@ -295,7 +295,9 @@ RunResult simulate_run(const Scenario& sc, const CaseSpec& cs, const models::Sui
       bool changed = follow_schedule(m, s, ob, t, res.summary);
       // 4. Sensors sample truth; 5. the control computer and the test input drive the servos.
       s.sensors.update(s.k, ob.truth);
-      if (deadline && Clock::now() > *deadline) throw timeout();
+      // The wall clock every 64th tick (a clock read a tick cost 1 % of a run); the right-hand side
+      // reads it too, so a run still ends within a few milliseconds of its limit.
+      if (deadline && (s.k & 63) == 0 && Clock::now() > *deadline) throw timeout();
       if (interrupted()) throw_if_interrupted("the run stopped at t=" + std::to_string(t) + " s");  // text only then
       changed = command_surfaces(m, s, t) || changed;
       // 6. Log row and summary.
