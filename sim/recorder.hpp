@@ -107,7 +107,7 @@ class SiRowSink {
  public:
   virtual ~SiRowSink() = default;
   /// Returns the positions of the columns it reads: without a user sink only those are
-  /// evaluated (a run without a time history does not pay for the other 40).
+  /// evaluated (a run without a time history does not pay for the rest of the 58).
   virtual std::vector<std::size_t> begin(const RecordLayout& layout) = 0;
   virtual void row(const double* si, std::size_t n) = 0;
 };

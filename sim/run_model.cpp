@@ -104,8 +104,11 @@ models::PlantState start_state(const TrimResult& ref, const InitialStateParams& 
 }
 
 /// The PWM command quantisers, one per surface over ± its deflection limit (none: exact commands).
+/// With sas.enabled false the computer is out of the loop, its PWM with it: the servos hold the
+/// initial deflections exactly (plus a test input), so a trim stays an equilibrium. Through the
+/// PWM the trim's −0.92° elevator would step to the nearest 10-bit level, −0.94°, at t = 0.
 std::optional<std::array<models::sensors::QuantizerParams, 3>> pwm_quantizers(const Scenario& sc) {
-  if (sc.computer.command_bits <= 0) return std::nullopt;
+  if (sc.computer.command_bits <= 0 || !sc.sas_enabled) return std::nullopt;
   std::array<models::sensors::QuantizerParams, 3> q;
   for (int i = 0; i < 3; ++i)
     q[i] = models::sensors::quantizer_from_bits(sc.computer.command_bits, sc.plant.actuators[i].limit,
