@@ -71,13 +71,30 @@ std::string mode_name(const Eigen::VectorXcd& v, const cd& s) {
   const bool osc = std::fabs(s.imag()) > 1e-6;
   // A fast real mode with a visible surface share is the servo lag, whatever it moves.
   if (!osc && s.real() < -30 && g[6] > 0.05 * total) k = 6;
+  // A surface-dominated mode that is not fast and visibly moves the body (at least 5 % of the
+  // squared participation) is the loop acting through the servos on a slow motion: named by the
+  // motion it moves most. One that moves only the surfaces stays the servo.
+  std::string via;
+  if (k == 6 && !(s.real() < -30)) {
+    const int m = static_cast<int>(std::max_element(g, g + 6) - g);
+    if (g[m] >= 0.05 * total) {
+      k = m;
+      via = " (via surfaces)";
+    }
+  }
   switch (k) {
-    case 0: return "cable surge";
-    case 1: return g[3] + g[5] > 0.5 * g[1] ? (osc ? "dutch roll (sway)" : "roll-sway") : "cable sway";
-    case 2: return g[4] > 0.2 * g[2] ? "heave-pitch (plunge)" : "heave (plunge)";
-    case 3: return osc ? "dutch roll (roll)" : (std::fabs(s.real()) < 0.5 ? "spiral" : "roll");
-    case 4: return osc ? "short period (pitch)" : "pitch";
-    case 5: return osc ? "dutch roll (yaw)" : "yaw (heading)";
+    case 0: return "cable surge" + via;
+    case 1: return (g[3] + g[5] > 0.5 * g[1] ? (osc ? "dutch roll (sway)" : "roll-sway") : "cable sway") + via;
+    case 2: return (g[4] > 0.2 * g[2] ? "heave-pitch (plunge)" : "heave (plunge)") + via;
+    case 3:
+      // A roll oscillation is the Dutch roll only with its yaw: on the default model the Dutch
+      // roll's yaw share is 0.046-0.048 of its roll share from 30 to 40.4 m/s; the roll and spiral
+      // roots merged into a pair (SAS off at 30 m/s, −1.16 ± 0.51i; SAS on, the roll-attitude loop)
+      // have 0.012 and 0.0005. The threshold is their geometric mean's neighbourhood, 0.025.
+      if (osc) return (g[5] >= 0.025 * g[3] ? "dutch roll (roll)" : "roll-spiral (coupled)") + via;
+      return (std::fabs(s.real()) < 0.5 ? "spiral" : "roll") + via;
+    case 4: return (osc ? "short period (pitch)" : "pitch") + via;
+    case 5: return (osc ? "dutch roll (yaw)" : "yaw (heading)") + via;
     default: return "servo";
   }
 }

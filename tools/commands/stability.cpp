@@ -1,6 +1,7 @@
 // wtsim stability: modes and loop margins of the linearised plant about the trim.
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -117,21 +118,23 @@ void print_modes(const std::vector<sim::ModeRow>& rows, const std::string& forma
         << YAML::Key << "real_1_s" << YAML::Value << num(r.s.real()) << YAML::Key << "imag_rad_s" << YAML::Value << num(r.s.imag())
         << YAML::Key << "freq_hz" << YAML::Value << num(r.freq_hz) << YAML::Key << "damping" << YAML::Value << num(r.damping)
         << YAML::Key << "mode" << YAML::Value << YAML::DoubleQuoted << r.mode
+        << YAML::Key << "unstable" << YAML::Value << (r.s.real() > 0 ? 1 : 0)
         << YAML::Key << "clock" << YAML::Value << YAML::DoubleQuoted << r.clock
         << YAML::Key << "phase_fraction" << YAML::Value << num(r.phase_fraction);
     });
     return;
   }
-  if (format == "csv") std::cout << "sas,model,imu,real_1_s,imag_rad_s,freq_hz,damping,mode,z_real,z_imag,z_period_s,clock,phase_fraction\n";
-  else std::printf("%-4s %-11s %-14s %-6s %10s %10s %8s %8s  %s\n", "sas", "model", "imu", "clock", "real_1/s", "imag_rad/s", "f_Hz", "zeta", "mode");
+  if (format == "csv") std::cout << "sas,model,imu,real_1_s,imag_rad_s,freq_hz,damping,mode,z_real,z_imag,z_period_s,clock,phase_fraction,unstable\n";
+  else std::printf("%-4s %-11s %-14s %-6s %10s %10s %8s %8s  %-8s %s\n", "sas", "model", "imu", "clock", "real_1/s", "imag_rad/s", "f_Hz", "zeta", "unstable", "mode");
   for (const auto& r : rows) {
     if (format == "csv")
       std::cout << r.sas << "," << r.model << "," << r.imu << "," << num(r.s.real()) << "," << num(r.s.imag()) << "," << num(r.freq_hz) << ","
                 << num(r.damping) << "," << r.mode << "," << num(r.z.real()) << "," << num(r.z.imag()) << "," << num(r.period_s) << ","
-                << r.clock << "," << (r.model == "sampled" ? num(r.phase_fraction) : "") << "\n";
+                << r.clock << "," << (r.model == "sampled" ? num(r.phase_fraction) : "") << "," << (r.s.real() > 0 ? 1 : 0) << "\n";
     else
-      std::printf("%-4s %-11s %-14s %-6s %10s %10s %8s %8s  %s\n", r.sas.c_str(), r.model.c_str(), r.imu.c_str(), r.clock.c_str(),
-                  num(r.s.real()).c_str(), num(r.s.imag()).c_str(), num(r.freq_hz).c_str(), num(r.damping).c_str(), r.mode.c_str());
+      std::printf("%-4s %-11s %-14s %-6s %10s %10s %8s %8s  %-8s %s\n", r.sas.c_str(), r.model.c_str(), r.imu.c_str(), r.clock.c_str(),
+                  num(r.s.real()).c_str(), num(r.s.imag()).c_str(), num(r.freq_hz).c_str(), num(r.damping).c_str(),
+                  r.s.real() > 0 ? "yes" : "", r.mode.c_str());
   }
 }
 
@@ -147,6 +150,77 @@ int plot_modes(const std::vector<sim::ModeRow>& rows, const std::string& png, do
   return rc;
 }
 
+/// Rows of one block (SAS state, model, IMU, clock) together in the order they came, and within a
+/// block sorted by mode name, then by real part (the least damped of a name first).
+void sort_by_mode(std::vector<sim::ModeRow>& rows) {
+  std::vector<std::string> blocks;
+  auto block_of = [&](const sim::ModeRow& r) {
+    const std::string b = r.sas + "|" + r.model + "|" + r.imu + "|" + r.clock;
+    const auto it = std::find(blocks.begin(), blocks.end(), b);
+    if (it != blocks.end()) return static_cast<std::size_t>(it - blocks.begin());
+    blocks.push_back(b);
+    return blocks.size() - 1;
+  };
+  for (const auto& r : rows) block_of(r);
+  std::stable_sort(rows.begin(), rows.end(), [&](const sim::ModeRow& a, const sim::ModeRow& b) {
+    const std::size_t ba = block_of(a), bb = block_of(b);
+    if (ba != bb) return ba < bb;
+    if (a.mode != b.mode) return a.mode < b.mode;
+    return a.s.real() > b.s.real();
+  });
+}
+
+/// One line per block: stable or not (every eigenvalue's real part < 0: |z| < 1 for the sampled
+/// loop), the least-damped governed mode (not the cable surge and sway, which no loop acts on),
+/// and with the SAS on the smallest phase and gain margin of the loops (`margins`, same IMU and clock).
+std::string verdicts(const std::vector<sim::ModeRow>& rows, const std::vector<sim::MarginRow>& margins) {
+  std::string out;
+  std::vector<std::string> done;
+  for (const auto& first : rows) {
+    const std::string key = first.sas + "|" + first.model + "|" + first.imu + "|" + first.clock;
+    if (std::find(done.begin(), done.end(), key) != done.end()) continue;
+    done.push_back(key);
+    const sim::ModeRow* least = nullptr;
+    std::vector<const sim::ModeRow*> unstable;
+    for (const auto& r : rows) {
+      if (r.sas + "|" + r.model + "|" + r.imu + "|" + r.clock != key) continue;
+      if (r.s.real() > 0) unstable.push_back(&r);
+      if (sim::governed(r.mode) && r.mode.find("servo") == std::string::npos && (!least || r.damping < least->damping))
+        least = &r;
+    }
+    char b[512];
+    std::string what = "sas " + first.sas + ", " + first.model + (first.imu.empty() ? "" : " " + first.imu) +
+                       (first.clock.empty() ? "" : " (" + first.clock + " clock phase)");
+    std::string verdict = unstable.empty() ? "stable" : "UNSTABLE:";
+    for (const auto* u : unstable) {
+      std::snprintf(b, sizeof b, " %s at %+.4g 1/s%s", u->mode.c_str(), u->s.real(), u == unstable.back() ? "" : ",");
+      verdict += b;
+    }
+    if (least) {
+      std::snprintf(b, sizeof b, "; least damped: %s, zeta %.3g at %.3g Hz", least->mode.c_str(), least->damping,
+                    least->freq_hz);
+      verdict += b;
+    }
+    if (first.sas == "on") {
+      const sim::MarginRow* pm = nullptr;
+      const sim::MarginRow* gm = nullptr;
+      const std::string model = first.model;
+      for (const auto& m : margins) {
+        if (m.model != model || (model == "sampled" && (m.imu != first.imu || m.clock != first.clock))) continue;
+        if (!pm || m.phase_margin_deg < pm->phase_margin_deg) pm = &m;
+        if (!gm || m.gain_margin_db < gm->gain_margin_db) gm = &m;
+      }
+      if (pm && gm) {
+        std::snprintf(b, sizeof b, "; smallest margins: phase %.3g deg (%s), gain %.3g dB (%s)", pm->phase_margin_deg,
+                      pm->loop.c_str(), gm->gain_margin_db, gm->loop.c_str());
+        verdict += b;
+      }
+    }
+    out += "verdict: " + what + ": " + verdict + "\n";
+  }
+  return out;
+}
+
 int run(const Options& o) {
   const auto sc = load_config(o.config);
   if (!sc) return kExitUsage;
@@ -155,18 +229,23 @@ int run(const Options& o) {
     if (!sc->imus.count(n)) { std::cerr << "wtsim stability: --imu: unknown sensor variant \"" << n << "\"\n"; return kExitUsage; }
   const auto lm = sim::linearize(*sc, sim::trim(*sc, o.wind_mps));
   if (!o.matrices.empty()) io::write_file_atomic(o.matrices, matrices_yaml(o.wind_mps, lm));
+  std::vector<sim::MarginRow> margin_rows = sim::margins(*sc, lm, "ideal", false);
+  for (auto& r : margin_rows) r.imu = "none";
+  for (const auto& n : names) for (const auto& r : sim::margins(*sc, lm, n, true)) margin_rows.push_back(r);
+  std::vector<sim::ModeRow> rows;
+  if (!o.margins || !o.plot.empty()) {  // the map draws the modes, with --margins too
+    rows = sim::continuous_modes(*sc, lm, false);
+    for (const auto& r : sim::continuous_modes(*sc, lm, true)) rows.push_back(r);
+    for (const auto& n : names) for (const auto& r : sim::sampled_modes(*sc, lm, n)) rows.push_back(r);
+    sort_by_mode(rows);
+  }
+  if (!o.plot.empty() && plot_modes(rows, o.plot, o.wind_mps) != 0) return plotting_failed("stability");
   if (o.margins) {
-    std::vector<sim::MarginRow> rows = sim::margins(*sc, lm, "ideal", false);
-    for (auto& r : rows) r.imu = "none";
-    for (const auto& n : names) for (const auto& r : sim::margins(*sc, lm, n, true)) rows.push_back(r);
-    print_margins(rows, o.format);
+    print_margins(margin_rows, o.format);
     return 0;
   }
-  std::vector<sim::ModeRow> rows = sim::continuous_modes(*sc, lm, false);
-  for (const auto& r : sim::continuous_modes(*sc, lm, true)) rows.push_back(r);
-  for (const auto& n : names) for (const auto& r : sim::sampled_modes(*sc, lm, n)) rows.push_back(r);
-  if (!o.plot.empty() && plot_modes(rows, o.plot, o.wind_mps) != 0) return plotting_failed("stability");
   print_modes(rows, o.format);
+  if (o.format == "table") std::cout << verdicts(rows, margin_rows);
   return 0;
 }
 

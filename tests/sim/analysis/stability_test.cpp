@@ -621,5 +621,36 @@ TEST(ModeName, NamedByTheStatesTheEigenvectorMoves) {
   EXPECT_TRUE(governed("heave (plunge)"));
 }
 
+TEST(ModeName, ARollOscillationIsTheDutchRollOnlyWithItsYaw) {
+  // States 6 (dphi), 8 (dpsi) and 9 (p), 11 (r); shares are squared amplitudes over the same
+  // 0.05 rad scale, so a yaw amplitude of 0.3 of the roll's is a share of 0.09 (≥ 0.025: the Dutch
+  // roll) and one of 0.1 a share of 0.01 (< 0.025: the roll and spiral roots merged into a pair).
+  const cd s(-1.118, 0.748);
+  const auto mode = [&](double yaw) {
+    Eigen::VectorXcd v = Eigen::VectorXcd::Zero(kN);
+    v(6) = 1.0;
+    v(9) = s;
+    v(8) = yaw;
+    v(11) = s * yaw;
+    return mode_name(v, s);
+  };
+  EXPECT_EQ(mode(0.3), "dutch roll (roll)");
+  EXPECT_EQ(mode(0.1), "roll-spiral (coupled)");
+  EXPECT_TRUE(governed(mode(0.1)));
+}
+
+TEST(ModeName, ASlowModeMostlyInTheSurfacesIsNamedByTheMotionItMoves) {
+  // Elevator 2 rad-units (share (2/0.05)² = 1600); pitch 0.3 with its rate 0.3|s| = 1.08 (shares
+  // 36 + 468 = 504): the surfaces dominate, but pitch is 504/2104 = 24 % of the total, above 5 %.
+  const cd s(-2.0, 3.0);
+  Eigen::VectorXcd v = Eigen::VectorXcd::Zero(kN);
+  v(12) = 2.0;
+  v(7) = 0.3;
+  v(10) = 0.3 * s;
+  const std::string n = mode_name(v, s);
+  EXPECT_EQ(n, "short period (pitch) (via surfaces)");
+  EXPECT_TRUE(governed(n));
+}
+
 }  // namespace
 }  // namespace wtsim::sim
