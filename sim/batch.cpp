@@ -348,8 +348,9 @@ void fly_all(const Scenario& sc, const BatchOptions& o, BatchWork& w, std::size_
     for (BatchRun* r : w.by_flight.at(id)) r->trace = RunTrace{};
     if (it != w.ideal_of.end()) it->second->trace = RunTrace{};
   };
-  std::atomic<std::size_t> done{0};
-  std::mutex progress_mutex;
+  std::optional<Progress> own;
+  Progress* progress = o.progress_to;
+  if (!progress && o.progress != ProgressStyle::none) progress = &own.emplace(o.progress, "wtsim run", n, "runs");
   parallel_for(w.order.size(), jobs, [&](std::size_t i) {
     throw_if_interrupted("");  // no new run after a stop signal
     BatchRun& r = *w.order[i];
@@ -362,14 +363,8 @@ void fly_all(const Scenario& sc, const BatchOptions& o, BatchWork& w, std::size_
     }
     if (last) finish_case(flight_of(r));
     if (reference) return;
-    const std::size_t d = ++done;
-    if (o.progress) {
-      std::lock_guard<std::mutex> lock(progress_mutex);
-      std::fprintf(stderr, "\r%zu/%zu runs", d, n);
-      std::fflush(stderr);
-    }
+    if (progress) progress->advance();
   });
-  if (o.progress) std::fprintf(stderr, "\n");
 }
 
 nlohmann::json run_entry(const BatchRun& r) {

@@ -17,6 +17,7 @@
 #include "sim/metrics.hpp"
 #include "sim/run_dir.hpp"
 #include "sim/scenario.hpp"
+#include "sim/progress.hpp"
 #include "sim/simulation.hpp"
 
 namespace wtsim::sim {
@@ -31,7 +32,8 @@ struct BatchOptions {
   std::string reference;                   ///< IMU the others are compared with (manifest "reference"; empty: none)
   /// Called after summary.csv when the batch is whole (no --shard), with `reference`; see run_dir.
   run_dir::SummaryOutputs summary_outputs;
-  bool progress = false;                   ///< runs done of total, on stderr
+  ProgressStyle progress = ProgressStyle::none;  ///< runs done of total, on stderr (progress.hpp)
+  Progress* progress_to = nullptr;         ///< count the runs into this one instead (a sweep's, over its points)
   bool write_history = true;               ///< false: no DIR/runs/*.csv (summary and manifest only)
   int shard_index = 1;                     ///< --shard K/N: this is shard K (1-based) ...
   int shard_count = 1;                     ///< ... of N; runs i with i mod N == K-1 of the sorted list

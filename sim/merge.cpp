@@ -47,32 +47,11 @@ std::string read_whole(const std::string& path) {
 }
 
 /// The path with symlinks, "." and ".." resolved, as far as it exists (the rest lexically).
-fs::path resolved(const std::string& p) {
-  std::error_code ec;
-  fs::path r = fs::weakly_canonical(fs::absolute(p), ec);
-  return ec ? fs::absolute(p).lexically_normal() : r;
-}
-
-/// `inner` is `outer` or lies inside it.
-bool within(const fs::path& inner, const fs::path& outer) {
-  auto i = inner.begin(), o = outer.begin();
-  for (; o != outer.end(); ++o, ++i) {
-    if (o->empty()) continue;  // a trailing separator
-    if (i == inner.end() || *i != *o) return false;
-  }
-  return true;
-}
+fs::path resolved(const std::string& p) { return io::resolved_path(p); }
 
 /// --out may be no input shard, nor inside one, nor contain one: the merge would replace what it reads.
 void check_out_apart(const std::vector<std::string>& dirs, const std::string& out) {
-  const fs::path o = resolved(out);
-  for (const std::string& d : dirs) {
-    const fs::path s = resolved(d);
-    const char* how = s == o ? "is" : within(o, s) ? "lies inside" : within(s, o) ? "contains" : nullptr;
-    if (how)
-      throw MergeError("--out: expected a directory apart from the shards, found '" + out + "', which " + how +
-                       " the input shard '" + d + "'");
-  }
+  io::check_output_apart(dirs, out, "shards", "shard");
 }
 
 Shard read_shard(const std::string& dir) {

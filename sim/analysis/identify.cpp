@@ -1148,11 +1148,14 @@ IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
   for (auto& [imu, D] : by_imu) work.push_back(&D);
   std::vector<IdentifyResult> part(work.size());
   const int jobs = o.jobs > 0 ? o.jobs : hardware_jobs();
+  Progress progress(o.progress, "wtsim identify", work.size(), "variants");
   parallel_for(work.size(), jobs, [&](std::size_t i) {
     throw_if_interrupted("nothing written");
     for (const Record& r : work[i]->records) work[i]->cond.push_back(condition(sc, r, o));
     identify_imu(sc, *work[i], o, part[i]);
+    progress.advance();
   });
+  progress.finish();
   for (std::size_t i = 0; i < work.size(); ++i) {
     res.rows.insert(res.rows.end(), part[i].rows.begin(), part[i].rows.end());
     res.ranking.insert(res.ranking.end(), part[i].ranking.begin(), part[i].ranking.end());

@@ -69,6 +69,7 @@
 #include <vector>
 
 #include "models/sensors/suite.hpp"
+#include "sim/progress.hpp"
 #include "sim/scenario.hpp"
 
 namespace wtsim::sim {
@@ -86,6 +87,7 @@ struct IdentifyOptions {
   std::vector<std::string> overrides;      ///< --set texts applied to that config
   bool input_ranking = true;               ///< also fit per input type (input_ranking.csv)
   int jobs = 0;                            ///< variants identified in parallel (0: one per core)
+  ProgressStyle progress = ProgressStyle::none;  ///< variants done, on stderr (sim/progress.hpp)
 
   // Data conditioning and decision thresholds.
   double lowpass_hz = 8.0;          ///< [Hz] cut-off of the zero-phase Butterworth

@@ -90,7 +90,8 @@ void judge_against_reference(const std::vector<Job>& work, std::vector<SweepRow>
 }  // namespace
 
 std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, const std::string& base,
-                                const std::vector<int>& bits, const std::vector<double>& update_s, int seeds, int jobs) {
+                                const std::vector<int>& bits, const std::vector<double>& update_s, int seeds, int jobs,
+                                ProgressStyle progress_style) {
   const CaseSpec* cs = nullptr;
   for (const auto& c : sc.cases) if (c.id == case_id) cs = &c;
   if (!cs) throw std::invalid_argument("--case: no case \"" + case_id + "\" in the config");
@@ -114,6 +115,7 @@ std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, 
       for (int s = 1; s <= seeds; ++s) work.push_back({rows.size(), v, case_seed(static_cast<std::uint64_t>(s), cs->id), {}, RunStatus::ok, 0.0});
       rows.push_back(r);
     }
+  Progress progress(progress_style, "wtsim sweep", work.size(), "runs");
   parallel_for(work.size(), jobs, [&](std::size_t i) {
     throw_if_interrupted("nothing written");  // no new run after a stop signal
     RunTrace t;
@@ -123,7 +125,9 @@ std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, 
     double peak = 0;
     t.samples.for_each([&](const TraceSample& x) { peak = std::max(peak, std::fabs(x.rate_true)); });
     work[i].peak = peak;
+    progress.advance();
   });
+  progress.finish();
   // Means and sample standard deviations in a fixed order: the same bytes for any --jobs.
   for (std::size_t r = 0; r < rows.size(); ++r) {
     std::vector<double> o, p;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/progress.hpp"
 #include "sim/scenario.hpp"
 
 namespace wtsim::sim {
@@ -43,8 +44,10 @@ struct SweepRow {
   double output_step = 0, adc_step = 0;  ///< [rad/s] the gyro output's step and the A/D's (models::chain_steps), worst axis
 };
 
+/// `progress`: runs done of the grid's, on stderr (progress.hpp).
 std::vector<SweepRow> run_sweep(const Scenario& sc, const std::string& case_id, const std::string& base,
-                                const std::vector<int>& bits, const std::vector<double>& update_s, int seeds, int jobs);
+                                const std::vector<int>& bits, const std::vector<double>& update_s, int seeds, int jobs,
+                                ProgressStyle progress = ProgressStyle::none);
 
 std::string sweep_csv(const std::vector<SweepRow>& rows);
 

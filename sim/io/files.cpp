@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <filesystem>
 #include <cerrno>
 #include <stdexcept>
 #include <system_error>
@@ -277,6 +278,37 @@ DirectoryLock::~DirectoryLock() {
   ::unlink(path_.c_str());  // while still locked: see the constructor
   ::close(fd_);
   if (created_dir_) ::rmdir(dir_.c_str());  // only succeeds when nothing was written
+}
+
+std::string resolved_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path r = fs::weakly_canonical(fs::absolute(path), ec);
+  return (ec ? fs::absolute(path).lexically_normal() : r).string();
+}
+
+namespace {
+/// `inner` is `outer` or lies inside it (both resolved).
+bool within(const std::filesystem::path& inner, const std::filesystem::path& outer) {
+  auto i = inner.begin();
+  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
+    if (o->empty()) continue;  // a trailing separator
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
+}  // namespace
+
+void check_output_apart(const std::vector<std::string>& inputs, const std::string& out, const std::string& plural,
+                        const std::string& singular) {
+  const std::filesystem::path o = resolved_path(out);
+  for (const std::string& d : inputs) {
+    const std::filesystem::path s = resolved_path(d);
+    const char* how = s == o ? "is" : within(o, s) ? "lies inside" : within(s, o) ? "contains" : nullptr;
+    if (how)
+      throw OutputDirError("--out: expected a directory apart from the " + plural + ", found '" + out + "', which " +
+                           how + " the input " + singular + " '" + d + "'");
+  }
 }
 
 }  // namespace wtsim::io

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <cstdint>
 #include <string>
+#include <vector>
 #include <string_view>
 
 #include "sim/io/sha256.hpp"
@@ -96,6 +97,17 @@ class OutputDirError : public std::invalid_argument {
 /// (which "DIR/runs" would turn into "/runs") or names an existing file that is not a directory.
 /// A path that does not exist yet is fine: the writer creates it.
 void check_output_dir(const std::string& dir, const std::string& option = "--out");
+
+/// The path made absolute and normal, through the symbolic links of the part that exists: what
+/// two spellings of one directory have in common.
+std::string resolved_path(const std::string& path);
+
+/// Refuses, as OutputDirError, an output directory that is one of `inputs`, lies inside one or
+/// contains one: writing it would change what is being read. `plural` and `singular` name the
+/// inputs in the message ("shards", "shard"): "--out: expected a directory apart from the
+/// <plural>, found 'OUT', which lies inside the input <singular> 'IN'".
+void check_output_apart(const std::vector<std::string>& inputs, const std::string& out, const std::string& plural,
+                        const std::string& singular);
 
 /// An advisory lock on an output directory, held from construction to destruction: flock(2) on
 /// DIR/.wtsim.lock (created O_CLOEXEC, so no child inherits it), the holder's pid and command

@@ -90,6 +90,12 @@ void add_run_dir_option(CLI::App& cmd, std::string& dir) {
   cmd.add_option("dir", dir, "the output directory of wtsim run")->required();
 }
 
+void add_quiet_option(CLI::App& cmd, bool& quiet) {
+  cmd.add_flag("--quiet", quiet,
+               "no progress on stderr (otherwise shown once the work takes over 2 s: a bar with the count and\n"
+               "the time left on a terminal, a line every 5 s in a log; never in an output file)");
+}
+
 std::optional<sim::Scenario> load_config(const ConfigOptions& o) {
   const std::string path = o.path.empty() ? default_config() : o.path;
   try {
@@ -170,7 +176,9 @@ int spawn_and_wait(std::vector<std::string> words) {
 
 }  // namespace
 
-int run_plot(const std::string& script, const std::vector<std::string>& args) {
+int run_plot(const std::string& script, const std::vector<std::string>& args, sim::ProgressStyle progress) {
+  // The child inherits the environment: the style is all it needs of the command's options.
+  setenv("WTSIM_PROGRESS", progress == sim::ProgressStyle::bar ? "bar" : progress == sim::ProgressStyle::lines ? "lines" : "none", 1);
   std::vector<std::string> argv = {"/usr/bin/python3", std::string(WTSIM_SOURCE_DIR) + "/tools/plots/" + script};
   argv.insert(argv.end(), args.begin(), args.end());
   return spawn_and_wait(std::move(argv));

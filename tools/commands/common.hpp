@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/progress.hpp"
 #include "sim/run_dir.hpp"
 #include "sim/scenario.hpp"
 
@@ -44,6 +45,10 @@ void add_config_options(CLI::App& cmd, ConfigOptions& o);
 /// The required positional DIR: the output directory of a `wtsim run` that the command reads.
 void add_run_dir_option(CLI::App& cmd, std::string& dir);
 
+/// --quiet. Without it a command that works for more than about 2 s shows its progress on stderr
+/// (sim/progress.hpp: a bar on a terminal, a line every 5 s otherwise); never on stdout.
+void add_quiet_option(CLI::App& cmd, bool& quiet);
+
 /// The scenario, or nothing after printing "wtsim: config error: ..." (the caller exits kExitUsage).
 std::optional<sim::Scenario> load_config(const ConfigOptions& o);
 
@@ -53,7 +58,9 @@ sim::run_dir::SummaryOutputs comparison_outputs(const std::string& command);
 
 /// Runs tools/plots/<script> with Debian's python3 (matplotlib from tools/setup) and waits for it:
 /// 0 when it exited 0, otherwise non-zero (its exit code, 128 + signal, or 127 if it could not start).
-int run_plot(const std::string& script, const std::vector<std::string>& args);
+/// `progress` reaches the script as WTSIM_PROGRESS=none|bar|lines (tools/plots/progress.py).
+int run_plot(const std::string& script, const std::vector<std::string>& args,
+             sim::ProgressStyle progress = sim::ProgressStyle::none);
 
 /// After a failed run_plot: "wtsim <command>: plotting failed (...)" on stderr; returns exit code 1.
 int plotting_failed(const std::string& command);

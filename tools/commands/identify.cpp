@@ -13,7 +13,7 @@ namespace {
 struct Options {
   sim::IdentifyOptions identify;  ///< run_dir, out_dir, config and overrides straight from the command line
   std::string method = "both", cases, imus;
-  bool no_ranking = false;
+  bool no_ranking = false, quiet = false;
 };
 
 void add_options(CLI::App& cmd, Options& o) {
@@ -44,6 +44,7 @@ void add_options(CLI::App& cmd, Options& o) {
   cmd.add_option("--config", id.config, "config for the true values and the rig data (default: the one DIR/manifest.json names)");
   cmd.add_option("--set", id.overrides, "override a config value as the run did: key.path=value (repeatable)")->take_all();
   cmd.add_flag("--no-ranking", o.no_ranking, "skip the per-input fits (input_ranking.csv)");
+  add_quiet_option(cmd, o.quiet);
 }
 
 int run(const Options& o) {
@@ -51,6 +52,7 @@ int run(const Options& o) {
   id.case_patterns = split_list(o.cases);
   id.imus = split_list(o.imus);
   id.input_ranking = !o.no_ranking;
+  id.progress = sim::progress_style(o.quiet);
   id.method = o.method == "equation-error" ? sim::IdentifyMethod::equation_error
             : o.method == "output-error"   ? sim::IdentifyMethod::output_error
                                            : sim::IdentifyMethod::both;

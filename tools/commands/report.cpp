@@ -14,6 +14,7 @@ namespace {
 struct Options {
   std::string dir;
   std::string config;  ///< for the trim curve; empty: default_config()
+  bool quiet = false;
 };
 
 void add_options(CLI::App& cmd, Options& o) {
@@ -27,6 +28,7 @@ void add_options(CLI::App& cmd, Options& o) {
       "since (every file's SHA-256 as the manifest says, no run file it does not list), else exit 2.");
   add_run_dir_option(cmd, o.dir);
   cmd.add_option("--config", o.config, "config for the trim curve (default config/table4.yaml)");
+  add_quiet_option(cmd, o.quiet);
 }
 
 int run(const Options& o) {
@@ -37,7 +39,8 @@ int run(const Options& o) {
   sim::run_dir::verify_finished(o.dir);
   const io::DirectoryLock lock(o.dir, "wtsim report", "DIR");  // report.md and figures/ go into DIR
   const sim::InterruptHandler stop_on_signal;
-  if (run_plot("report.py", {o.dir, exe, o.config.empty() ? default_config() : o.config}) != 0) {
+  if (run_plot("report.py", {o.dir, exe, o.config.empty() ? default_config() : o.config},
+               sim::progress_style(o.quiet)) != 0) {
     std::cerr << "wtsim report: the report script failed (python3-matplotlib; run tools/setup)\n";
     return 1;
   }

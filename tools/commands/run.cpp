@@ -20,7 +20,7 @@ struct Options {
   long long seed = -1;      ///< < 0: the config's run.seed
   std::string seeds = "1";  ///< checked with the first seed known (it may come from the config)
   std::string reference = "conventional";
-  bool no_history = false;
+  bool no_history = false, quiet = false;
 };
 
 void add_options(CLI::App& cmd, Options& o) {
@@ -48,6 +48,7 @@ void add_options(CLI::App& cmd, Options& o) {
                  "IMU variant the others are compared with in DIR/comparison.csv: per case and metric the\n"
                  "mean paired difference over the seeds (in the metric's unit), its 95 % t interval and the\n"
                  "paired t-test's p-value (default conventional; not flown: no comparison.csv)");
+  add_quiet_option(cmd, o.quiet);
   cmd.add_flag("--no-history", o.no_history, "write summary.csv and manifest.json only, no time histories (for timing)");
   cmd.add_option("--shard", o.shard,
                  "K/N: fly only shard K of N (runs i with i mod N = K-1 of the batch sorted by case, then\n"
@@ -63,7 +64,7 @@ int run(const Options& o) {
   bo.case_patterns = split_list(o.cases);
   bo.imus = split_list(o.imus);
   bo.seed = o.seed >= 0 ? static_cast<std::uint64_t>(o.seed) : sc->run.seed;
-  bo.progress = isatty(STDERR_FILENO);
+  bo.progress = sim::progress_style(o.quiet);
   bo.write_history = !o.no_history;
   bo.reference = o.reference;
   bo.summary_outputs = comparison_outputs("run");

@@ -5,6 +5,7 @@
 #include "command.hpp"
 #include "common.hpp"
 #include "sim/analysis/spec.hpp"
+#include "sim/progress.hpp"
 
 namespace wtsim::cli {
 namespace {
@@ -13,6 +14,7 @@ struct Options {
   ConfigOptions config;
   std::string imus;
   std::string format = "table";
+  bool quiet = false;
 };
 
 void add_options(CLI::App& cmd, Options& o) {
@@ -29,6 +31,7 @@ void add_options(CLI::App& cmd, Options& o) {
       ->check(non_empty_list());
   cmd.add_option("--format", o.format, "table or csv (columns imu,item,required,measured,unit,pass,note; pass is true, false or n/a)")
       ->check(CLI::IsMember({"table", "csv"}));
+  add_quiet_option(cmd, o.quiet);
 }
 
 void print_rows(const std::vector<sim::SpecRow>& rows, const std::string& format) {
@@ -58,7 +61,13 @@ int run(const Options& o) {
   for (const auto& n : names)
     if (!sc->imus.count(n)) { std::cerr << "wtsim spec: --imu: unknown sensor variant \"" << n << "\"\n"; return kExitUsage; }
   std::vector<sim::SpecRow> rows;
-  for (const auto& n : names) for (auto& r : sim::measure_spec(*sc, n)) rows.push_back(r);
+  {
+    sim::Progress progress(sim::progress_style(o.quiet), "wtsim spec", names.size(), "variants");
+    for (const auto& n : names) {
+      for (auto& r : sim::measure_spec(*sc, n)) rows.push_back(r);
+      progress.advance();
+    }
+  }
   print_rows(rows, o.format);
   return 0;
 }

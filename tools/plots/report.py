@@ -12,6 +12,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from progress import Progress  # noqa: E402  tools/plots/progress.py
+
 AXIS = {"elevator": ("q_deg_s", "q_meas_deg_s", "de_deg", "pitch rate q", "elevator"),
         "aileron": ("p_deg_s", "p_meas_deg_s", "da_deg", "roll rate p", "aileron"),
         "rudder": ("r_deg_s", "r_meas_deg_s", "dr_deg", "yaw rate r", "rudder"),
@@ -211,12 +214,13 @@ def case_figures(stem, caption, title, panels, imus, hist, figdir, figs):
             figs.append((f"{caption}, {what.split(':')[0]}: {', '.join(i for i, _ in flown)}", f))
 
 
-def off_on_figures(cases, imus, by, run, seed_note, figdir, figs):
+def off_on_figures(cases, imus, by, run, seed_note, figdir, figs, progress):
     """Control OFF -> ON transients (fig. 16): P, Q, R and rudder of each static case."""
     for c in cases:
         r0 = by[(c, imus[0])]
         if r0["input"] != "hold":
             continue
+        progress.advance()
         panels = [(f"{lab} [deg/s]", [(f"{a}_deg_s", "-", "true"), (f"{a}_meas_deg_s", "--", "measured")])
                   for a, lab in (("p", "roll rate P"), ("q", "pitch rate Q"), ("r", "yaw rate R"))]
         panels.append(("rudder [deg]", [("dr_deg", "-", "deflection"), ("dr_cmd_deg", ":", "command")]))
@@ -225,12 +229,16 @@ def off_on_figures(cases, imus, by, run, seed_note, figdir, figs):
                      panels, imus, lambda imu: run(c, imu), figdir, figs)
 
 
-def alpha_sweep_figure(sweeps, imus, run, wtsim, config, figdir, figs):
+TRIM_POINTS = 22  # the trim curve of the α-sweep figure, 30 to 40.5 m/s
+
+
+def alpha_sweep_figure(sweeps, imus, run, wtsim, config, figdir, figs, progress):
     """α against wind in the α-sweeps, over the quasi-static trim curve of `wtsim trim`."""
     if sweeps:
-        vs = [30 + 0.5 * k for k in range(22)]
+        vs = [30 + 0.5 * k for k in range(TRIM_POINTS)]
         trim = []
         for v in vs:
+            progress.advance()
             p = subprocess.run([wtsim, "trim", config, "--wind", str(v)], capture_output=True, text=True)
             a = [ln.split(":")[1] for ln in p.stdout.splitlines() if ln.startswith("alpha_deg:")]
             trim.append(float(a[0]) if p.returncode == 0 and a else float("nan"))
@@ -301,11 +309,18 @@ def main():
     # The figures are of one seed's runs; say which, since the findings read all of them.
     seed_note = (f"seed {seeds[0]} (the first of {len(seeds)} flown)" if len(seeds) > 1 else
                  f"seed {seeds[0]} (the only one flown)") if seeds else "the run's one seed"
+    # Progress in steps: a figure per response or static case, a trim point, the findings, the
+    # identification section.
+    inputs = [by[(c, imus[0])]["input"] for c in cases]
+    steps = sum(i in ("doublet", "3211", "mseq", "hold") for i in inputs) + 2
+    steps += TRIM_POINTS if "alpha_sweep" in inputs else 0
+    progress = Progress("wtsim report", steps, "steps")
     # Response cases: true and measured rate on the test axis, surface and its command (figs. 18, 19).
     for c in cases:
         r0 = by[(c, imus[0])]
         if r0["input"] not in ("doublet", "3211", "mseq"):
             continue
+        progress.advance()
         rate, meas, surf, label, sname = AXIS[r0["surface"]]
         panels = [(f"{label} [deg/s]", [(rate, "-", "true"), (meas, "--", "measured")]),
                   (f"{sname} [deg]", [(surf, "-", "deflection"), (surf.replace("_deg", "_cmd_deg"), ":", "command")])]
@@ -313,9 +328,9 @@ def main():
                      f"Case {c}: {sname} {r0['input']}, amplitude {r0['amplitude_deg']} deg, pulse width "
                      f"{r0['pulse_width_s']} s, wind {r0['wind_mps']} m/s; {seed_note}",
                      panels, imus, lambda imu: run(c, imu), figdir, figs)
-    off_on_figures(cases, imus, by, run, seed_note, figdir, figs)
+    off_on_figures(cases, imus, by, run, seed_note, figdir, figs, progress)
     alpha_sweep_figure([c for c in cases if by[(c, imus[0])]["input"] == "alpha_sweep"], imus, run, wtsim, config,
-                       figdir, figs)
+                       figdir, figs, progress)
     sweep_png = os.path.join(d, "sweep", "sweep_osc_index.png")
 
     # The memo's findings, each a verdict computed from the directory by its stated rule
@@ -323,8 +338,11 @@ def main():
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     import findings  # tools/plots/findings.py
     md += findings.section(d)
+    progress.advance()
 
     md += identification_section(d, figdir, figs)
+    progress.advance()
+    progress.finish()
 
     md += metrics_table(summ)
     md += ["## Figures", ""]
