@@ -29,6 +29,35 @@ find_package(Boost 1.71 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)  # SHA-256 (Debian nettle-dev)
 
+# The Python package (python/, README "Python"): built when pybind11 is found (Debian pybind11-dev),
+# never in a sanitizer build (a sanitized module cannot be loaded into a plain python3). The module
+# links the static libraries into a shared object, so they are then position-independent; without
+# semantic interposition, so that a function stays inlinable in its own file and the executable's
+# code is what it would be as PIE.
+option(WTSIM_PYTHON "Build the Python package in build/python when pybind11 is found" ON)
+set(WTSIM_PYTHON_MODULE OFF)
+if(WTSIM_PYTHON AND WTSIM_SANITIZE)
+  message(STATUS "Python package skipped: a sanitizer build (WTSIM_SANITIZE=${WTSIM_SANITIZE})")
+elseif(WTSIM_PYTHON)
+  # The interpreter the tests and the README use, not the first python3 on PATH.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python3_FOUND)
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(WTSIM_PYTHON_MODULE ON)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    add_compile_options(-fno-semantic-interposition)
+  elseif(NOT Python3_FOUND)
+    message(STATUS "Python package skipped: no Python 3 headers (Debian python3-dev)")
+  else()
+    message(STATUS "Python package skipped: pybind11 not found (Debian pybind11-dev)")
+  endif()
+endif()
+
 configure_file(sim/version.hpp.in ${CMAKE_BINARY_DIR}/generated/wtsim/version.hpp @ONLY)
 
 add_subdirectory(models)
@@ -50,4 +79,8 @@ include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+if(WTSIM_PYTHON_MODULE)
+  add_subdirectory(python)
 endif()
