@@ -24,3 +24,11 @@ foreach(src ${WTSIM_PYTHON_SOURCES})
 endforeach()
 add_custom_target(wtsim_python ALL DEPENDS ${copied} wtsim_python_core)
 
+# python/tests with pytest, against the package above and build/wtsim (label `python`: the
+# sanitizer stage of tools/test leaves it out, as it builds no module).
+if(BUILD_TESTING)
+  add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider python/tests
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python PROPERTIES LABELS python TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;WTSIM_BINARY=${CMAKE_BINARY_DIR}/wtsim")
+endif()
