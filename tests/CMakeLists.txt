@@ -9,8 +9,8 @@ foreach(src ${WTSIM_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE wtsim_analysis GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
     WTSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" WTSIM_BINARY="${CMAKE_BINARY_DIR}/wtsim")
-  # tools_readme_test checks the README's figures against the code: label `docs`, which the
-  # sanitizer stage of tools/test leaves to the release build.
+  # tools_readme_test checks the figures of README.md and docs/*.md against the code: label
+  # `docs`, which the sanitizer stage of tools/test leaves to the release build.
   set(labels "")
   if(name STREQUAL "tools_readme_test")
     set(labels docs)

@@ -1,14 +1,19 @@
 #!/usr/bin/env python3
-"""The README's tables of figures, regenerated from the commands that produce them.
+"""The documentation's tables of figures, regenerated from the commands that produce them.
 
-Each table sits between `<!-- table:NAME -->` and `<!-- /table:NAME -->` in README.md and is
-rebuilt here from `wtsim spec`, `stability`, `trim`, `run`, `identify` and `gains` on the default config, so the
-README quotes no figure the current code does not print.
+Each table sits between `<!-- table:NAME -->` and `<!-- /table:NAME -->` in README.md or in one of
+the files under docs/, and is rebuilt here from `wtsim spec`, `stability`, `trim`, `run`,
+`identify` and `gains` on the default config, so the documentation quotes no figure the current
+code does not print. Each table NAME is looked for in every file given; it must be found exactly
+once across them.
 
-  tools/readme_tables.py WTSIM [README.md]          rewrite the tables in place
-  tools/readme_tables.py WTSIM [README.md] --check  exit 1 naming each table that differs
+  tools/readme_tables.py WTSIM [FILE.md...]          rewrite the tables in place
+  tools/readme_tables.py WTSIM [FILE.md...] --check  exit 1 naming each table that differs
 
-Exit code 2: a command failed, or a marker is missing or unpaired.
+FILE.md defaults to README.md. The default config is config/table4.yaml of the tree that holds
+the first file (its own directory or the nearest parent with config/table4.yaml).
+
+Exit code 2: a command failed, or a marker is missing, unpaired or found more than once.
 """
 import csv
 import io
@@ -233,7 +238,7 @@ def identify_turbulence(t):
 
 
 def rig_alternatives(t):
-    """The SAS-off modes of the cable geometries the default was chosen against (README "Default
+    """The SAS-off modes of the cable geometries the default was chosen against (docs/defaults.md "Default
     rig"), at 35 m/s: the least stable governed mode, or why there is none to show."""
     alts = [("default: front clamped at the CM station, rear through an eyelet", []),
             ("front through a sliding eyelet at the CM station", ["--set=cables.front.kind=pulley"]),
@@ -303,6 +308,18 @@ GENERATORS = {"spec": spec, "margins": margin_table, "clock_margins": clock_tabl
               "identify": identify_table, "rig_alternatives": rig_alternatives, "gains": gains_table, "identify_turbulence": identify_turbulence}
 
 
+def tree_root(path):
+    """The directory holding config/table4.yaml at or above the file's own."""
+    d = os.path.dirname(os.path.abspath(path))
+    while True:
+        if os.path.isfile(os.path.join(d, "config", "table4.yaml")):
+            return d
+        up = os.path.dirname(d)
+        if up == d:
+            return os.path.dirname(os.path.abspath(path))
+        d = up
+
+
 def main(argv):
     args = [a for a in argv[1:] if a != "--check"]
     check = "--check" in argv[1:]
@@ -310,34 +327,52 @@ def main(argv):
         print(__doc__.strip())
         return 0 if args else 2
     wtsim = args[0]
-    readme = args[1] if len(args) > 1 else "README.md"
-    root = os.path.dirname(os.path.abspath(readme))
-    with open(readme, encoding="utf-8") as f:
-        text = f.read()
+    files = list(dict.fromkeys(args[1:])) or ["README.md"]
+    texts = {}
+    for path in files:
+        with open(path, encoding="utf-8") as f:
+            texts[path] = f.read()
+    root = tree_root(files[0])
+    # every marker paired, and each table once across the files, before any command runs
+    where = {}
+    for name in GENERATORS:
+        pat = re.compile(rf"(<!-- table:{name} -->\n)(.*?)(<!-- /table:{name} -->)", re.S)
+        for path, text in texts.items():
+            pairs = len(pat.findall(text))
+            opens, closes = text.count(f"<!-- table:{name} -->"), text.count(f"<!-- /table:{name} -->")
+            if opens != pairs or closes != pairs:
+                print(f"readme_tables: {path}: table {name}: {opens} <!-- table:{name} --> and {closes} "
+                      f"<!-- /table:{name} --> markers, {pairs} of them paired", file=sys.stderr)
+                return 2
+            where.setdefault(name, []).extend([path] * pairs)
+        if len(where.get(name, [])) != 1:
+            print(f"readme_tables: {', '.join(files)}: table {name}: expected one <!-- table:{name} --> ... "
+                  f"<!-- /table:{name} --> pair, found {len(where.get(name, []))}"
+                  + (f" (in {', '.join(where[name])})" if where.get(name) else ""), file=sys.stderr)
+            return 2
     scratch = tempfile.TemporaryDirectory(prefix="wtsim-readme-")
     t = Tables(wtsim, os.path.join(root, "config", "table4.yaml"), scratch.name)
     stale = []
     for name, make in GENERATORS.items():
+        path = where[name][0]
         pat = re.compile(rf"(<!-- table:{name} -->\n)(.*?)(<!-- /table:{name} -->)", re.S)
-        found = pat.findall(text)
-        if len(found) != 1:
-            print(f"readme_tables: {readme}: table {name}: expected one <!-- table:{name} --> ... "
-                  f"<!-- /table:{name} --> pair, found {len(found)}", file=sys.stderr)
-            return 2
+        found = pat.findall(texts[path])
         body = "\n" + "\n".join(make(t)) + "\n\n"  # blank lines: the table is its own block
         if found[0][1] != body:
-            stale.append(name)
-            text = pat.sub(lambda m: m.group(1) + body + m.group(3), text)
+            stale.append((path, name))
+            texts[path] = pat.sub(lambda m: m.group(1) + body + m.group(3), texts[path])
     if check:
-        for name in stale:
-            print(f"readme_tables: {readme}: table {name} is not what the code prints (tools/readme_tables.py "
-                  f"{wtsim} rewrites it)", file=sys.stderr)
+        for path, name in stale:
+            print(f"readme_tables: {path}: table {name} is not what the code prints (tools/readme_tables.py "
+                  f"{wtsim} {' '.join(files)} rewrites it)", file=sys.stderr)
         return 1 if stale else 0
-    tmp = readme + ".tmp"
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(text)
-    os.replace(tmp, readme)
-    print(f"readme_tables: {len(stale)} of {len(GENERATORS)} tables rewritten" + (f": {', '.join(stale)}" if stale else ""))
+    for path in dict.fromkeys(p for p, _ in stale):
+        tmp = path + ".tmp"
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(texts[path])
+        os.replace(tmp, path)
+    print(f"readme_tables: {len(stale)} of {len(GENERATORS)} tables rewritten"
+          + (f": {', '.join(f'{n} ({p})' for p, n in stale)}" if stale else ""))
     return 0
 
 
