@@ -3,14 +3,14 @@
 # The memo gives no derivatives: every value here is ASSUMED, of the size published for winged
 # and lifting-body re-entry shapes at low speed (e.g. the HL-20 in NASA TM-4302, Jackson and Cruz
 # 1992), and chosen so that (a) the model trims at 30-40.4 m/s with alpha and elevator inside
-# their limits, (b) with the SAS off it needs stabilising (see README "Default airframe"),
+# their limits, (b) with the SAS off it needs stabilising (see docs/defaults.md "Default airframe"),
 # (c) with the SAS on every mode is well damped. Sign convention: positive elevator, aileron and
 # rudder give negative pitching, positive rolling and negative yawing moment.
 aero:
   air_density_kg_m3: 1.225   # assumed: ISA sea level; the tunnel is at atmospheric pressure
   # Optional, not set here: enabled (default true). false removes every aerodynamic force and
-  # moment, for verification runs against analytic solutions (config/verification/, README
-  # "Verification").
+  # moment, for verification runs against analytic solutions (config/verification/,
+  # docs/verification.md).
   derivatives:
     CL0: 0.05
     # Low-aspect-ratio (b^2/S = 2.0) delta: slender-wing theory gives pi A / 2 = 3.1 per rad,
@@ -32,7 +32,7 @@ aero:
     CD_alpha2: 0.9       # induced drag of a low-aspect-ratio wing
     Cm0: 0.025
     # Statically stable, static margin -Cm_alpha/CL_alpha = 9.0 % of the chord (was -0.20, 7.7 %);
-    # the cable mount's heave-pitch coupling still needs the SAS (README "Default airframe").
+    # the cable mount's heave-pitch coupling still needs the SAS (docs/defaults.md "Default airframe").
     # Raised with Cm_de lowered so that an elevator input pitches the model by 0.66 of its
     # deflection (was 1.75) with the control OFF.
     Cm_alpha: -0.28

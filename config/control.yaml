@@ -14,7 +14,7 @@ sas:
   # Required false with initial_state.from: given (a given state has no trim to work about).
   # Gains carry their signs (see aero.yaml's control-derivative signs). Designed on the linear
   # model (sim/linearize.cpp) with an ideal IMU by a bounded random search that maximised the
-  # smallest damping ratio of the governed modes at 30, 35 and 40 m/s; README "SAS design" gives
+  # smallest damping ratio of the governed modes at 30, 35 and 40 m/s; docs/defaults.md "SAS design" gives
   # the closed-loop modes they achieve. The trim schedule (controllers/sas.hpp) carries the
   # quasi-static part, so the lift loop only corrects residual height errors.
   pitch: {k_rate_s: 0.37, k_attitude: 0.29}     # elevator per pitch rate [rad/(rad/s)], per theta error

@@ -15,7 +15,7 @@ cables:
   # plane between the side walls, a rear cable through the rear fuselage stretched vertically
   # between floor and ceiling. Anchors in the tunnel frame (x upstream, y right, z down, origin at
   # the tunnel centre); attachments from the nose tip in body axes (the CM is at x = -1.90 m).
-  # Assumed geometry, chosen after linear analysis (README "Default rig"): the front cable is
+  # Assumed geometry, chosen after linear analysis (docs/defaults.md "Default rig"): the front cable is
   # clamped to the model (kind: fixed, each side its own spring) at the CM station in the front
   # fuselage; the rear cable runs through an eyelet (kind: pulley), so the tail may slide up and
   # down it. A front cable far ahead of the CM with a sliding eyelet couples heave and pitch
@@ -31,10 +31,10 @@ cables:
     # steel wire carries it with a wide margin). Raised from 1000 N (615 N/m), at which the
     # elevator cases' heave with the control OFF reached the envelope guard in mid-input (issue
     # 15); 1950 N kept them off it but, with CL_de at 0.30, left too little heave in the records
-    # to tell q from alphadot (correlation 0.984 > 0.98, README "Identification"). With the
+    # to tell q from alphadot (correlation 0.984 > 0.98, docs/analysis.md "Identification"). With the
     # elevator's own lift (aero.yaml CL_de) now putting heave in directly, 2150 N is what keeps
     # the SAS-on heave mode at zeta >= 0.2 at 40 m/s with fog_digital's delay (a softer cable
-    # lowers it: README "Default rig"). The cost: at 30 m/s the lift's heave damping is spread
+    # lowers it: docs/defaults.md "Default rig"). The cost: at 30 m/s the lift's heave damping is spread
     # over a stiffer spring, so the SAS-on heave mode's zeta falls (0.28 at 1000 N -> 0.21).
     pretension_N: 2150.0
     # Assumed: a steel cable with an in-line spring, stiffness set by the spring.
@@ -66,7 +66,7 @@ envelope:
   # default IMUs the largest SAS-off excursion is 0.57 of the guard threshold (elevator
   # doublets, heave), 0.56 (elevator 3211), 0.43 (elevator M-sequence), 0.55 (rudder, roll
   # angle), 0.25 (aileron), so every test keeps the control OFF through the input as the memo
-  # flew it (README "Default rig").
+  # flew it (docs/defaults.md "Default rig").
   position_limit_m: [0.6, 1.2, 1.2]
   attitude_limit_deg: [35.0, 25.0, 35.0]   # |phi|, |theta - theta_trim|, |psi|
   guard_fraction: 0.5

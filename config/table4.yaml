@@ -6,7 +6,7 @@
 include: [airframe.yaml, aero.yaml, rig.yaml, actuators.yaml, control.yaml, sensors.yaml, run.yaml]
 
 # Optional, not set here: initial_state (top level, or per case: a case's own replaces it as a
-# whole; README "Initial state and switches"). Default `from: trim`: the SAS-engaged trim at the
+# whole; docs/physics.md "Initial state and switches"). Default `from: trim`: the SAS-engaged trim at the
 # case's wind, plus an optional `offset: {position_m, velocity_mps, attitude_deg, rates_deg_s}`
 # (each default [0, 0, 0]; position and velocity in the tunnel frame T, attitude phi theta psi,
 # body rates p q r). `from: given` with position_m, velocity_mps, attitude_deg (3-2-1),
@@ -16,7 +16,7 @@ case_defaults:
   # Assumed: Table 4 does not give the response tests' wind speed; 35 m/s is mid-range of the
   # 30-40.4 m/s the memo flew.
   wind_mps: 35.0
-  # The settled-window metrics (README "Metrics") need 10 s from 3 s after re-engagement to the
+  # The settled-window metrics (docs/analysis.md "Metrics") need 10 s from 3 s after re-engagement to the
   # record's end, for their 0.2 Hz band. Doublets and 3211s re-engage by 4.0 s (19-03: 0.9 + 2.1 +
   # 1.0), so 20 s leaves 13 s or more; the M-sequences re-engage at 8.1 s (elevator, 31 x 0.2 s)
   # and 8.72 s (rudder, 31 x 0.22 s) and fly 25 s (their own `duration_s`).

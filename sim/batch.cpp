@@ -94,7 +94,7 @@ void metric_cell(io::CsvWriter& csv, double v, double scale) {
   else csv.cell(v * scale);
 }
 
-/// The transient and settled-window metrics (README "Metrics"), empty where absent.
+/// The transient and settled-window metrics (docs/analysis.md "Metrics"), empty where absent.
 void settled_cells(io::CsvWriter& csv, const RunMetrics& m) {
   const double deg = units::kDegPerRad;
   const SettledMetrics& s = m.settled;

@@ -1,6 +1,6 @@
 #pragma once
-// Deliberate faults, for testing that a batch contains a failing run (config `faults:`, README
-// "Contained failures"). Each names one case; every other case flies untouched. Production code
+// Deliberate faults, for testing that a batch contains a failing run (config `faults:`,
+// docs/robustness.md "Contained failures"). Each names one case; every other case flies untouched. Production code
 // never branches on them: the run model (sim/run_model.hpp) asks install_faults for the case's
 // scenario copy (faulted_scenario) and decorators (install_fault_decorators), which wrap the plant's right-hand side and the control law.
 #include <memory>

@@ -151,7 +151,7 @@ class ArkodeErk final : public SundialsStepper<ErkCalls> {
 
 /// Classical RK4 at fixed steps (Kutta 1901; Hairer, Nørsett & Wanner, Table 1.2), written out
 /// because the plant has 16 states and ARKODE's per-step bookkeeping on serial N_Vectors cost
-/// 1.75x the right-hand side itself (README "Performance": callgrind on 19-03), and because
+/// 1.75x the right-hand side itself (docs/performance.md: callgrind on 19-03), and because
 /// ARKODE 6.4's ERKStep takes any tableau with c_s = 1 for first-same-as-last and reuses its last
 /// stage as the next step's first (llnl/sundials#311): classical RK4 through ERKStepSetTable
 /// silently loses its fourth order. A single-step method keeps no history, so a restart after a

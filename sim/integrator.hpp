@@ -6,7 +6,7 @@
 //
 // Kinds (config `integrator.type`):
 //   rk4          classical 4th-order Runge-Kutta at a fixed step, each event interval in equal
-//                steps of at most max_step_s (the default; README "Integrator" gives its accuracy
+//                steps of at most max_step_s (the default; docs/physics.md "Integrator" gives its accuracy
 //                against a tight adaptive reference on every Table 4 case)
 //   arkode_erk   ARKODE ERKStep, adaptive explicit Runge-Kutta with error control
 //   cvode_bdf    CVODE, variable-order BDF with a dense Newton solver (for stiff rigs)

@@ -1,5 +1,5 @@
 #pragma once
-// Comparison metrics of one run (issue 4; README "Metrics" defines each), computed from the
+// Comparison metrics of one run (issue 4; docs/analysis.md "Metrics" defines each), computed from the
 // run's own time history at the log rate and, for diff_vs_ideal, the same case flown with the
 // `ideal` variant and the same seed.
 #include <string>
@@ -36,7 +36,7 @@ struct RunTrace {
   std::size_t size() const { return samples.size(); }
 };
 
-/// The settled window (README "Metrics"): from kSettleAfterOn_s after the SAS last came ON (the
+/// The settled window (docs/analysis.md "Metrics"): from kSettleAfterOn_s after the SAS last came ON (the
 /// record's start if it never went OFF) to the record's end; a window shorter than
 /// kSettledMinimum_s does not resolve the band's lowest frequency, and its metrics are absent.
 inline constexpr double kSettleAfterOn_s = 3.0;     ///< [s] the re-engagement transient's decay

@@ -45,7 +45,7 @@ struct ComputerParams {
   int command_bits = 0;           ///< PWM command resolution over ±each surface's limit (0: exact)
 };
 
-/// Where a run starts (config `initial_state`, top level or per case; README "Initial state and switches").
+/// Where a run starts (config `initial_state`, top level or per case; docs/physics.md "Initial state and switches").
 /// from trim: the SAS-engaged trim at the case's wind plus the offsets below (zero: the trim
 /// itself); from given: the state below as it stands, no trim solved (only with sas.enabled false).
 struct InitialStateParams {

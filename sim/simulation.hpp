@@ -52,7 +52,7 @@ RunResult simulate(const Scenario& sc, const CaseSpec& cs, const models::SuitePa
 
 /// Default wall-clock limit of a run: this many seconds per simulated second, and at least
 /// kMinWallClockLimit_s. A run flies at about 1000 times real time on one core of this machine
-/// (README "Bad input"), so the default leaves a factor of several thousand for a loaded
+/// (docs/robustness.md "Bad input"), so the default leaves a factor of several thousand for a loaded
 /// machine or a sanitizer build and still ends a run that hangs.
 inline constexpr double kWallClockPerSimSecond = 10.0;
 inline constexpr double kMinWallClockLimit_s = 60.0;

@@ -1,4 +1,4 @@
-# Verification: the cable rig alone (README "Verification"). The default rig's two cables
+# Verification: the cable rig alone (docs/verification.md). The default rig's two cables
 # (config/rig.yaml: the front clamped through the CM station, the rear through a sliding eyelet
 # 0.80 m behind the CM) with their damping taken out, no aerodynamics, no SAS, no turbulence,
 # no envelope, and no gravity, so the rig's equilibrium is the tunnel centre, level, where every

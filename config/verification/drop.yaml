@@ -1,4 +1,4 @@
-# Verification: a body dropped from rest under gravity (README "Verification"). No cables, no
+# Verification: a body dropped from rest under gravity (docs/verification.md). No cables, no
 # aerodynamics, no SAS, no turbulence, no envelope: the CM falls along +z_T (down) as
 # z(t) = g t^2 / 2 exactly, at standard gravity. tests/sim/verification_test.cpp checks it within
 # 1 um over 2 s. The component files that need no change are the default configuration's own.

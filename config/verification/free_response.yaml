@@ -1,5 +1,5 @@
 # Verification: the free response of the cable-mounted model with the aerodynamics on and the SAS
-# off (README "Verification"). The default airframe, aerodynamics, cables (with their damping) and
+# off (docs/verification.md). The default airframe, aerodynamics, cables (with their damping) and
 # servos; no turbulence, and the SAS never engaged, so the surfaces stay at their trim
 # deflections. The run starts from the trim at 35 m/s plus a small offset (a roll-rate kick here);
 # tests/sim/verification_test.cpp replaces it with each oscillatory mode's own shape from the

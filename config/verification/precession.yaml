@@ -1,4 +1,4 @@
-# Verification: torque-free precession of an axisymmetric body (README "Verification"). As
+# Verification: torque-free precession of an axisymmetric body (docs/verification.md). As
 # torque_free.yaml with I1 = I2 (x and y, 10 kg m^2) and I3 = 18 kg m^2 about z: the body-frame
 # rates (p, q) turn about z at Omega = (I3 - I1) / I1 * r0 while r stays r0.
 # tests/sim/verification_test.cpp checks p, q, r against that closed form.

@@ -1,10 +1,10 @@
-# Verification: torque-free tumbling of an asymmetric rigid body (README "Verification").
+# Verification: torque-free tumbling of an asymmetric rigid body (docs/verification.md).
 # No cables, no aerodynamics, no gravity, no SAS, no turbulence, no envelope: the body turns
 # under Euler's equations alone, I w' = -w x I w, from the given body rates. The principal
 # moments are the default airframe's with its product of inertia Ixz taken out (1.4, 18, 19
 # kg m^2: x is the axis of least inertia, z of the largest, so the spin about each stays bounded).
 # tests/sim/verification_test.cpp flies it against an RK4 of Euler's equations of its own and
-# checks the rotational kinetic energy and |H| (README "Verification" gives the tolerances).
+# checks the rotational kinetic energy and |H| (docs/verification.md gives the tolerances).
 # The component files that need no change are the default configuration's own.
 include: [../actuators.yaml, ../sensors.yaml, ../run.yaml]
 

@@ -23,7 +23,7 @@ namespace wtsim::models::sensors {
 
 /// The most channels a chain carries (redundant sensor sets included) and the largest state of
 /// an analog line filter (order 10) plus its input: signals and matrices live in fixed-capacity
-/// storage, so a sensor update never allocates (README "Performance": the heap was 40 % of it).
+/// storage, so a sensor update never allocates (docs/performance.md: the heap was 40 % of it).
 /// The loader refuses a chain wider than this.
 inline constexpr int kMaxChannels = 12;
 using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxChannels, 1>;

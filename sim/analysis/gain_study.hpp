@@ -40,7 +40,7 @@
 namespace wtsim::sim {
 
 inline constexpr double kOnsetDrop = 0.25;        ///< [-] of the reference's ζ: the onset rule
-inline constexpr double kDampingFloor = 0.2;      ///< [-] README "SAS design": the SAS-on design floor
+inline constexpr double kDampingFloor = 0.2;      ///< [-] docs/defaults.md "SAS design": the SAS-on design floor
 
 /// Which SAS axes a gain scale multiplies (pitch, roll, yaw).
 using GainAxes = std::array<bool, 3>;

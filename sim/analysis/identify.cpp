@@ -240,7 +240,7 @@ struct Intermediates {
 /// instant its chain sampled it (models::chain_timing: holds, latencies, line filters), then
 /// interpolated onto the record's rows. Uncorrected, the tracker's 20 ms hold put about 8 ms of
 /// heave velocity into the front cable's force and biased CL_de by a third with real instruments
-/// (README "Identification").
+/// (docs/analysis.md "Identification").
 void read_measurements(const models::SuiteParams& v, const Record& rec, Conditioned& c, Intermediates& w) {
   auto si = [&](Col id) { return rec.si(column(id)); };
   c.p_m = si(Col::p_meas); c.q_m = si(Col::q_meas); c.r_m = si(Col::r_meas);

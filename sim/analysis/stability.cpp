@@ -120,7 +120,7 @@ struct SampledLayout {
 SampledLayout sampled_layout(const std::vector<ChannelDynamics>& ch, double tick, double Tc) {
   SampledLayout L;
   // Base step: divides the computer period, every hold and every latency (0.5 ms at the finest, so
-  // an 8.3 ms serial frame rounds to 8.5 ms: the README says so).
+  // an 8.3 ms serial frame rounds to 8.5 ms: docs/analysis.md "Stability" says so).
   double base = Tc;
   // A clock phase rounds to the same 0.5 ms grid (resolve_phases: the `random` ones lie on it).
   for (const auto& c : ch) {

@@ -214,7 +214,7 @@ class MapReader final : public controllers::ParamReader {
   std::string table_key_;  // the key path of the last csv_table(), for fail_at's messages
 };
 
-/// `initial_state` (README "Initial state and switches"): from trim plus an optional offset, or a given state.
+/// `initial_state` (docs/physics.md "Initial state and switches"): from trim plus an optional offset, or a given state.
 /// Needs the SAS's switch and the actuators' limits read first.
 InitialStateParams load_initial_state(Map m, const Scenario& sc) {
   InitialStateParams p;
@@ -691,7 +691,7 @@ void load_cases(Map& r, Scenario& sc, std::string& data_digest) {
   }
 }
 
-/// Test-only: deliberate faults in named cases (README "Contained failures").
+/// Test-only: deliberate faults in named cases (docs/robustness.md "Contained failures").
 std::vector<FaultParams> load_faults(Map& r, const std::vector<CaseSpec>& cases) {
   static const std::vector<std::string> kinds = {"rhs_nan", "rhs_error", "step_limit", "impossible_tolerance",
                                                  "trim_fail", "envelope", "controller_throw", "slow_rhs"};

@@ -114,7 +114,7 @@ TEST_P(Faults, FailingRunIsContainedAndTheOthersAreUntouched) {
   }
 }
 
-// The expected statuses follow from what each fault does (README "Contained failures").
+// The expected statuses follow from what each fault does (docs/robustness.md "Contained failures").
 INSTANTIATE_TEST_SUITE_P(
     Batch, Faults,
     ::testing::Values(FaultCase{FaultKind::rhs_nan, RunStatus::nonfinite, "non-finite at t=2"},

@@ -63,7 +63,7 @@ Rows fly_doublet(Scenario sc, models::Surface surface, bool sas_off, const char*
 TEST(Simulation, PerturbationDecaysWithSasOnAndNotWithItOff) {
   const Scenario sc = load_scenario(kDefault);
   // The response just after the input against the response 8-11 s later. With the SAS on every
-  // governed mode has damping >= 0.2 at >= 0.5 Hz (README "SAS design"): in 8 s such a mode decays
+  // governed mode has damping >= 0.2 at >= 0.5 Hz (docs/defaults.md "SAS design"): in 8 s such a mode decays
   // by at least e^(-0.2·2π·0.5·8) ≈ 0.007, so 10 % is a loose bound. With it off some mode is
   // unstable or has damping < 0.05, so its response after 8 s is still a sizeable fraction.
   {
@@ -75,7 +75,7 @@ TEST(Simulation, PerturbationDecaysWithSasOnAndNotWithItOff) {
     EXPECT_GT(off_late, 0.1 * off_early) << "SAS off: " << off_early << " -> " << off_late;
   }
   {
-    // Lateral-directional: with the SAS off the default airframe is stable (README "SAS design":
+    // Lateral-directional: with the SAS off the default airframe is stable (docs/defaults.md "SAS design":
     // the unstable governed mode is heave-pitch), so only the SAS-on decay is asserted: governed
     // lateral modes have damping >= 0.28, the yaw response after 8 s is well below 10 %.
     const Rows on = fly_doublet(sc, models::kRudder, false, "r_deg_s");

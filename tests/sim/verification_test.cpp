@@ -1,4 +1,4 @@
-// The verification cases of config/verification/ (README "Verification"): the plant flown as a
+// The verification cases of config/verification/ (docs/verification.md): the plant flown as a
 // free rigid body with the aerodynamics, the cables, the SAS and (where stated) gravity switched
 // off, against solutions derived here, independently of models/plant.cpp.
 #include "sim/simulation.hpp"
@@ -319,7 +319,7 @@ TEST(Verification, DefaultRigModesMatchTheHandDerivedCableStiffness) {
   // So surge ω² = (1323.1 + 218.18) / 30 (7.168 rad/s), heave ω² = 1323.1 / 30 (6.641 rad/s),
   // sway and yaw coupled through the rear eyelet (and yaw to roll through Ixz), and pitch and
   // roll have no cable stiffness at all: both attachments lie on the body's x axis and the rear
-  // eyelet slides along z. The aerodynamics hold those two (README "Default rig").
+  // eyelet slides along z. The aerodynamics hold those two (docs/defaults.md "Default rig").
   const Scenario sc = load_scenario(kDir + "cable_rig.yaml");
   const RigModel rig = rig_model(sc);
   EXPECT_NEAR(rig.K(0, 0), 2 * 2150 / 3.25 + 2 * 300 / 2.75, 1e-9);  // surge [N/m]
@@ -478,7 +478,7 @@ TEST(Verification, FreeResponseWithTheSasOffFliesTheLinearModelsModes) {
     EXPECT_NEAR(zeta_flown, zeta_lin, 1e-4) << "damping ratio of mode " << lambda;
     ++flown;
   }
-  // The default rig at 35 m/s has five oscillatory SAS-off modes (README "Default rig"): the
+  // The default rig at 35 m/s has five oscillatory SAS-off modes (docs/defaults.md "Default rig"): the
   // cable surge and sway, heave, heave-pitch and the Dutch roll.
   EXPECT_EQ(flown, 5);
 }

@@ -420,7 +420,7 @@ TEST(AtomicOutput, FullDiskNamesTheFileAndLeavesNoPartialFile) {
   // `ulimit -f`, which the free-space check before the batch cannot see.
   check_file_size_limit(root, ref);
   // A disk too small from the start (the batch writes about 10 MB, predicted 14.2 MiB): refused
-  // before anything is written, naming the free space (README "Bad input").
+  // before anything is written, naming the free space (docs/robustness.md "Bad input").
   for (const char* size : {"128k", "2m"}) {
     SCOPED_TRACE(size);
     const std::string disk = root / (std::string("disk_") + size);

@@ -148,7 +148,7 @@ TEST(GainStudy, DelayCostGrowsWithTheGain) {
   // crossover up, so fog_analog's 5 ms latency plus its hold's age (worst clock) cost more phase
   // margin at each larger scale, and its least governed damping falls further below the ideal
   // sensor's: by more at s = 3 than at s = 1 by at least 0.01 (a stated margin well above the
-  // eigen-solver's noise, well below the effect the README's sweep shows).
+  // eigen-solver's noise, well below the effect the gain table of docs/analysis.md shows).
   GainStudyOptions o;
   o.scales = {1, 2, 3};
   o.imus = {"fog_analog"};

@@ -95,9 +95,9 @@ struct Rows final : RowSink {
 // 1. SAS off: the uncontrolled rig has a governed mode it cannot live with.
 
 TEST(StabilitySasOff, EachWindHasAnUnstableOrLightlyDampedGovernedMode) {
-  // README "SAS design": with the SAS off the default rig's heave-pitch oscillation is at
+  // docs/defaults.md "SAS design": with the SAS off the default rig's heave-pitch oscillation is at
   // ζ = 0.034, −0.003, −0.043 at 30, 35 and 40 m/s (the front cable's heave stiffness and the
-  // lift slope couple heave and pitch, README "Default airframe"), and the spiral diverges at
+  // lift slope couple heave and pitch, docs/defaults.md "Default airframe"), and the spiral diverges at
   // 40 m/s. The regression floor: some governed mode has Re s ≥ 0, or is oscillatory with
   // ζ < 0.05 (too lightly damped to fly a response test on), at every wind and in particular at
   // the response cases' own wind (config case_defaults), the one they fly with the control OFF.
@@ -137,12 +137,12 @@ double surge_hz() {
 /// The checks of one mode list: Re s < 0 for all; ζ ≥ 0.2 for the governed oscillatory modes;
 /// the ungoverned ones are the cable modes; a cable surge near surge_hz() is among them.
 void expect_sas_on_modes(const std::vector<ModeRow>& modes, const std::string& what) {
-  // The floor: README "SAS design" states ζ ≥ 0.28 at 35 m/s with an ideal IMU; 0.2 is the
+  // The floor: docs/defaults.md "SAS design" states ζ ≥ 0.28 at 35 m/s with an ideal IMU; 0.2 is the
   // enforced floor for every wind and variant. Re s < 0 strictly: the mode nearest the axis is
   // the cable surge at about −0.055 1/s, many orders above the eigen-solver's error.
   // The design floor holds for the loop as expected to fly (phases as given, or `random` ones at
   // their mean); the worst phase over one period is held to 0.15: free-running, fog_digital's
-  // roll mode at 40 m/s falls to 0.18 at its worst phase (README "SAS design").
+  // roll mode at 40 m/s falls to 0.18 at its worst phase (docs/defaults.md "SAS design").
   ASSERT_FALSE(modes.empty()) << what;
   const double f_surge = surge_hz();
   bool surge = false;
@@ -184,7 +184,7 @@ TEST(StabilitySasOn, TheSettledWindowStartsThreeTimeConstantsAfterReengagement) 
 
 TEST(StabilitySasOn, SampledModesStableAndGovernedDampedForEachImu) {
   // Every variant, fog_digital too: its 26 ms of effective delay (10 ms hold, 10 ms latency, the
-  // 8.3 ms frame) is why the roll gains are as low as they are (README "SAS design").
+  // 8.3 ms frame) is why the roll gains are as low as they are (docs/defaults.md "SAS design").
   for (double V : kWinds)
     for (const auto& imu : kImus) {
       expect_sas_on_modes(sampled_modes(config(), point(V).lm, imu), "V=" + std::to_string(V) + " sampled " + imu);

@@ -198,7 +198,7 @@ TEST(InitialState, TheCasesOwnWins) {
 }
 
 TEST(InitialState, EveryVerificationSetIsAcceptedOnTheDefaultConfig) {
-  // The free body of README "Verification", made from the default config by --set alone.
+  // The free body of docs/verification.md, made from the default config by --set alone.
   const Scenario sc = load_scenario(kDefault, {"cables={}", "aero.enabled=false", "envelope.enabled=false",
                                                "sas.enabled=false", "tunnel.turbulence.intensity_pct=0",
                                                "initial_state.from=given", "initial_state.position_m=[0,0,0]",
