@@ -12,7 +12,7 @@
 # spectral density N1 (a spectrum analyser's, "noise in the DC-100 Hz band = N1*sqrt(100 Hz)") is
 # N = N1/sqrt(2) here.
 #
-# Stage keys with defaults that no variant below sets (README "Commands" lists them all):
+# Stage keys with defaults that no variant below sets (docs/commands.md "Commands" lists them all):
 # fog_phase_modulated samples_per_period (waveform samples per modulation period for the lock-in,
 # 8-4096, default 32); error_model random_walk_<unit>_per_rts (bias random-walk density per axis,
 # default 0) and g_sensitivity_<unit>_per_g (a q x 3 matrix of output per g, default none); a
