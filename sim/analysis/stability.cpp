@@ -89,9 +89,15 @@ std::string mode_name(const Eigen::VectorXcd& v, const cd& s) {
     case 3:
       // A roll oscillation is the Dutch roll only with its yaw: on the default model the Dutch
       // roll's yaw share is 0.046-0.048 of its roll share from 30 to 40.4 m/s; the roll and spiral
-      // roots merged into a pair (SAS off at 30 m/s, −1.16 ± 0.51i; SAS on, the roll-attitude loop)
-      // have 0.012 and 0.0005. The threshold is their geometric mean's neighbourhood, 0.025.
-      if (osc) return (g[5] >= 0.025 * g[3] ? "dutch roll (roll)" : "roll-spiral (coupled)") + via;
+      // roots merged into a pair (SAS off at 30 m/s, −1.12 ± 0.75i) have 0.012, the SAS-on
+      // roll-attitude loop 0.0005. The threshold lies between, at 0.025.
+      // Without its yaw, a slow pair (under 1 Hz) is the roll and spiral roots merged; a fast one is
+      // a roll oscillation of the loop (SAS on at 40 m/s: the roll-attitude loop at 4.6 Hz).
+      if (osc)
+        return (g[5] >= 0.025 * g[3]                   ? "dutch roll (roll)"
+                : std::fabs(s.imag()) < 2 * M_PI * 1.0 ? "roll-spiral (coupled)"
+                                                       : "roll oscillation") +
+               via;
       return (std::fabs(s.real()) < 0.5 ? "spiral" : "roll") + via;
     case 4: return (osc ? "short period (pitch)" : "pitch") + via;
     case 5: return (osc ? "dutch roll (yaw)" : "yaw (heading)") + via;

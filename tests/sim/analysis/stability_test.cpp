@@ -637,6 +637,12 @@ TEST(ModeName, ARollOscillationIsTheDutchRollOnlyWithItsYaw) {
   EXPECT_EQ(mode(0.3), "dutch roll (roll)");
   EXPECT_EQ(mode(0.1), "roll-spiral (coupled)");
   EXPECT_TRUE(governed(mode(0.1)));
+  // The same shape at 4.6 Hz (above 1 Hz) is no merged roll-spiral pair but a roll oscillation.
+  const cd fast(-6.0, 2 * M_PI * 4.6);
+  Eigen::VectorXcd v = Eigen::VectorXcd::Zero(kN);
+  v(6) = 1.0;
+  v(9) = fast;
+  EXPECT_EQ(mode_name(v, fast), "roll oscillation");
 }
 
 TEST(ModeName, ASlowModeMostlyInTheSurfacesIsNamedByTheMotionItMoves) {
