@@ -111,10 +111,11 @@ struct LinearDynamics {
 /// `wtsim calibrate` replaces the computer's input by the rig's own A/D.
 enum class Conversion { none, dac, computer_input };
 
-/// A variant of a stage at another output word length and update period (`wtsim sweep`).
+/// A variant of a stage at another output word length and update period (`wtsim sweep`, and a
+/// chain's `update_s` and `bits` in the config). Either may be left as it is.
 struct Retiming {
-  int bits = 0;          ///< output word length
-  double update_s = 0;   ///< [s] update period
+  int bits = 0;          ///< output word length (0: keep each stage's)
+  double update_s = 0;   ///< [s] update period (0: keep each stage's)
 };
 /// What retime() did: the sensor's output stage reports itself (the sweep needs one); an output
 /// whose word length cannot change (given by an LSB, with no range) says so and stays as it was.

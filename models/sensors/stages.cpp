@@ -44,6 +44,10 @@ Retimed retime_of(StageParams& sp, const Retiming& r) {
   return std::visit([&](auto& p) { return retime(p, r); }, sp);
 }
 
+double update_period_of(const StageParams& sp) {
+  return std::visit([](const auto& p) { return update_period(p); }, sp);
+}
+
 const char* type_name(const StageParams& sp) {
   return std::visit([](const auto& p) { return std::decay_t<decltype(p)>::kType; }, sp);
 }

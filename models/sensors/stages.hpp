@@ -36,6 +36,9 @@ double saturation_of(const StageParams& p);  ///< [SI] |output| bound before any
 bool uses_specific_force_of(const StageParams& p);  ///< reads StageContext::specific_force_B
 Conversion conversion_of(const StageParams& p);
 Retimed retime_of(StageParams& p, const Retiming& r);
+/// [s] the period at which p follows the sensor's update (what retime_of's update_s changes; 0:
+/// it keeps its own timing or has none).
+double update_period_of(const StageParams& p);
 
 /// The YAML `type` of p.
 const char* type_name(const StageParams& p);

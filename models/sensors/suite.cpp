@@ -17,6 +17,16 @@ Eigen::Vector3d specific_force_at(const SensorTruth& t, const Eigen::Vector3d& r
   return specific_force_at(t.f_cm_B, t.w_B, t.w_dot_B, r);
 }
 
+ChainRetimed retime_chain(ChainParams& chain, const sensors::Retiming& r) {
+  ChainRetimed out;
+  for (sensors::StageParams& st : chain.stages) {
+    const sensors::Retimed done = sensors::retime_of(st, r);
+    if (done == sensors::Retimed::output) ++out.outputs;
+    if (done == sensors::Retimed::output_without_range) ++out.outputs_without_range;
+  }
+  return out;
+}
+
 ChainSteps chain_steps(const ChainParams& chain) {
   ChainSteps s;
   Vec dac;  // [V per SI unit] of the last D/A seen

@@ -86,6 +86,15 @@ struct ChainSteps {
 };
 ChainSteps chain_steps(const ChainParams& chain);
 
+/// A chain at another output word length and update period, stage by stage (retime_of): what
+/// `wtsim sweep` flies and what a chain's `update_s` and `bits` in the config mean. Counts the
+/// output stages: retimed, and (with bits) those without a range to take a word length over.
+struct ChainRetimed {
+  int outputs = 0;
+  int outputs_without_range = 0;
+};
+ChainRetimed retime_chain(ChainParams& chain, const sensors::Retiming& r);
+
 /// [tick] the period a chain's clock phase is drawn over: its first stage's sample period (the
 /// first stage with one; 0 when no stage samples).
 Tick chain_clock_period(const ChainParams& p, const TickClock& clock);

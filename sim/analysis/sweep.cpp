@@ -30,17 +30,13 @@ models::SuiteParams derive_variant(const models::SuiteParams& base, int bits, do
   models::SuiteParams v = base;
   v.name = name;
   v.description = base.name + " with " + std::to_string(bits) + "-bit output every " + std::to_string(update_s * 1000) + " ms";
-  bool found = false;
   ss::Retiming r;
   r.bits = bits;
   r.update_s = update_s;
-  for (auto& st : v.gyro.stages) {
-    const ss::Retimed done = ss::retime_of(st, r);
-    if (done == ss::Retimed::output_without_range)
-      throw std::invalid_argument("sweep: the base variant's gyro output has no bits over a range to change");
-    if (done == ss::Retimed::output) found = true;
-  }
-  if (!found) throw std::invalid_argument("sweep: the base variant's gyro chain has no output stage");
+  const models::ChainRetimed done = models::retime_chain(v.gyro, r);
+  if (done.outputs_without_range > 0)
+    throw std::invalid_argument("sweep: the base variant's gyro output has no bits over a range to change");
+  if (done.outputs == 0) throw std::invalid_argument("sweep: the base variant's gyro chain has no output stage");
   // What the control computer reads (issue 15: the sweep and the loop see the same chain): the
   // coarser of the output's step and the A/D's, stated, so a cell whose A/D is coarser than its
   // output does not pass for the word length alone.

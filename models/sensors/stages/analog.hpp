@@ -31,8 +31,9 @@ inline bool uses_specific_force(const AnalogParams&) { return false; }
 inline Conversion conversion(const AnalogParams&) { return Conversion::none; }
 /// An unfiltered line is sampled with the sensor's update.
 inline Retimed retime(AnalogParams& p, const Retiming& r) {
-  if (p.family == FilterFamily::none) p.period_s = r.update_s;
+  if (p.family == FilterFamily::none && r.update_s > 0) p.period_s = r.update_s;
   return Retimed::other;
 }
+inline double update_period(const AnalogParams& p) { return p.family == FilterFamily::none ? p.period_s : 0; }
 
 }  // namespace wtsim::models::sensors

@@ -30,8 +30,10 @@ inline Conversion conversion(const ComputerInputParams&) { return Conversion::co
 /// own word length up (12 bits for fog_analog) the computer sees one bit less than the sensor
 /// gives (at 11 bits the two steps are about equal); sweep.cpp states the step it reads.
 inline Retimed retime(ComputerInputParams& p, const Retiming& r) {
-  if (p.adc_bits > 0) p.adc_bits = std::max(p.adc_bits, r.bits);
+  if (p.adc_bits > 0 && r.bits > 0) p.adc_bits = std::max(p.adc_bits, r.bits);
   return Retimed::other;
 }
+/// The computer samples at its own period, not the sensor's.
+inline double update_period(const ComputerInputParams&) { return 0; }
 
 }  // namespace wtsim::models::sensors

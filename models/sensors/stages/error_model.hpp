@@ -30,8 +30,9 @@ inline bool uses_specific_force(const ErrorModelParams& p) { return p.g_sensitiv
 inline Conversion conversion(const ErrorModelParams&) { return Conversion::none; }
 /// Noise drawn at the sensor's update period follows it.
 inline Retimed retime(ErrorModelParams& p, const Retiming& r) {
-  if (p.period_s > 0) p.period_s = r.update_s;
+  if (p.period_s > 0 && r.update_s > 0) p.period_s = r.update_s;
   return Retimed::other;
 }
+inline double update_period(const ErrorModelParams& p) { return p.period_s; }
 
 }  // namespace wtsim::models::sensors

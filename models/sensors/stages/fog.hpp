@@ -31,9 +31,10 @@ inline bool uses_specific_force(const FogParams&) { return false; }
 inline Conversion conversion(const FogParams&) { return Conversion::none; }
 /// A sampled FOG follows the sensor's update period.
 inline Retimed retime(FogParams& p, const Retiming& r) {
-  if (p.period_s > 0) p.period_s = r.update_s;
+  if (p.period_s > 0 && r.update_s > 0) p.period_s = r.update_s;
   return Retimed::other;
 }
+inline double update_period(const FogParams& p) { return p.period_s; }
 
 /// The FOG's detector harmonics for a rate: (S1, S2) of the lock-in, noise-free, from the sampled
 /// waveform; and its inverse. Exposed for the tests of eq. 1-8.

@@ -15,5 +15,6 @@ inline double saturation(const IdealParams&) { return 0; }
 inline bool uses_specific_force(const IdealParams&) { return false; }
 inline Conversion conversion(const IdealParams&) { return Conversion::none; }
 inline Retimed retime(IdealParams&, const Retiming&) { return Retimed::other; }
+inline double update_period(const IdealParams&) { return 0; }
 
 }  // namespace wtsim::models::sensors

@@ -1,6 +1,7 @@
 #include "models/sensors/stages/output.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <deque>
 #include <stdexcept>
 
@@ -55,10 +56,14 @@ std::unique_ptr<Stage> make_runtime(const OutputParams& p, const TickClock& cloc
 
 Retimed retime(OutputParams& p, const Retiming& r) {
   const double range = p.quantizer.range;
-  if (!(range > 0)) return Retimed::output_without_range;
-  p.quantizer = quantizer_from_bits(r.bits, range, p.quantizer.coding, p.quantizer.rounding);
-  if (p.latency_s > 0) p.latency_s = r.update_s;
-  p.period_s = r.update_s;
+  if (r.bits > 0) {
+    if (!(range > 0)) return Retimed::output_without_range;
+    p.quantizer = quantizer_from_bits(r.bits, range, p.quantizer.coding, p.quantizer.rounding);
+  }
+  if (r.update_s > 0 && p.period_s > 0) {
+    if (p.latency_s > 0) p.latency_s = std::max(1.0, std::round(p.latency_s / p.period_s)) * r.update_s;
+    p.period_s = r.update_s;
+  }
   return Retimed::output;
 }
 

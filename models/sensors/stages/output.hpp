@@ -35,8 +35,9 @@ inline LinearDynamics linear_dynamics(const OutputParams& p) {
 inline double saturation(const OutputParams& p) { return p.saturation; }
 inline bool uses_specific_force(const OutputParams&) { return false; }
 inline Conversion conversion(const OutputParams& p) { return p.dac_V_per_unit.size() ? Conversion::dac : Conversion::none; }
-/// The sensor's output: new bits over the same range, the new update period (and latency, when
-/// it has one: one update period).
+/// The sensor's output: new bits over the same range; a sampled output the new update period, and
+/// its latency, when it has one, the same whole number of update periods (at least one).
 Retimed retime(OutputParams& p, const Retiming& r);
+inline double update_period(const OutputParams& p) { return p.period_s; }
 
 }  // namespace wtsim::models::sensors

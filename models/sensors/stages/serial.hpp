@@ -22,6 +22,8 @@ inline LinearDynamics linear_dynamics(const SerialParams& p) { LinearDynamics d;
 inline double saturation(const SerialParams&) { return 0; }
 inline bool uses_specific_force(const SerialParams&) { return false; }
 inline Conversion conversion(const SerialParams&) { return Conversion::none; }
+/// A frame's transit is the line's own (baud rate and bytes), not the sensor's update.
 inline Retimed retime(SerialParams&, const Retiming&) { return Retimed::other; }
+inline double update_period(const SerialParams&) { return 0; }
 
 }  // namespace wtsim::models::sensors

@@ -498,5 +498,33 @@ TEST(StageTraits, OutputRetimesItsBitsAndPeriodAndSaysItIsTheOutput) {
   EXPECT_EQ(conversion_of(p2), Conversion::none) << "no dac: digital output";
 }
 
+// A chain's `update_s` alone keeps the word length, `bits` alone the timing; a latency of two
+// 5 ms updates stays two updates (2 x 2 ms = 4 ms); a continuous output stays continuous.
+TEST(StageTraits, OutputRetimesOnlyWhatIsGiven) {
+  OutputParams o;
+  o.quantizer = quantizer_from_bits(8, 100 * kDeg, Coding::sign_magnitude, Rounding::nearest);
+  o.period_s = 0.005;
+  o.latency_s = 0.010;
+  StageParams p = o;
+  EXPECT_EQ(update_period_of(p), 0.005) << "follows the update [s]";
+  Retiming period_only;
+  period_only.update_s = 0.002;
+  EXPECT_EQ(retime_of(p, period_only), Retimed::output);
+  EXPECT_EQ(std::get<OutputParams>(p).quantizer.bits, 8);
+  EXPECT_EQ(std::get<OutputParams>(p).period_s, 0.002) << "period [s]";
+  EXPECT_EQ(std::get<OutputParams>(p).latency_s, 0.004) << "latency [s]";
+  Retiming bits_only;
+  bits_only.bits = 12;
+  EXPECT_EQ(retime_of(p, bits_only), Retimed::output);
+  EXPECT_EQ(std::get<OutputParams>(p).quantizer.bits, 12);
+  EXPECT_EQ(std::get<OutputParams>(p).period_s, 0.002) << "period [s]";
+
+  OutputParams continuous;  // an analog output (a D/A of the sensor's own), no update period
+  StageParams c = continuous;
+  EXPECT_EQ(update_period_of(c), 0) << "follows no update";
+  EXPECT_EQ(retime_of(c, period_only), Retimed::output);
+  EXPECT_EQ(std::get<OutputParams>(c).period_s, 0) << "still continuous";
+}
+
 }  // namespace
 }  // namespace wtsim::models::sensors
