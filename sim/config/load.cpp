@@ -5,10 +5,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "sim/config/names.hpp"
 #include "sim/config/sensors_load.hpp"
+#include "sim/config/variants.hpp"
 #include "sim/io/csv.hpp"
 #include "sim/io/sha256.hpp"
 #include "sim/io/text.hpp"
@@ -446,12 +448,14 @@ void check_name(Map& m, const std::string& key, const std::string& name, bool is
 }
 
 CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, const InitialStateParams& initial,
-                   std::set<std::string>& ids, CaseContext ctx) {
+                   std::map<std::string, yamlcfg::Mark>& ids, CaseContext ctx) {
   CaseSpec s;
   CaseReader r{c, defaults};
   s.id = c.str("id");
   check_name(c, "id", s.id, false);
-  if (!ids.insert(s.id).second) c.fail("id", "a case id not used by another case", io::quote(s.id) + " again");
+  if (const auto [it, fresh] = ids.emplace(s.id, c.mark("id")); !fresh)
+    c.fail("id", "a case id not used by another case",
+           io::quote(s.id) + " again (first at " + yamlcfg::to_string(it->second) + ")");
   s.table4_id = c.str("table4", "#" + s.id);
   // A response test names a signal (controllers::input_types()); hold and alpha_sweep are static.
   std::vector<std::string> inputs;
@@ -669,7 +673,7 @@ void load_cases(Map& r, Scenario& sc, std::string& data_digest) {
   if (r.has("case_defaults")) defaults = r.map("case_defaults");
   const InitialStateParams initial =
       r.has("initial_state") ? load_initial_state(r.map("initial_state"), sc) : InitialStateParams{};
-  std::set<std::string> ids;
+  std::map<std::string, yamlcfg::Mark> ids;  // id -> where it is first defined
   const CaseContext ctx{&sc.plant, &data_digest};
   for (Map c : r.map_list("cases"))
     sc.cases.push_back(load_case(c, defaults ? &*defaults : nullptr, sc, initial, ids, ctx));
@@ -727,8 +731,23 @@ const std::vector<std::string>& optional_mappings() {
   return p;
 }
 
+namespace {
+
+const yamlcfg::Schema& schema() {
+  static const yamlcfg::Schema s = [] {
+    yamlcfg::Schema out;
+    out.optional_mappings = optional_mappings();
+    out.new_keys = chain_parameter_keys();
+    out.resolve = [](yamlcfg::Value& root, const yamlcfg::Editor& edit) { resolve_derived_variants(root, edit); };
+    return out;
+  }();
+  return s;
+}
+
+}  // namespace
+
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
-  const yamlcfg::Loaded loaded = yamlcfg::load(path, overrides, optional_mappings());
+  const yamlcfg::Loaded loaded = yamlcfg::load(path, overrides, schema());
   Map r = yamlcfg::root(loaded);
   Scenario sc;
   sc.source = path;

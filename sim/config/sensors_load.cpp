@@ -363,6 +363,65 @@ void load_chain_clock(Map m, models::ChainParams& c, const TickClock& clock) {
   m.done();
 }
 
+/// "stages[3] (analog)": a stage as a message names it.
+std::string stage_name(const models::ChainParams& c, std::size_t k) {
+  return "stages[" + std::to_string(k) + "] (" + ss::type_name(c.stages[k]) + ")";
+}
+
+/// A chain's `update_s` and `bits` (sim/config/variants.hpp): set once for the chain, applied by
+/// models::retime_chain to every stage that follows the sensor's update or word length, after the
+/// checks that make the change unambiguous.
+void load_chain_parameters(Map& m, models::ChainParams& c, const Unit& u, const TickClock& clock) {
+  ss::Retiming r;
+  if (m.has("update_s")) {
+    r.update_s = m.num("update_s", Bounds::positive());
+    Tick tk;
+    if (!clock.to_ticks(r.update_s, tk))
+      m.fail("update_s", "a whole number of clock ticks (tick_s = " + show(clock.tick_s) + " s)", show(r.update_s) + " s");
+    std::vector<std::size_t> followers;
+    for (std::size_t k = 0; k < c.stages.size(); ++k)
+      if (ss::update_period_of(c.stages[k]) > 0) followers.push_back(k);
+    if (followers.empty())
+      m.fail("update_s", "a chain with a stage that samples at the sensor's update (a period_s > 0) for update_s to change",
+             "none (every stage of it is continuous or keeps its own timing)");
+    const double period = ss::update_period_of(c.stages[followers.front()]);
+    for (const std::size_t k : followers) {
+      if (ss::update_period_of(c.stages[k]) == period) continue;
+      std::string list;
+      for (const std::size_t j : followers)
+        list += (list.empty() ? "" : ", ") + stage_name(c, j) + " " + show(ss::update_period_of(c.stages[j])) + " s";
+      m.fail("update_s", "the stages that sample to share one period for update_s to change",
+             list + " (set each stage's period_s instead)");
+    }
+    // An output's latency follows as whole update periods; part of one has no meaning at another.
+    for (const std::size_t k : followers)
+      if (const auto* o = std::get_if<ss::OutputParams>(&c.stages[k]); o && o->latency_s > 0) {
+        const double n = o->latency_s / o->period_s;
+        if (std::round(n) < 1 || std::fabs(n - std::round(n)) > 1e-9 * n)
+          m.fail("update_s",
+                 "a latency of whole update periods in " + stage_name(c, k) + ", which update_s scales",
+                 show(o->latency_s) + " s with a period of " + show(o->period_s) + " s");
+      }
+  }
+  if (m.has("bits")) {
+    r.bits = static_cast<int>(m.integer("bits", 2, 32));
+    bool word = false;
+    for (std::size_t k = 0; k < c.stages.size(); ++k) {
+      if (const auto* o = std::get_if<ss::OutputParams>(&c.stages[k])) {
+        if (o->quantizer.range > 0) word = true;
+        else if (o->quantizer.lsb > 0)
+          m.fail("bits", "an output stage quantised by bits over a range, the word length bits changes",
+                 stage_name(c, k) + " quantised by lsb_" + u.suffix + " (set its LSB instead)");
+      }
+      if (const auto* a = std::get_if<ss::ComputerInputParams>(&c.stages[k]); a && a->adc_bits > 0) word = true;
+    }
+    if (!word)
+      m.fail("bits", "a chain with a word length (an output stage's bits over a range, a computer stage's adc.bits)",
+             "none");
+  }
+  if (r.update_s > 0 || r.bits > 0) models::retime_chain(c, r);
+}
+
 models::ChainParams load_chain(Map m, models::ChainQuantity q, const TickClock& clock,
                                const models::AirframeParams& af, const std::string& dir) {
   models::ChainParams c;
@@ -373,6 +432,8 @@ models::ChainParams load_chain(Map m, models::ChainQuantity q, const TickClock& 
   StageInput in{u, f, clock, dir};
   if (m.has("type")) {  // shorthand: {type: ideal}
     m.choice("type", {"ideal"});
+    for (const char* k : {"update_s", "bits"})
+      if (m.has(k)) m.fail(k, std::string("a chain of stages for ") + k + " to change", "a chain of type ideal");
     if (m.has("clock")) load_chain_clock(m.map("clock"), c, clock);
     m.done();
     return c;
@@ -395,6 +456,7 @@ models::ChainParams load_chain(Map m, models::ChainQuantity q, const TickClock& 
   if (f.volts) m.fail("stages", "a computer stage after the D/A (volts must be read back)", "a chain ending in volts");
   if (f.q != u.channels)
     m.fail("stages", std::to_string(u.channels) + " output channels (compensate a redundant set)", std::to_string(f.q));
+  load_chain_parameters(m, c, u, clock);
   if (m.has("clock")) load_chain_clock(m.map("clock"), c, clock);
   m.done();
   return c;

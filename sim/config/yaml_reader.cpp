@@ -655,6 +655,64 @@ struct Step {
   bool is_index = false;
 };
 
+std::vector<Step> parse_key_path(const std::string& key_path, const Mark& at, bool set_text);
+bool matches_any(const std::vector<std::string>& patterns, const std::string& key_path);
+Value& step_into_path(Value& parent, const Step& step, std::string& shown, const Mark& at,
+                      const std::vector<std::string>& optional);
+
+// `{scale: k}` or `{add: d}`: a change relative to the number already there.
+bool is_relative(const Value& v) {
+  return v.kind == Value::Kind::mapping && v.entries.size() == 1 &&
+         (v.entries[0].key == "scale" || v.entries[0].key == "add");
+}
+
+void apply_relative(Value& target, const Value& change, const std::string& path, const Mark& at) {
+  const Entry& e = change.entries[0];
+  const bool scale = e.key == "scale";
+  const double k = read_number(e.value, path + "." + e.key, Bounds::any());
+  if (target.kind != Value::Kind::scalar || target.quoted || !is_decimal_number(target.text))
+    throw ConfigError(at, path,
+                      std::string("expected a number to ") + (scale ? "scale ({scale: k} multiplies it)" : "add to ({add: d})") +
+                          ", found " + describe(target));
+  const double x = read_number(target, path, Bounds::any());
+  const double y = scale ? x * k : x + k;
+  if (!std::isfinite(y))
+    throw ConfigError(at, path, "expected a finite result of the relative change, found " + format_number(y));
+  target.text = format_number(y);
+  target.mark = at;  // a range error in the result points at the change
+}
+
+// Merges a file's own entry into the entry of the same key it includes, which becomes the merged
+// one: mappings key by key, at any depth; the top-level `cases:` list appended; anything else in
+// both is refused, naming both places.
+void merge_included(Entry& inc, Entry& own, const std::string& path, bool top_level) {
+  Value& a = inc.value;
+  Value& b = own.value;
+  if (a.kind == Value::Kind::mapping && b.kind == Value::Kind::mapping) {
+    std::unordered_map<std::string, std::size_t> index;
+    for (std::size_t i = 0; i < a.entries.size(); ++i) index.emplace(a.entries[i].key, i);
+    for (Entry& e : b.entries) {
+      const auto it = index.find(e.key);
+      if (it == index.end()) {
+        index.emplace(e.key, a.entries.size());
+        a.entries.push_back(std::move(e));
+      } else {
+        merge_included(a.entries[it->second], e, join_key(path, e.key), false);
+      }
+    }
+    return;
+  }
+  if (top_level && inc.key == "cases" && a.kind == Value::Kind::sequence && b.kind == Value::Kind::sequence) {
+    for (Value& item : b.items) a.items.push_back(std::move(item));
+    return;
+  }
+  // Reported in the including file, where the user wrote the second one.
+  throw ConfigError(own.key_mark, path,
+                    std::string(top_level ? "top-level key" : "key") + " defined twice: here and at " +
+                        to_string(inc.key_mark) + ", in a file this one includes (change an included value through "
+                        "overrides:, e.g. overrides: {" + path + ": ...})");
+}
+
 class Loader {
  public:
   Loader(Loaded& out, const std::vector<std::string>& optional_mappings)
@@ -662,16 +720,21 @@ class Loader {
 
   Value load_file(const std::string& name, const Mark& site, const std::string& site_path);
   void apply_override(Value& root, const std::string& text);
+  /// Every file's `overrides:` entries, in the order they apply (an included file's first).
+  const std::vector<Entry>& file_overrides() const { return file_overrides_; }
+  std::size_t& node_count() { return node_count_; }
 
  private:
   std::vector<Include> take_includes(Value& root, const std::string& file) const;
-  static std::vector<Step> parse_key_path(const std::string& key_path, const Mark& at);
-  Value& step_into(Value& parent, const Step& step, std::string& shown, const Mark& at) const;
-  bool optional_mapping(const std::string& key_path) const;
+  void take_overrides(Value& root, std::vector<Entry>& into) const;
+  Value& step_into(Value& parent, const Step& step, std::string& shown, const Mark& at) const {
+    return step_into_path(parent, step, shown, at, optional_);
+  }
 
   Loaded& out_;
   const std::vector<std::string>& optional_;
   std::size_t node_count_ = 0;
+  std::vector<Entry> file_overrides_;
   std::vector<std::pair<std::string, std::string>> open_files_;  // (identity, name), include chain
   std::unordered_map<std::string, std::string> done_files_;      // identity -> name
 };
@@ -726,24 +789,52 @@ Value Loader::load_file(const std::string& name, const Mark& site, const std::st
   open_files_.emplace_back(id, name);
   Value root = Converter(source, node_count_, "", 1).run(doc);
   const std::vector<Include> includes = take_includes(root, name);
+  std::vector<Entry> own_overrides;
+  take_overrides(root, own_overrides);
   if (!includes.empty()) {
+    // Files included side by side own their top-level keys: none may define another's.
+    Value included;
+    included.kind = Value::Kind::mapping;
     std::unordered_map<std::string, std::size_t> index;
-    for (std::size_t i = 0; i < root.entries.size(); ++i) index.emplace(root.entries[i].key, i);
     for (const Include& inc : includes) {
       Value sub = load_file(inc.name, inc.mark, inc.path);
       for (Entry& e : sub.entries) {
-        const auto [pos, inserted] = index.emplace(e.key, root.entries.size());
+        const auto [pos, inserted] = index.emplace(e.key, included.entries.size());
         if (!inserted)
           throw ConfigError(
               e.key_mark, e.key,
-              "top-level key defined twice (first at " + to_string(root.entries[pos->second].key_mark) + ")");
-        root.entries.push_back(std::move(e));
+              "top-level key defined twice (first at " + to_string(included.entries[pos->second].key_mark) + ")");
+        included.entries.push_back(std::move(e));
       }
     }
+    // This file's own keys first, merged with what it includes; then the included keys it leaves.
+    for (Entry& e : root.entries) {
+      const auto it = index.find(e.key);
+      if (it == index.end()) continue;
+      Entry& inc = included.entries[it->second];
+      merge_included(inc, e, shown_text(e.key), true);
+      e.value = std::move(inc.value);
+      index.erase(it);
+    }
+    for (std::size_t i = 0; i < included.entries.size(); ++i)
+      if (index.count(included.entries[i].key) != 0) root.entries.push_back(std::move(included.entries[i]));
   }
+  for (Entry& o : own_overrides) file_overrides_.push_back(std::move(o));
   open_files_.pop_back();
   done_files_.emplace(id, name);
   return root;
+}
+
+void Loader::take_overrides(Value& root, std::vector<Entry>& into) const {
+  const auto it = std::find_if(root.entries.begin(), root.entries.end(),
+                               [](const Entry& e) { return e.key == "overrides"; });
+  if (it == root.entries.end()) return;
+  Value value = std::move(it->value);
+  root.entries.erase(it);
+  if (value.kind != Value::Kind::mapping)
+    fail_value(value, "overrides", "a mapping of key paths to values (aero.derivatives.Cm_q: {scale: 0.7})",
+               describe(value));
+  for (Entry& e : value.entries) into.push_back(std::move(e));
 }
 
 std::vector<Include> Loader::take_includes(Value& root, const std::string& file) const {
@@ -773,12 +864,12 @@ std::vector<Include> Loader::take_includes(Value& root, const std::string& file)
   return out;
 }
 
-std::vector<Step> Loader::parse_key_path(const std::string& key_path, const Mark& at) {
+std::vector<Step> parse_key_path(const std::string& key_path, const Mark& at, bool set_text) {
   const auto bad = [&]() {
     throw ConfigError(
         at, "",
-        "expected key.path=value (keys joined by '.', sequence indices like cases[2]), found the key path " +
-            quote(key_path));
+        std::string(set_text ? "expected key.path=value" : "expected a key path") +
+            " (keys joined by '.', sequence indices like cases[2]), found the key path " + quote(key_path));
   };
   std::vector<Step> steps;
   const std::size_t n = key_path.size();
@@ -827,12 +918,14 @@ bool key_path_matches(const std::string& pattern, const std::string& path) {
   return i == pattern.size() && j == path.size();
 }
 
-bool Loader::optional_mapping(const std::string& key_path) const {
-  return std::any_of(optional_.begin(), optional_.end(),
+bool matches_any(const std::vector<std::string>& patterns, const std::string& key_path) {
+  return std::any_of(patterns.begin(), patterns.end(),
                      [&](const std::string& p) { return key_path_matches(p, key_path); });
 }
 
-Value& Loader::step_into(Value& parent, const Step& step, std::string& shown, const Mark& at) const {
+Value& step_into_path(Value& parent, const Step& step, std::string& shown, const Mark& at,
+                      const std::vector<std::string>& optional) {
+  const auto optional_mapping = [&](const std::string& key_path) { return matches_any(optional, key_path); };
   const std::string parent_name = shown.empty() ? "the root" : shown;
   if (!step.is_index) {
     shown = join_key(shown, step.key);
@@ -881,7 +974,7 @@ void Loader::apply_override(Value& root, const std::string& text) {
                           std::to_string(bad + 1) + " on)");
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos) throw ConfigError(at, "", "expected key.path=value, found no '='");
-  const std::vector<Step> steps = parse_key_path(text.substr(0, eq), at);
+  const std::vector<Step> steps = parse_key_path(text.substr(0, eq), at, true);
 
   // Walk to the parent first: a missing parent is an error even if the value is bad too.
   Value* parent = &root;
@@ -906,6 +999,17 @@ void Loader::apply_override(Value& root, const std::string& text) {
             (y.IsMap() ? "mapping" : "sequence"));
   Value value = Converter(source, node_count_, leaf_path, static_cast<int>(steps.size()) + 1).run(y);
 
+  if (is_relative(value)) {
+    Value* target = leaf.is_index ? nullptr : const_cast<Value*>(parent->find(leaf.key));
+    if (leaf.is_index) {
+      std::string ignored = shown;
+      target = &step_into(*parent, leaf, ignored, at);
+    }
+    if (target == nullptr)
+      throw ConfigError(at, leaf_path, "expected a key that exists for a relative change, found none");
+    apply_relative(*target, value, leaf_path, at);
+    return;
+  }
   if (leaf.is_index) {
     std::string ignored = shown;
     step_into(*parent, leaf, ignored, at) = std::move(value);
@@ -978,16 +1082,211 @@ const Value* Value::find(const std::string& key) const {
 
 Loaded load(const std::string& path, const std::vector<std::string>& overrides,
             const std::vector<std::string>& optional_mappings) {
+  Schema schema;
+  schema.optional_mappings = optional_mappings;
+  return load(path, overrides, schema);
+}
+
+Loaded load(const std::string& path, const std::vector<std::string>& overrides, const Schema& schema) {
   // The file names of messages and of the manifest's "config" are the path as given.
   if (const std::size_t bad = io::utf8_error_at(path); bad != std::string::npos)
     throw ConfigError(Mark{quote(path), 0, 0}, "",
                       "expected a config file path in UTF-8 (it is recorded in JSON), found a path that is "
                       "not UTF-8 from byte " + std::to_string(bad + 1) + " on");
   Loaded out;
-  Loader loader(out, optional_mappings);
+  Loader loader(out, schema.optional_mappings);
   Value root = loader.load_file(path, Mark{path, 0, 0}, "");
-  for (const std::string& text : overrides) loader.apply_override(root, text);
+  const Editor edit(schema.optional_mappings, schema.new_keys, loader.node_count());
+  if (schema.resolve) schema.resolve(root, edit);
+  for (const Entry& o : loader.file_overrides()) {
+    edit.assign(root, "", o.key, o.value, o.key_mark);
+    out.overrides.push_back(AppliedOverride{o.key, emit_yaml(o.value, true), to_string(o.key_mark)});
+  }
+  for (const std::string& text : overrides) {
+    loader.apply_override(root, text);
+    out.sets.push_back(text);
+  }
   out.root = std::make_shared<const Value>(std::move(root));
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Editor
+
+void Editor::charge(const Value& v, const Mark& at, const std::string& path) const {
+  // Iterative: the tree is at most 64 deep, but a count need not recurse at all.
+  std::vector<const Value*> todo = {&v};
+  while (!todo.empty()) {
+    const Value* n = todo.back();
+    todo.pop_back();
+    if (++node_count_ > kMaxNodes) throw ConfigError(at, path, too_many_nodes());
+    for (const Value& item : n->items) todo.push_back(&item);
+    for (const Entry& e : n->entries) todo.push_back(&e.value);
+  }
+}
+
+bool Editor::optional_mapping(const std::string& key_path) const { return matches_any(optional_, key_path); }
+
+void Editor::assign(Value& base, const std::string& base_path, const std::string& key_path, const Value& value,
+                    const Mark& at) const {
+  const std::vector<Step> steps = parse_key_path(key_path, at, false);
+  Value* parent = &base;
+  std::string shown = base_path;
+  for (std::size_t i = 0; i + 1 < steps.size(); ++i) parent = &step_into_path(*parent, steps[i], shown, at, optional_);
+  const Step& leaf = steps.back();
+  const std::string parent_path = shown;
+  Value* target = nullptr;
+  if (!leaf.is_index && parent->kind == Value::Kind::mapping) {
+    for (Entry& e : parent->entries)
+      if (e.key == leaf.key) target = &e.value;
+    const std::string leaf_path = join_key(parent_path, leaf.key);
+    if (target == nullptr && !is_relative(value) &&
+        (matches_any(new_keys_, leaf_path) || matches_any(optional_, parent_path))) {
+      parent->entries.push_back(Entry{leaf.key, at, Value{}});
+      target = &parent->entries.back().value;
+    }
+  }
+  // The existing leaf, or the reason there is none (step_into_path's message, or an optional
+  // mapping it creates).
+  if (target == nullptr) target = &step_into_path(*parent, leaf, shown, at, optional_);
+  const std::string leaf_path =
+      leaf.is_index ? parent_path + "[" + std::to_string(leaf.index) + "]" : join_key(parent_path, leaf.key);
+  if (is_relative(value)) {
+    apply_relative(*target, value, leaf_path, at);
+    return;
+  }
+  charge(value, at, leaf_path);
+  *target = value;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading and writing nodes outside a Map
+
+std::string describe_value(const Value& v) { return describe(v); }
+
+namespace {
+
+// A scalar that reads back as itself when written without quotes, in block and in flow context:
+// numbers and booleans always (their meaning is their plain form), other text only when it holds
+// nothing YAML gives a meaning to. Anything else is double-quoted, which a string reader accepts.
+bool plain_safe(const std::string& t) {
+  if (is_decimal_number(t) || t == "true" || t == "false") return true;
+  if (t.empty() || t.size() > 200) return false;
+  if (std::string_view("-?:,[]{}#&*!|>'\"%@` ").find(t.front()) != std::string_view::npos) return false;
+  if (t.back() == ' ' || t.back() == ':') return false;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const auto u = static_cast<unsigned char>(t[i]);
+    if (u < 0x20 || u == 0x7F || t[i] == ',' || t[i] == '[' || t[i] == ']' || t[i] == '{' || t[i] == '}') return false;
+    if (t[i] == ':' && i + 1 < t.size() && t[i + 1] == ' ') return false;
+    if (t[i] == '#' && t[i - 1] == ' ') return false;
+  }
+  // Words YAML reads as null or (1.1) booleans: a quoted copy means the same text to our reader.
+  static const std::unordered_set<std::string> special = {"~", "null", "Null", "NULL", "y", "Y", "yes", "Yes", "YES",
+                                                          "n", "N", "no", "No", "NO", "on", "On", "ON", "off",
+                                                          "Off", "OFF", "True", "TRUE", "False", "FALSE"};
+  return special.count(t) == 0;
+}
+
+std::string double_quoted(const std::string& t) {
+  std::string out = "\"";
+  for (const char c : t) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"') out += "\\\"";
+    else if (c == '\\') out += "\\\\";
+    else if (c == '\n') out += "\\n";
+    else if (c == '\t') out += "\\t";
+    else if (u < 0x20 || u == 0x7F) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02X", u);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string scalar_text(const Value& v) {
+  if (v.kind == Value::Kind::null) return "~";
+  return !v.quoted && plain_safe(v.text) ? v.text : double_quoted(v.text);
+}
+
+std::string key_text(const std::string& k) { return plain_safe(k) && !is_decimal_number(k) ? k : double_quoted(k); }
+
+bool has_mapping(const Value& v) {
+  if (v.kind == Value::Kind::mapping) return true;
+  return std::any_of(v.items.begin(), v.items.end(), has_mapping);
+}
+
+std::string flow_text(const Value& v) {
+  switch (v.kind) {
+    case Value::Kind::null:
+    case Value::Kind::scalar:
+      return scalar_text(v);
+    case Value::Kind::sequence: {
+      std::string out = "[";
+      for (std::size_t i = 0; i < v.items.size(); ++i) out += (i ? ", " : "") + flow_text(v.items[i]);
+      return out + "]";
+    }
+    case Value::Kind::mapping: {
+      std::string out = "{";
+      for (std::size_t i = 0; i < v.entries.size(); ++i)
+        out += (i ? ", " : "") + key_text(v.entries[i].key) + ": " + flow_text(v.entries[i].value);
+      return out + "}";
+    }
+  }
+  return "~";
+}
+
+void emit_block(const Value& v, int indent, std::string& out);
+
+// A mapping's entries, the first after `first` (a sequence item's "- ") when given.
+void emit_entries(const Value& v, int indent, const std::string& first, std::string& out) {
+  for (std::size_t i = 0; i < v.entries.size(); ++i) {
+    const Entry& e = v.entries[i];
+    out += i == 0 && !first.empty() ? first : std::string(static_cast<std::size_t>(indent), ' ');
+    out += key_text(e.key) + ":";
+    const Value& x = e.value;
+    const bool block = (x.kind == Value::Kind::mapping && !x.entries.empty()) ||
+                       (x.kind == Value::Kind::sequence && has_mapping(x));
+    if (block) {
+      out += "\n";
+      emit_block(x, indent + 2, out);
+    } else {
+      out += " " + flow_text(x) + "\n";
+    }
+  }
+}
+
+void emit_block(const Value& v, int indent, std::string& out) {
+  const std::string pad(static_cast<std::size_t>(indent), ' ');
+  if (v.kind == Value::Kind::mapping) {
+    if (v.entries.empty()) out += pad + "{}\n";
+    emit_entries(v, indent, "", out);
+    return;
+  }
+  if (v.kind != Value::Kind::sequence || !has_mapping(v)) {
+    out += pad + flow_text(v) + "\n";
+    return;
+  }
+  for (const Value& item : v.items) {
+    if (item.kind == Value::Kind::mapping && !item.entries.empty()) {
+      emit_entries(item, indent + 2, pad + "- ", out);
+    } else if (item.kind == Value::Kind::sequence && has_mapping(item)) {
+      out += pad + "-\n";
+      emit_block(item, indent + 2, out);
+    } else {
+      out += pad + "- " + flow_text(item) + "\n";
+    }
+  }
+}
+
+}  // namespace
+
+std::string emit_yaml(const Value& v, bool flow) {
+  if (flow) return flow_text(v);
+  std::string out;
+  emit_block(v, 0, out);
   return out;
 }
 

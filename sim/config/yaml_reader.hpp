@@ -27,6 +27,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -108,7 +109,15 @@ struct Entry {
   Value value;
 };
 
-/// The root file plus its includes, merged, with the --set overrides applied.
+/// One entry of a file's top-level `overrides:` as it was applied: the key path as written, its
+/// value as flow YAML (`0.5`, `{scale: 0.7}`), and the place of the key ("file:line:col").
+struct AppliedOverride {
+  std::string key;
+  std::string value;
+  std::string place;
+};
+
+/// The root file plus its includes, merged, with the overrides and --set applied.
 struct Loaded {
   std::shared_ptr<const Value> root;  ///< the merged root mapping, without its `include` key
   /// Input of the config digest (config_sha256), to be hashed by the caller: for every file read,
@@ -116,7 +125,52 @@ struct Loaded {
   /// "set <length>:<key=value>\n". The length prefixes keep the concatenation unambiguous.
   std::string digest_material;
   std::vector<std::string> files;  ///< files read, in order (as named by the user / the include)
+  std::vector<AppliedOverride> overrides;  ///< every file's `overrides:` entry, in the order applied
+  std::vector<std::string> sets;           ///< the --set texts, in order
 };
+
+/// Edits of a merged tree by key path, under the rules of `overrides:` (load() below): the path's
+/// parents must exist (an optional mapping the files leave out is created), and so must its leaf,
+/// unless the leaf's key path matches one of `new_keys` or its parent is an optional mapping.
+/// Every message is "<at>: <full key path>: ..." and the copies count against the node limit.
+class Editor {
+ public:
+  Editor(const std::vector<std::string>& optional_mappings, const std::vector<std::string>& new_keys,
+         std::size_t& node_count)
+      : optional_(optional_mappings), new_keys_(new_keys), node_count_(node_count) {}
+
+  /// Sets the node at `key_path` (keys joined by '.', indices as stages[2]) below `base`, whose own
+  /// key path is `base_path` ("" for the root), to `value`; or, when `value` is `{scale: k}` or
+  /// `{add: d}`, multiplies the number there by k or adds d to it.
+  void assign(Value& base, const std::string& base_path, const std::string& key_path, const Value& value,
+              const Mark& at) const;
+  /// Counts the nodes of a copy of `v` against the limit of 1,000,000 (ConfigError at `at`).
+  void charge(const Value& v, const Mark& at, const std::string& path) const;
+  /// Whether `key_path` (concrete, such as imus.a.gyro.clock) is one of the optional mappings.
+  bool optional_mapping(const std::string& key_path) const;
+
+ private:
+  const std::vector<std::string>& optional_;
+  const std::vector<std::string>& new_keys_;
+  std::size_t& node_count_;
+};
+
+/// What a schema adds to load(): the patterns of optional mappings (as above) and of the keys an
+/// override may create (`imus.*.gyro.update_s`), and a step on the merged tree before the
+/// overrides (derived variants).
+struct Schema {
+  std::vector<std::string> optional_mappings;
+  std::vector<std::string> new_keys;
+  std::function<void(Value& root, const Editor& edit)> resolve;
+};
+
+/// What a node is, as a message's "found ..." shows it.
+std::string describe_value(const Value& v);
+
+/// The tree as YAML that load() reads back into the same tree (marks aside): block mappings,
+/// sequences without mappings in flow style, scalars as written (plain when they can be, else
+/// double-quoted, as quoted ones always are). `flow`: the whole node on one line.
+std::string emit_yaml(const Value& v, bool flow = false);
 
 /// Loads `path` (one YAML document; the root must be a mapping) and, recursively, the files
 /// named by its top-level `include:` (a file name or a sequence of them, relative to the
@@ -140,6 +194,16 @@ struct Loaded {
 /// characters as a quoted excerpt (io::quote) in its key path, and an override likewise.
 Loaded load(const std::string& path, const std::vector<std::string>& overrides = {},
             const std::vector<std::string>& optional_mappings = {});
+/// As above with a schema's steps. In order: the root file and its includes are read; files
+/// included side by side may not share a top-level key; a file's own keys then merge with what it
+/// includes: a mapping with the included mapping of the same key (key by key, at any depth), its
+/// top-level `cases:` list appended to the included one, and any other key in both (a scalar, a
+/// sequence, a mapping against a scalar) is an error naming both places. Each file's top-level
+/// `overrides:` (a mapping of key paths to values) is taken out as it is read. Then
+/// schema.resolve, then every file's overrides (an included file's before its includer's, each in
+/// its order, by Editor::assign), then the --set texts (which may also be `{scale: k}` or
+/// `{add: d}`).
+Loaded load(const std::string& path, const std::vector<std::string>& overrides, const Schema& schema);
 
 /// Strict view of one mapping of a Loaded tree at a key path. Copies share the record of which
 /// keys were read, as do all views of the same mapping obtained from one root() call.

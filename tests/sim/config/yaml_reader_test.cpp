@@ -536,7 +536,9 @@ TEST_F(YamlReaderTest, KeyDefinedInTwoFiles) {
   const std::string top = write("main.yaml", "include: other.yaml\nmass_kg: 1\n");
   const std::string other = write("other.yaml", "x: 1\nmass_kg: 2\n");
   EXPECT_EQ(error_of([&] { load(top); }),
-            other + ":2:1: mass_kg: top-level key defined twice (first at " + top + ":2:1)");
+            top + ":2:1: mass_kg: top-level key defined twice: here and at " + other +
+                ":2:1, in a file this one includes (change an included value through overrides:, e.g. overrides: "
+                "{mass_kg: ...})");
 }
 
 TEST_F(YamlReaderTest, IncludeCycle) {
