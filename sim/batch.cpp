@@ -401,6 +401,11 @@ nlohmann::json batch_manifest(const Scenario& sc, const BatchOptions& o, const s
   man["version"] = kVersion;
   man["config"] = sc.source;
   man["config_sha256"] = sc.config_sha256;
+  // As given: every --set, every `overrides:` entry in the order applied (README "Provenance").
+  man["sets"] = sc.sets;
+  man["overrides"] = nlohmann::json::array();
+  for (const auto& ov : sc.overrides)
+    man["overrides"].push_back({{"key", ov.key}, {"value", ov.value}, {"place", ov.place}});
   man["seed"] = o.seed;
   man["seeds"] = o.seed_count;  // global seeds seed .. seed+seeds-1
   if (!o.reference.empty()) man["reference"] = o.reference;
@@ -501,6 +506,10 @@ BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
   br.runs = shard_runs(all, o);
   const io::DirectoryLock lock(o.out_dir, "wtsim run");  // a second writer is refused here
   run_dir::begin(o.out_dir);
+  std::map<std::string, std::string> files;  // name → SHA-256, for the manifest
+  // The configuration as flown, before the runs: what identify and report read back.
+  if (!sc.resolved_yaml.empty())
+    files[run_dir::kResolvedConfig] = io::write_file_atomic(run_dir::resolved_config_path(o.out_dir), sc.resolved_yaml);
 
   const auto t0 = std::chrono::steady_clock::now();
   BatchWork work(sc, br.runs);
@@ -517,7 +526,6 @@ BatchResult run_batch(const Scenario& sc, const BatchOptions& o) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   const std::string summary = summary_csv(br.runs);
-  std::map<std::string, std::string> files;  // name → SHA-256, for the manifest
   throw_if_interrupted("every run written, no summary and no manifest: the directory is unfinished");
   files[run_dir::kSummary] = io::write_file_atomic(run_dir::summary_path(o.out_dir), summary);
   // A shard's summary is part of the batch: what is computed from the whole waits for merge.

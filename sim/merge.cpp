@@ -277,6 +277,8 @@ json merged_manifest(const std::vector<Shard>& shards, const std::vector<std::st
   man["version"] = first.at("version");
   if (first.contains("config")) man["config"] = first.at("config");
   man["config_sha256"] = first.at("config_sha256");
+  for (const char* k : {"sets", "overrides"})
+    if (first.contains(k)) man[k] = first.at(k);
   man["seed"] = first.at("seed");
   man["seeds"] = value_or(first, "seeds");
   if (first.contains("reference")) man["reference"] = first.at("reference");
@@ -311,7 +313,7 @@ void unlink_if_there(const std::string& path) {
 /// Moves the staged output into --out: its old manifest first (from then on the directory reads
 /// as unfinished), runs/ as a whole (so no stale run file stays), the summary files, the manifest
 /// last. Only renames within one file system: nothing here can run out of space.
-void commit_staged(const std::string& staging, const std::string& out, bool comparison) {
+void commit_staged(const std::string& staging, const std::string& out, bool comparison, bool resolved_config) {
   unlink_if_there(run_dir::manifest_path(out));
   struct stat st {};
   if (::lstat(run_dir::runs_path(out).c_str(), &st) == 0)
@@ -320,6 +322,8 @@ void commit_staged(const std::string& staging, const std::string& out, bool comp
   rename_or_throw(run_dir::summary_path(staging), run_dir::summary_path(out));
   if (comparison) rename_or_throw(run_dir::comparison_path(staging), run_dir::comparison_path(out));
   else unlink_if_there(run_dir::comparison_path(out));
+  if (resolved_config) rename_or_throw(run_dir::resolved_config_path(staging), run_dir::resolved_config_path(out));
+  else unlink_if_there(run_dir::resolved_config_path(out));
   rename_or_throw(run_dir::manifest_path(staging), run_dir::manifest_path(out));
   const int dfd = ::open(out.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {
@@ -358,9 +362,16 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
       ++copied;
     }
   }
+  std::map<std::string, std::string> files;  // name → SHA-256, for the manifest
+  // The shards flew one configuration (their config_sha256 agree): the first one's, resolved.
+  if (const auto it = shards.front().manifest.files.find(run_dir::kResolvedConfig);
+      it != shards.front().manifest.files.end()) {
+    copy_checked(run_dir::resolved_config_path(shards.front().dir), run_dir::resolved_config_path(staging.path()),
+                 it->second, shards.front().manifest.path);
+    files[run_dir::kResolvedConfig] = it->second;
+  }
   std::string summary = header + "\n";
   for (const MergedRun& r : runs) summary += r.record + "\n";
-  std::map<std::string, std::string> files;  // name → SHA-256, for the manifest
   files[run_dir::kSummary] = io::write_file_atomic(run_dir::summary_path(staging.path()), summary);
   if (summary_outputs) {
     const json ref = value_or(shards.front().manifest.json, "reference");
@@ -368,7 +379,7 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
   }
   run_dir::write_manifest(staging.path(), merged_manifest(shards, dirs, runs, files));
   throw_if_interrupted("nothing written into " + out_dir + " (the staged merge removed)");
-  commit_staged(staging.path(), out_dir, files.count(run_dir::kComparison) > 0);
+  commit_staged(staging.path(), out_dir, files.count(run_dir::kComparison) > 0, files.count(run_dir::kResolvedConfig) > 0);
 
   MergeResult res;
   res.runs = runs.size();

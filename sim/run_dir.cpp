@@ -37,12 +37,17 @@ std::string runs_path(const std::string& dir) { return dir + "/" + kRuns; }
 std::string summary_path(const std::string& dir) { return dir + "/" + kSummary; }
 std::string manifest_path(const std::string& dir) { return dir + "/" + kManifest; }
 std::string comparison_path(const std::string& dir) { return dir + "/" + kComparison; }
+std::string resolved_config_path(const std::string& dir) { return dir + "/" + kResolvedConfig; }
 
 void begin(const std::string& dir) {
   io::ensure_directory(runs_path(dir));
   const std::string man = manifest_path(dir);
   if (::unlink(man.c_str()) != 0 && errno != ENOENT)
     throw std::runtime_error("cannot remove '" + man + "': " + io::error_text(errno));
+  // An earlier batch's resolved config: a batch of a configuration built in code writes none.
+  const std::string resolved = resolved_config_path(dir);
+  if (::unlink(resolved.c_str()) != 0 && errno != ENOENT)
+    throw std::runtime_error("cannot remove '" + resolved + "': " + io::error_text(errno));
   // The run files of an earlier batch: the new manifest would not list them, and identify and
   // report refuse a directory with run files its manifest does not list.
   std::error_code ec;
@@ -244,11 +249,25 @@ Manifest read_manifest(const std::string& path) {
   const ShapeCheck c(path);
   const json& j = m.json;
   c.object(j, "the root");
-  c.only(j, {"version", "config", "config_sha256", "seed", "seeds", "reference", "jobs", "shard", "batch_runs",
-             "selection", "merged_from", "wall_s", "files", "runs"},
+  c.only(j, {"version", "config", "config_sha256", "sets", "overrides", "seed", "seeds", "reference", "jobs", "shard",
+             "batch_runs", "selection", "merged_from", "wall_s", "files", "runs"},
          "");
   c.string(c.field(j, "version", ""), "version");
   if (j.contains("config")) c.string(j.at("config"), "config");
+  if (j.contains("sets")) {
+    c.array(j.at("sets"), "sets");
+    for (std::size_t i = 0; i < j.at("sets").size(); ++i) c.string(j.at("sets")[i], "sets[" + std::to_string(i) + "]");
+  }
+  if (j.contains("overrides")) {
+    const json& ov = j.at("overrides");
+    c.array(ov, "overrides");
+    for (std::size_t i = 0; i < ov.size(); ++i) {
+      const std::string at = "overrides[" + std::to_string(i) + "]";
+      c.object(ov[i], at);
+      c.only(ov[i], {"key", "value", "place"}, at + ".");
+      for (const char* k : {"key", "value", "place"}) c.string(c.field(ov[i], k, at + "."), at + "." + k);
+    }
+  }
   c.string(c.field(j, "config_sha256", ""), "config_sha256");
   m.seed = c.whole(c.field(j, "seed", ""), "seed");
   if (j.contains("seeds")) m.seeds = c.whole(j.at("seeds"), "seeds");
@@ -286,8 +305,9 @@ Manifest read_manifest(const std::string& path) {
   }
   m.files = c.files(c.field(j, "files", ""), "files");
   for (const auto& [name, sha] : m.files)
-    if (name != kSummary && name != kComparison)
-      c.fail("files." + key_text(name), std::string("only \"") + kSummary + "\" and \"" + kComparison + "\"",
+    if (name != kSummary && name != kComparison && name != kResolvedConfig)
+      c.fail("files." + key_text(name),
+             std::string("only \"") + kSummary + "\", \"" + kComparison + "\" and \"" + kResolvedConfig + "\"",
              "another file name");
   if (!m.files.count(kSummary)) c.fail("files", std::string("the key \"") + kSummary + "\"", "none");
 

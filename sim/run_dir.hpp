@@ -5,6 +5,8 @@
 //                                several global seeds)
 //   DIR/summary.csv              one row per run, sorted by case, IMU, seed (no timings)
 //   DIR/comparison.csv           each IMU against the reference IMU, paired over the seeds
+//   DIR/config.resolved.yaml     the configuration as flown, resolved (includes, derived variants,
+//                                overrides and --set applied)
 //   DIR/manifest.json            version, config digest, seed, per-run status, timings, SHA-256s;
 //                                written last, so its presence marks a finished directory
 //
@@ -26,6 +28,9 @@ inline constexpr const char* kRuns = "runs";
 inline constexpr const char* kSummary = "summary.csv";
 inline constexpr const char* kManifest = "manifest.json";
 inline constexpr const char* kComparison = "comparison.csv";
+/// The configuration as flown, resolved (sim/scenario.hpp Scenario::resolved_yaml): what identify
+/// and report read back.
+inline constexpr const char* kResolvedConfig = "config.resolved.yaml";
 
 /// "<case>__<imu>": a run's key in the manifest-derived maps and its file's stem.
 std::string run_key(const std::string& case_id, const std::string& imu);
@@ -40,6 +45,7 @@ std::string runs_path(const std::string& dir);      ///< DIR/runs
 std::string summary_path(const std::string& dir);   ///< DIR/summary.csv
 std::string manifest_path(const std::string& dir);  ///< DIR/manifest.json
 std::string comparison_path(const std::string& dir);  ///< DIR/comparison.csv
+std::string resolved_config_path(const std::string& dir);  ///< DIR/config.resolved.yaml
 
 /// Files computed from summary.csv alone (the comparison across IMUs, which lives in
 /// sim/analysis/, out of the engine's reach): called by the batch and by merge with DIR, the
@@ -95,7 +101,7 @@ struct Manifest {
   nlohmann::json json;
   int shard_index = 1, shard_count = 1;
   std::uint64_t seed = 0, seeds = 1, batch_runs = 0;
-  std::map<std::string, std::string> files;  ///< summary.csv, comparison.csv → SHA-256
+  std::map<std::string, std::string> files;  ///< summary.csv, comparison.csv, config.resolved.yaml → SHA-256
   std::vector<ManifestRun> runs;
 };
 

@@ -123,6 +123,17 @@ struct Scenario {
   std::vector<FaultParams> faults;  ///< test-only (sim/faults.hpp); empty in every real config
   std::string source;         ///< the root config file
   std::string config_sha256;  ///< digest of every file read and every override
+  /// Where the configuration came from, for the manifest (README "Provenance").
+  struct Override {
+    std::string key;    ///< the key path as written under `overrides:`
+    std::string value;  ///< its value as flow YAML: 0.5, {scale: 0.7}
+    std::string place;  ///< file:line:col of the key
+  };
+  std::vector<Override> overrides;  ///< every file's `overrides:` entry, in the order applied
+  std::vector<std::string> sets;    ///< the --set texts, in order
+  /// The merged tree after includes, derived variants, overrides and --set, as YAML that
+  /// load_scenario reads back into the same configuration (file paths made absolute).
+  std::string resolved_yaml;
 };
 
 /// "elevator", "aileron", "rudder", or "none".

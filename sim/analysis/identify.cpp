@@ -1068,11 +1068,21 @@ IdentifyResult identify(const IdentifyOptions& o) {
   // Held while identifying, so a second writer of the same output is refused before its work.
   const io::DirectoryLock lock(o.out_dir.empty() ? (fs::path(o.run_dir) / "identify").string() : o.out_dir,
                                "wtsim identify", "--out");
+  // The configuration the run flew: DIR/config.resolved.yaml (its bytes checked against the
+  // manifest above). A directory from before it was written: the config its manifest names.
   std::string cfg = o.config;
-  if (cfg.empty()) {
+  const bool resolved = cfg.empty() && man.files.count(run_dir::kResolvedConfig) != 0;
+  std::string note;
+  if (resolved) {
+    cfg = run_dir::resolved_config_path(o.run_dir);
+  } else if (cfg.empty()) {
     if (!j.contains("config") || !j["config"].is_string())
-      throw std::invalid_argument(man.path + ": names no config (give --config)");
+      throw std::invalid_argument(man.path + ": names no config and " + o.run_dir + " holds no " +
+                                  run_dir::kResolvedConfig + " (give --config)");
     cfg = resolve_config(o.run_dir, j["config"].get<std::string>());
+    note = o.run_dir + " holds no " + std::string(run_dir::kResolvedConfig) +
+           " (written since provenance was recorded): true values and rig data are those of the config its manifest "
+           "names, " + cfg + ", with this command's --set";
   }
   Scenario sc;
   try {
@@ -1081,7 +1091,11 @@ IdentifyResult identify(const IdentifyOptions& o) {
     throw std::invalid_argument(std::string("config ") + cfg + ": " + e.what());
   }
   IdentifyResult r = identify(sc, o);
-  if (j.contains("config_sha256") && j["config_sha256"].is_string() && j["config_sha256"].get<std::string>() != sc.config_sha256)
+  if (!note.empty()) r.warnings.insert(r.warnings.begin(), note);
+  // The resolved file is another file than the run read, so its digest is another; its bytes are
+  // the manifest's.
+  if (!resolved && j.contains("config_sha256") && j["config_sha256"].is_string() &&
+      j["config_sha256"].get<std::string>() != sc.config_sha256)
     r.warnings.insert(r.warnings.begin(),
                       "the config digest differs from the manifest's (the run used other files or --set overrides); "
                       "true values and rig data are those of " + cfg);

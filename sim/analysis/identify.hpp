@@ -82,8 +82,8 @@ struct IdentifyOptions {
   std::vector<std::string> case_patterns;  ///< globs on case ids; empty: every response case
   std::vector<std::string> imus;           ///< variants; empty: every variant in the directory
   IdentifyMethod method = IdentifyMethod::both;
-  std::string config;                      ///< config file; empty: the one the manifest names
-  std::vector<std::string> overrides;      ///< --set texts applied to that config
+  std::string config;                      ///< config file; empty: DIR/config.resolved.yaml, else the one the manifest names
+  std::vector<std::string> overrides;      ///< --set texts applied to that config (the resolved one holds the run's own)
   bool input_ranking = true;               ///< also fit per input type (input_ranking.csv)
   int jobs = 0;                            ///< variants identified in parallel (0: one per core)
 

@@ -744,6 +744,53 @@ const yamlcfg::Schema& schema() {
   return s;
 }
 
+std::string absolute_path(const std::string& p) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path a = fs::absolute(p, ec);
+  return ec ? p : a.lexically_normal().string();
+}
+
+/// The file names a config holds, as the loader reads them, made absolute: the resolved config
+/// is read from the run directory, not from where the names were relative to.
+void absolute_file_names(yamlcfg::Value& root, const std::string& config_dir) {
+  using yamlcfg::Value;
+  const auto fix = [](Value& v, const std::string& dir) {
+    if (v.kind != Value::Kind::scalar || v.text.empty() || v.text.front() == '/') return;
+    v.text = absolute_path(dir.empty() ? v.text : dir + "/" + v.text);
+  };
+  for (yamlcfg::Entry& top : root.entries) {
+    if (top.key == "cases" && top.value.kind == Value::Kind::sequence) {
+      // A recorded command is relative to the file that holds its key; from a --set, to the
+      // working directory (MapReader::csv_table).
+      for (Value& c : top.value.items)
+        for (yamlcfg::Entry& e : c.entries)
+          if (e.key == "file") fix(e.value, e.value.mark.line == 0 ? "" : loaded_dir(e.value.mark.file));
+    }
+    if (top.key == "imus" && top.value.kind == Value::Kind::mapping) {
+      // A calibration file is relative to the root config's directory (sensors_load.cpp).
+      for (yamlcfg::Entry& variant : top.value.entries)
+        for (yamlcfg::Entry& chain : variant.value.entries)
+          for (yamlcfg::Entry& k : chain.value.entries)
+            if (k.key == "stages")
+              for (Value& stage : k.value.items)
+                for (yamlcfg::Entry& se : stage.entries)
+                  if (se.key == "compensation")
+                    for (yamlcfg::Entry& ce : se.value.entries)
+                      if (ce.key == "calibration_file") fix(ce.value, config_dir);
+    }
+  }
+}
+
+std::string resolved_text(const yamlcfg::Loaded& loaded, const std::string& path) {
+  yamlcfg::Value root = *loaded.root;
+  absolute_file_names(root, loaded_dir(path));
+  std::string head = "# The configuration as flown, resolved by wtsim from " + io::quote(path) +
+                     ": includes merged, derived variants\n# written out, "
+                     "overrides and --set applied. `wtsim run` reads it as it is.\n";
+  return head + yamlcfg::emit_yaml(root);
+}
+
 }  // namespace
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
@@ -776,6 +823,9 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   if (!data_digest.empty()) sc.config_sha256 = io::sha256_hex(loaded.digest_material + data_digest);
   if (r.has("faults")) sc.faults = load_faults(r, sc.cases);
   r.done();
+  for (const auto& o : loaded.overrides) sc.overrides.push_back({o.key, o.value, o.place});
+  sc.sets = loaded.sets;
+  sc.resolved_yaml = resolved_text(loaded, path);
   return sc;
 }
 

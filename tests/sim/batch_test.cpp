@@ -17,8 +17,12 @@
 #include <limits>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "sim/config/load.hpp"
+#include "sim/io/sha256.hpp"
 #include "sim/merge.hpp"
+#include "sim/run_dir.hpp"
 
 namespace wtsim::sim {
 namespace {
@@ -419,6 +423,65 @@ TEST(WallClockLimit, DefaultIsProportionalToTheSimulatedTime) {
   EXPECT_EQ(wall_clock_limit_s(run, c), 60.0);   // the 60 s floor
   run.timeout_s = 5.0;
   EXPECT_EQ(wall_clock_limit_s(run, c), 5.0);    // as configured
+}
+
+// Provenance (README "Studies"): the manifest records the root config, its overrides and the
+// --set texts in order, and lists DIR/config.resolved.yaml with its SHA-256; that file, loaded
+// again without any --set, is the configuration as flown: the override's result is in it and it
+// flies the same bytes. A shard's copy survives the merge.
+TEST(Batch, RecordsTheConfigurationAsFlown) {
+  Scratch s;
+  const std::string study = s.sub("study.yaml");
+  std::ofstream(study) << "include: [" << kDefault << "]\n"
+                       << "imus:\n  fog_2ms: {extends: fog_analog, set: {gyro.update_s: 0.002}}\n"
+                       << "overrides:\n  aero.derivatives.Cm_q: {scale: 0.7}\n";
+  const Scenario sc = load_scenario(study, {"sas.pitch.k_rate_s=0.5", "run.seed={add: 1}"});
+  BatchOptions o = opts(s.sub("a"));
+  o.case_patterns = {"19-03"};
+  o.imus = {"fog_2ms", "fog_analog"};
+  ASSERT_EQ(run_batch(sc, o).exit_code, 0);
+
+  const nlohmann::json m = nlohmann::json::parse(slurp(s.sub("a/manifest.json")));
+  EXPECT_EQ(m.at("config"), study);
+  EXPECT_EQ(m.at("sets"), nlohmann::json::array({"sas.pitch.k_rate_s=0.5", "run.seed={add: 1}"}));
+  ASSERT_EQ(m.at("overrides").size(), 1u);
+  EXPECT_EQ(m.at("overrides")[0].at("key"), "aero.derivatives.Cm_q");
+  EXPECT_EQ(m.at("overrides")[0].at("value"), "{scale: 0.7}");
+  EXPECT_EQ(m.at("overrides")[0].at("place"), study + ":5:3");
+  const std::string resolved_path = s.sub("a/") + run_dir::kResolvedConfig;
+  const std::string resolved = slurp(resolved_path);
+  EXPECT_EQ(m.at("files").at(run_dir::kResolvedConfig), io::sha256_hex(resolved));
+  EXPECT_NO_THROW(run_dir::read_manifest(s.sub("a/manifest.json")));
+
+  const Scenario again = load_scenario(resolved_path);
+  EXPECT_EQ(again.plant.aero.d.Cm_q, sc.plant.aero.d.Cm_q);
+  EXPECT_DOUBLE_EQ(again.plant.aero.d.Cm_q, 0.7 * base().plant.aero.d.Cm_q);
+  EXPECT_EQ(again.run.seed, base().run.seed + 1);
+  EXPECT_EQ(again.imus.at("fog_2ms").description, "fog_analog with gyro.update_s = 0.002");
+  o.out_dir = s.sub("b");
+  run_batch(again, o);
+  const auto ta = tree(s.sub("a")), tb = tree(s.sub("b"));
+  for (const char* f : {"runs/19-03__fog_2ms.csv", "runs/19-03__fog_analog.csv", "summary.csv"}) {
+    ASSERT_TRUE(ta.count(f)) << f;
+    EXPECT_EQ(ta.at(f), tb.at(f)) << f;
+  }
+  // The derived variant is not its base.
+  EXPECT_NE(ta.at("runs/19-03__fog_2ms.csv"), ta.at("runs/19-03__fog_analog.csv"));
+
+  std::vector<std::string> dirs;
+  for (int k = 1; k <= 2; ++k) {
+    BatchOptions sh = o;
+    sh.out_dir = s.sub("s" + std::to_string(k));
+    sh.shard_index = k;
+    sh.shard_count = 2;
+    run_batch(sc, sh);
+    dirs.push_back(sh.out_dir);
+  }
+  merge_shards(dirs, s.sub("merged"));
+  EXPECT_EQ(slurp(s.sub("merged/") + run_dir::kResolvedConfig), resolved);
+  const nlohmann::json mm = nlohmann::json::parse(slurp(s.sub("merged/manifest.json")));
+  EXPECT_EQ(mm.at("overrides"), m.at("overrides"));
+  EXPECT_EQ(mm.at("sets"), m.at("sets"));
 }
 
 }  // namespace

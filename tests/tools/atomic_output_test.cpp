@@ -386,6 +386,9 @@ void expect_write_failure(const Result& r, const std::string& out, const std::st
           << "summary.csv: one row per run";
     } else if (name == "manifest.json") {
       check_manifest(out, bytes);
+    } else if (name == "config.resolved.yaml") {
+      // Written before the first run, whole or not at all: the reference's bytes.
+      EXPECT_TRUE(ref.count(name) && bytes == ref.at(name)) << out << "/" << name;
     } else {
       ADD_FAILURE() << out << "/" << name << ": unexpected file";
     }
@@ -817,7 +820,8 @@ TEST(AtomicOutput, SigkillDuringAMergeNeverLeavesAFalseManifest) {
     }
     ++new_done;
     const int checked = check_manifest(out, got.at("manifest.json"));
-    EXPECT_EQ(checked, count_runs(got) + 1) << out << ": the manifest lists other files than those there";
+    // The runs, summary.csv and config.resolved.yaml.
+    EXPECT_EQ(checked, count_runs(got) + 2) << out << ": the manifest lists other files than those there";
   }
   std::printf("%d kills of a %.3f s merge: %d before it touched the output, %d unfinished, %d finished\n", kKills, T,
               old_kept, unfinished, new_done);

@@ -41,8 +41,12 @@ void add_options(CLI::App& cmd, Options& o) {
       ->check(non_empty_list());
   cmd.add_option("--method", o.method, "equation-error, output-error or both (default both)")
       ->check(CLI::IsMember({"equation-error", "output-error", "both"}));
-  cmd.add_option("--config", id.config, "config for the true values and the rig data (default: the one DIR/manifest.json names)");
-  cmd.add_option("--set", id.overrides, "override a config value as the run did: key.path=value (repeatable)")->take_all();
+  cmd.add_option("--config", id.config,
+                 "config for the true values and the rig data (default: DIR/config.resolved.yaml, the run's own;\n"
+                 "in a directory without one, the config DIR/manifest.json names, with a warning)");
+  cmd.add_option("--set", id.overrides,
+                 "override a config value: key.path=value (repeatable); config.resolved.yaml already holds the run's")
+      ->take_all();
   cmd.add_flag("--no-ranking", o.no_ranking, "skip the per-input fits (input_ranking.csv)");
 }
 

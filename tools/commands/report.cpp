@@ -13,7 +13,7 @@ namespace {
 
 struct Options {
   std::string dir;
-  std::string config;  ///< for the trim curve; empty: default_config()
+  std::string config;  ///< for the trim curve; empty: the run's own (report_config)
 };
 
 void add_options(CLI::App& cmd, Options& o) {
@@ -26,7 +26,25 @@ void add_options(CLI::App& cmd, Options& o) {
       "python3-matplotlib (tools/setup installs it). DIR must be finished (its manifest.json) and unchanged\n"
       "since (every file's SHA-256 as the manifest says, no run file it does not list), else exit 2.");
   add_run_dir_option(cmd, o.dir);
-  cmd.add_option("--config", o.config, "config for the trim curve (default config/table4.yaml)");
+  cmd.add_option("--config", o.config,
+                 "config for the trim curve (default: DIR/config.resolved.yaml, the run's own; in a directory\n"
+                 "without one, the config DIR/manifest.json names, with a note)");
+}
+
+/// The configuration the run flew: DIR/config.resolved.yaml when the manifest lists it (its bytes
+/// are checked with the others), else the config the manifest names, with a note on stderr.
+std::string report_config(const Options& o, const sim::run_dir::Manifest& m) {
+  if (!o.config.empty()) return o.config;
+  if (m.files.count(sim::run_dir::kResolvedConfig)) return sim::run_dir::resolved_config_path(o.dir);
+  const std::string named =
+      m.json.contains("config") && m.json.at("config").is_string() ? m.json.at("config").get<std::string>() : "";
+  if (named.empty())
+    throw sim::run_dir::ManifestError(m.path + ": names no config and " + o.dir + " holds no " +
+                                      sim::run_dir::kResolvedConfig + " (give --config)");
+  std::cerr << "wtsim report: note: " << o.dir << " holds no " << sim::run_dir::kResolvedConfig
+            << " (written since provenance was recorded): the trim curve uses the config its manifest names, "
+            << named << ", without the run's --set\n";
+  return named;
 }
 
 int run(const Options& o) {
@@ -34,10 +52,11 @@ int run(const Options& o) {
   // The script runs this executable again for the trim curve.
   const std::string exe = std::filesystem::read_symlink("/proc/self/exe", ec).string();
   // A finished directory whose files are what its manifest says (else run_dir::ManifestError, exit 2).
-  sim::run_dir::verify_finished(o.dir);
+  const sim::run_dir::Manifest m = sim::run_dir::verify_finished(o.dir);
+  const std::string config = report_config(o, m);
   const io::DirectoryLock lock(o.dir, "wtsim report", "DIR");  // report.md and figures/ go into DIR
   const sim::InterruptHandler stop_on_signal;
-  if (run_plot("report.py", {o.dir, exe, o.config.empty() ? default_config() : o.config}) != 0) {
+  if (run_plot("report.py", {o.dir, exe, config}) != 0) {
     std::cerr << "wtsim report: the report script failed (python3-matplotlib; run tools/setup)\n";
     return 1;
   }

@@ -27,7 +27,8 @@ void add_options(CLI::App& cmd, Options& o) {
   cmd.description(
       "Fly every selected Table 4 case with every selected IMU variant and write\n"
       "DIR/runs/<case>__<imu>.csv (<case>__<imu>__s<seed>.csv with --seeds > 1), DIR/summary.csv,\n"
-      "DIR/comparison.csv (each IMU against --reference, when it is flown) and DIR/manifest.json.\n"
+      "DIR/comparison.csv (each IMU against --reference, when it is flown), DIR/config.resolved.yaml (the\n"
+      "configuration as flown: includes, derived variants, overrides and --set resolved) and DIR/manifest.json.\n"
       "Exit code: 0 every run ok, 1 some run not ok (all files still written), 2 bad command line or config,\n"
       "or DIR in use by another wtsim (DIR/.wtsim.lock), 130/143 stopped by SIGINT/SIGTERM (no manifest).");
   add_config_options(cmd, o.config);

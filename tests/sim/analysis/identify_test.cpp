@@ -332,5 +332,31 @@ TEST(Identify, BadDirectoriesPatternsAndVariantsAreInvalidArguments) {
   fs::remove_all(dir);
 }
 
+// The run's own configuration (README "Studies"): identify reads DIR/config.resolved.yaml, so its
+// true values are those the run flew, here an overlay's Cm_q scaled by 0.7, even once the overlay
+// file is gone.
+TEST(Identify, TrueValuesAreThoseOfTheRunDirectorysResolvedConfig) {
+  const std::string work = temp_dir("overlay");
+  const std::string study = work + "/study.yaml";
+  std::ofstream(study) << "include: [" << kConfig << "]\n"
+                       << "overrides:\n  aero.derivatives.Cm_q: {scale: 0.7}\n  tunnel.turbulence.intensity_pct: 0\n";
+  const Scenario sc = load_scenario(study);
+  const double want = 0.7 * load_scenario(kConfig).plant.aero.d.Cm_q;
+  ASSERT_DOUBLE_EQ(sc.plant.aero.d.Cm_q, want);
+  const std::string dir = fly(sc, {"19-03"}, {"ideal"}, 1, "overlay-run");
+  fs::remove_all(work);
+  IdentifyOptions o;
+  o.run_dir = dir;
+  o.out_dir = dir + "/identify";
+  o.input_ranking = false;
+  o.method = IdentifyMethod::equation_error;
+  const IdentifyResult r = identify(o);
+  for (const std::string& w : r.warnings) EXPECT_EQ(w.find("config"), std::string::npos) << w;
+  const auto rows = by_name(r, "ideal", "equation_error");
+  ASSERT_TRUE(rows.count("Cm_q"));
+  EXPECT_DOUBLE_EQ(rows.at("Cm_q")->true_value, want);
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace wtsim::sim
