@@ -151,7 +151,9 @@ py::dict trim(const std::string& config, double wind_mps, const std::vector<std:
 py::dict mode_columns(const std::vector<sim::ModeRow>& rows) {
   std::vector<std::string> sas, model, imu, mode, clock;
   std::vector<double> re, im, f, zeta, zr, zi, period, phase;
+  std::vector<int> unstable;
   for (const auto& r : rows) {
+    unstable.push_back(sim::unstable(r) ? 1 : 0);
     sas.push_back(r.sas); model.push_back(r.model); imu.push_back(r.imu); mode.push_back(r.mode); clock.push_back(r.clock);
     re.push_back(r.s.real()); im.push_back(r.s.imag()); f.push_back(r.freq_hz); zeta.push_back(r.damping);
     zr.push_back(r.z.real()); zi.push_back(r.z.imag()); period.push_back(r.period_s);
@@ -161,6 +163,7 @@ py::dict mode_columns(const std::vector<sim::ModeRow>& rows) {
   d["sas"] = sas; d["model"] = model; d["imu"] = imu;
   d["real_1_s"] = re; d["imag_rad_s"] = im; d["freq_hz"] = f; d["damping"] = zeta; d["mode"] = mode;
   d["z_real"] = zr; d["z_imag"] = zi; d["z_period_s"] = period; d["clock"] = clock; d["phase_fraction"] = phase;
+  d["unstable"] = unstable;
   return d;
 }
 
@@ -202,6 +205,7 @@ py::dict linearize(const std::string& config, double wind_mps, bool sas, const s
   d["A"] = A; d["B"] = B; d["C"] = C; d["D"] = D;
   d["states"] = states; d["inputs"] = lm.inputs; d["outputs"] = lm.outputs;
   d["step_disagreement"] = lm.max_step_disagreement;
+  sim::sort_by_mode(modes);  // as wtsim stability prints them
   d["modes"] = mode_columns(modes);
   return d;
 }

@@ -71,6 +71,7 @@ def assert_rows_are_the_cli(modes, rows):
         for key in ("real_1_s", "imag_rad_s", "freq_hz", "damping", "z_real", "z_imag", "z_period_s"):
             assert num(m[key]) == r[key], (key, r["mode"], m[key], r[key])
         assert (r["phase_fraction"] == "") if m["model"] == "continuous" else (num(m["phase_fraction"]) == r["phase_fraction"])
+        assert str(m["unstable"]) == r["unstable"] and (m["unstable"] == 1) == (m["real_1_s"] > 0)
 
 
 def assert_modes_are_eigenvalues(A, modes):

@@ -105,6 +105,28 @@ std::string mode_name(const Eigen::VectorXcd& v, const cd& s) {
   }
 }
 
+/// Rows of one block (SAS state, model, IMU, clock) together in the order they came, and within a
+/// block sorted by mode name, then by real part (the least damped of a name first).
+void sort_by_mode(std::vector<ModeRow>& rows) {
+  std::vector<std::string> blocks;
+  auto block_of = [&](const ModeRow& r) {
+    const std::string b = r.sas + "|" + r.model + "|" + r.imu + "|" + r.clock;
+    const auto it = std::find(blocks.begin(), blocks.end(), b);
+    if (it != blocks.end()) return static_cast<std::size_t>(it - blocks.begin());
+    blocks.push_back(b);
+    return blocks.size() - 1;
+  };
+  for (const auto& r : rows) block_of(r);
+  std::stable_sort(rows.begin(), rows.end(), [&](const ModeRow& a, const ModeRow& b) {
+    const std::size_t ba = block_of(a), bb = block_of(b);
+    if (ba != bb) return ba < bb;
+    if (a.mode != b.mode) return a.mode < b.mode;
+    return a.s.real() > b.s.real();
+  });
+}
+
+bool unstable(const ModeRow& r) { return r.s.real() > 0; }
+
 bool governed(const std::string& m) {
   return m.find("surge") == std::string::npos && m.find("cable") == std::string::npos;
 }

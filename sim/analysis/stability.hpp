@@ -53,6 +53,12 @@ std::vector<ChannelDynamics> channel_dynamics(const models::SuiteParams& s);
 
 std::string mode_name(const Eigen::VectorXcd& v_plant, const std::complex<double>& s);
 bool governed(const std::string& mode);
+/// A root in the right half plane (for the sampled loop, ln(z)/P: |z| > 1).
+bool unstable(const ModeRow& r);
+/// Rows of one block (SAS state, model, IMU, clock) kept together in the order the blocks came,
+/// each block sorted by mode name, then by real part (the least damped of a name first): the order
+/// `wtsim stability` prints.
+void sort_by_mode(std::vector<ModeRow>& rows);
 
 std::vector<ModeRow> continuous_modes(const Scenario& sc, const LinearModel& lm, bool sas_on);
 /// The sampled loop's modes. A variant whose sampling chains all have a configured phase gives one

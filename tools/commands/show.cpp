@@ -30,7 +30,8 @@ void add_options(CLI::App& cmd, Options& o) {
       "Default columns: peak_transient_deg_s, osc_index_deg_s, the settled rate RMS of p q r, max_offset_m,\n"
       "max_attitude_deg, guard_reengaged. Exit code: 0, or 2 for a bad directory or column.");
   add_run_dir_option(cmd, o.dir);
-  cmd.add_option("--columns", o.columns, "comma list of summary.csv columns to show (default above)")
+  cmd.add_option("--columns", o.columns,
+                 "comma list of summary.csv columns to show after case, imu, seed and status (default above)")
       ->check(non_empty_list());
 }
 
@@ -70,7 +71,10 @@ int run(const Options& o) {
     const auto it = std::find(h.begin(), h.end(), n);
     return it == h.end() ? h.size() : static_cast<std::size_t>(it - h.begin());
   };
-  std::vector<std::string> metrics = split_list(o.columns.empty() ? kDefault : o.columns);
+  std::vector<std::string> metrics;
+  // The run's identity leads every line already: named again in --columns, it is not repeated.
+  for (auto& m : split_list(o.columns.empty() ? kDefault : o.columns))
+    if (m != "case" && m != "imu" && m != "seed" && m != "status") metrics.push_back(std::move(m));
   for (const auto& m : metrics)
     if (col(m) == h.size())
       throw std::invalid_argument("--columns: expected a summary.csv column, found " + io::quote(m) +

@@ -118,7 +118,7 @@ void print_modes(const std::vector<sim::ModeRow>& rows, const std::string& forma
         << YAML::Key << "real_1_s" << YAML::Value << num(r.s.real()) << YAML::Key << "imag_rad_s" << YAML::Value << num(r.s.imag())
         << YAML::Key << "freq_hz" << YAML::Value << num(r.freq_hz) << YAML::Key << "damping" << YAML::Value << num(r.damping)
         << YAML::Key << "mode" << YAML::Value << YAML::DoubleQuoted << r.mode
-        << YAML::Key << "unstable" << YAML::Value << (r.s.real() > 0 ? 1 : 0)
+        << YAML::Key << "unstable" << YAML::Value << (sim::unstable(r) ? 1 : 0)
         << YAML::Key << "clock" << YAML::Value << YAML::DoubleQuoted << r.clock
         << YAML::Key << "phase_fraction" << YAML::Value << num(r.phase_fraction);
     });
@@ -130,11 +130,11 @@ void print_modes(const std::vector<sim::ModeRow>& rows, const std::string& forma
     if (format == "csv")
       std::cout << r.sas << "," << r.model << "," << r.imu << "," << num(r.s.real()) << "," << num(r.s.imag()) << "," << num(r.freq_hz) << ","
                 << num(r.damping) << "," << r.mode << "," << num(r.z.real()) << "," << num(r.z.imag()) << "," << num(r.period_s) << ","
-                << r.clock << "," << (r.model == "sampled" ? num(r.phase_fraction) : "") << "," << (r.s.real() > 0 ? 1 : 0) << "\n";
+                << r.clock << "," << (r.model == "sampled" ? num(r.phase_fraction) : "") << "," << (sim::unstable(r) ? 1 : 0) << "\n";
     else
       std::printf("%-4s %-11s %-14s %-6s %10s %10s %8s %8s  %-8s %s\n", r.sas.c_str(), r.model.c_str(), r.imu.c_str(), r.clock.c_str(),
                   num(r.s.real()).c_str(), num(r.s.imag()).c_str(), num(r.freq_hz).c_str(), num(r.damping).c_str(),
-                  r.s.real() > 0 ? "yes" : "", r.mode.c_str());
+                  sim::unstable(r) ? "yes" : "", r.mode.c_str());
   }
 }
 
@@ -148,26 +148,6 @@ int plot_modes(const std::vector<sim::ModeRow>& rows, const std::string& png, do
   const int rc = run_plot("eigen_map.py", {tmp, png, "Eigenvalues at " + num(wind_mps) + " m/s"});
   std::remove(tmp.c_str());
   return rc;
-}
-
-/// Rows of one block (SAS state, model, IMU, clock) together in the order they came, and within a
-/// block sorted by mode name, then by real part (the least damped of a name first).
-void sort_by_mode(std::vector<sim::ModeRow>& rows) {
-  std::vector<std::string> blocks;
-  auto block_of = [&](const sim::ModeRow& r) {
-    const std::string b = r.sas + "|" + r.model + "|" + r.imu + "|" + r.clock;
-    const auto it = std::find(blocks.begin(), blocks.end(), b);
-    if (it != blocks.end()) return static_cast<std::size_t>(it - blocks.begin());
-    blocks.push_back(b);
-    return blocks.size() - 1;
-  };
-  for (const auto& r : rows) block_of(r);
-  std::stable_sort(rows.begin(), rows.end(), [&](const sim::ModeRow& a, const sim::ModeRow& b) {
-    const std::size_t ba = block_of(a), bb = block_of(b);
-    if (ba != bb) return ba < bb;
-    if (a.mode != b.mode) return a.mode < b.mode;
-    return a.s.real() > b.s.real();
-  });
 }
 
 /// One line per block: stable or not (every eigenvalue's real part < 0: |z| < 1 for the sampled
@@ -184,7 +164,7 @@ std::string verdicts(const std::vector<sim::ModeRow>& rows, const std::vector<si
     std::vector<const sim::ModeRow*> unstable;
     for (const auto& r : rows) {
       if (r.sas + "|" + r.model + "|" + r.imu + "|" + r.clock != key) continue;
-      if (r.s.real() > 0) unstable.push_back(&r);
+      if (sim::unstable(r)) unstable.push_back(&r);
       if (sim::governed(r.mode) && r.mode.find("servo") == std::string::npos && (!least || r.damping < least->damping))
         least = &r;
     }
@@ -237,7 +217,7 @@ int run(const Options& o) {
     rows = sim::continuous_modes(*sc, lm, false);
     for (const auto& r : sim::continuous_modes(*sc, lm, true)) rows.push_back(r);
     for (const auto& n : names) for (const auto& r : sim::sampled_modes(*sc, lm, n)) rows.push_back(r);
-    sort_by_mode(rows);
+    sim::sort_by_mode(rows);
   }
   if (!o.plot.empty() && plot_modes(rows, o.plot, o.wind_mps) != 0) return plotting_failed("stability");
   if (o.margins) {

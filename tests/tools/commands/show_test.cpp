@@ -14,6 +14,12 @@ TEST(ShowCommand, EveryRunOnALineAndAnUnknownColumnRefused) {
   CliResult r = run_cli("show " + d);
   ASSERT_EQ(r.rc, 0) << r.out;
   for (const char* s : {"19-03", "20-07", "fog_analog", "ideal"}) EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  // Identity columns named again are not repeated: the header holds "imu" once.
+  r = run_cli("show " + d + " --columns case,imu,seed,osc_index_deg_s");
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const std::string head = r.out.substr(0, r.out.find('\n'));
+  EXPECT_EQ(head.find("imu"), head.rfind("imu")) << head;
+  EXPECT_NE(head.find("osc_index"), std::string::npos) << head;
   r = run_cli("show " + d + " --columns no_such_column");
   EXPECT_EQ(r.rc, 2) << r.out;
   EXPECT_NE(r.out.find("no_such_column"), std::string::npos) << r.out;
