@@ -212,16 +212,15 @@ int run(const Options& o) {
   std::vector<sim::MarginRow> margin_rows = sim::margins(*sc, lm, "ideal", false);
   for (auto& r : margin_rows) r.imu = "none";
   for (const auto& n : names) for (const auto& r : sim::margins(*sc, lm, n, true)) margin_rows.push_back(r);
-  std::vector<sim::ModeRow> rows;
-  if (!o.margins || !o.plot.empty()) {  // the map draws the modes, with --margins too
-    rows = sim::continuous_modes(*sc, lm, false);
-    for (const auto& r : sim::continuous_modes(*sc, lm, true)) rows.push_back(r);
-    for (const auto& n : names) for (const auto& r : sim::sampled_modes(*sc, lm, n)) rows.push_back(r);
-    sim::sort_by_mode(rows);
-  }
+  // The modes always: the verdict lines end the margins table too, and the map draws them.
+  std::vector<sim::ModeRow> rows = sim::continuous_modes(*sc, lm, false);
+  for (const auto& r : sim::continuous_modes(*sc, lm, true)) rows.push_back(r);
+  for (const auto& n : names) for (const auto& r : sim::sampled_modes(*sc, lm, n)) rows.push_back(r);
+  sim::sort_by_mode(rows);
   if (!o.plot.empty() && plot_modes(rows, o.plot, o.wind_mps) != 0) return plotting_failed("stability");
   if (o.margins) {
     print_margins(margin_rows, o.format);
+    if (o.format == "table") std::cout << verdicts(rows, margin_rows);
     return 0;
   }
   print_modes(rows, o.format);
