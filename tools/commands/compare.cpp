@@ -36,7 +36,8 @@ void add_options(CLI::App& cmd, Options& o) {
       "  OUT/figures/<case>__<imu>.png  with --cases: A (solid) and B (dashed) histories of the\n"
       "                   --columns, control OFF shaded (python3-matplotlib)\n"
       "A and B must be finished and unchanged (their manifests), with the same case set (exit 2\n"
-      "otherwise); IMUs only one of them flew are named and skipped. OUT may be neither A nor B.\n"
+      "otherwise); IMUs only one of them flew are named and skipped. OUT may not be A or B, lie inside\n"
+      "one or contain one.\n"
       "Exit code: 0 done, 1 plotting failed, 2 bad directories or options, 130/143 stopped by a signal.");
   cmd.add_option("a", o.a, "the first run directory (A, the baseline)")->required();
   cmd.add_option("b", o.b, "the second run directory (B, the change)")->required();
