@@ -152,11 +152,17 @@ GainStudy run_gain_study(const Scenario& sc, const GainStudyOptions& o) {
   const LinearModel lm = linearize(sc, trim(sc, o.wind_mps));
   GainStudy st;
   st.wind_mps = o.wind_mps;
+  Progress progress(o.progress, "wtsim gains", scales.size() * (variants.size() + 1), "studies");
   for (double s : scales) {
     const Scenario scaled = with_sas_gains_scaled(sc, s, o.axes);
     study_variant(scaled, lm, o.reference, true, s, st.rows);
-    for (const auto& n : variants) study_variant(scaled, lm, n, false, s, st.rows);
+    progress.advance();
+    for (const auto& n : variants) {
+      study_variant(scaled, lm, n, false, s, st.rows);
+      progress.advance();
+    }
   }
+  progress.finish();
   st.onsets = find_onsets(st.rows, o.reference, variants);
   return st;
 }

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "sim/analysis/stability.hpp"
+#include "sim/progress.hpp"
 #include "sim/scenario.hpp"
 
 namespace wtsim::sim {
@@ -57,6 +58,7 @@ struct GainStudyOptions {
   std::vector<std::string> imus = {"fog_analog", "conventional"};
   std::string reference = "ideal";       ///< the sensor without delay the cost is measured against
   GainAxes axes = kAllAxes;
+  ProgressStyle progress = ProgressStyle::none;  ///< variant x scale studies done, on stderr
 };
 
 /// The scenario with the `sas` law's k_rate_s and k_attitude of the chosen axes times `scale`

@@ -23,6 +23,7 @@ struct Options {
   double wind_mps = 35;
   std::string scales, imus = "fog_analog,conventional", reference = "ideal", axes = "pitch,roll,yaw";
   std::string out = "gains", format = "table";
+  bool quiet = false;
 };
 
 constexpr double kMaxScale = 100;  ///< beyond any loop this rig closes; a typo guard
@@ -112,6 +113,7 @@ void add_options(CLI::App& cmd, Options& o) {
           },
           "AXES"));
   cmd.add_option("--out", o.out, "output directory (default gains)");
+  add_quiet_option(cmd, o.quiet);
   cmd.add_option("--format", o.format, "summary on stdout: table or csv (gains_summary.csv)")->check(CLI::IsMember({"table", "csv"}));
 }
 
@@ -147,6 +149,7 @@ int run(const Options& o) {
   go.scales = o.scales.empty() ? sim::default_gain_scales() : *parse_scales(o.scales);
   go.imus = split_list(o.imus);
   go.reference = o.reference;
+  go.progress = sim::progress_style(o.quiet);
   go.axes = *parse_axes(o.axes);
   if (go.imus.empty()) { std::cerr << "wtsim gains: --imu: expected a comma list of sensor variants, found \"" << o.imus << "\"\n"; return kExitUsage; }
   for (const auto& n : go.imus)

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "command.hpp"
+#include "sim/progress.hpp"
 #include "common.hpp"
 #include "sim/analysis/stability.hpp"
 #include "sim/io/csv.hpp"
@@ -21,7 +22,7 @@ struct Options {
   ConfigOptions config;
   double wind_mps = 35;
   std::string imus = "fog_analog", format = "table", matrices, plot;
-  bool margins = false;
+  bool margins = false, quiet = false;
 };
 
 void add_options(CLI::App& cmd, Options& o) {
@@ -39,6 +40,7 @@ void add_options(CLI::App& cmd, Options& o) {
   cmd.add_flag("--margins", o.margins, "print loop margins instead of modes");
   cmd.add_option("--matrices", o.matrices, "also write A, B, C, D with state, input and output names (YAML)");
   cmd.add_option("--plot", o.plot, "also draw the eigenvalue map (s-plane, SAS off and on, per IMU) to this PNG");
+  add_quiet_option(cmd, o.quiet);
 }
 
 std::string num(double v) { char b[64]; std::snprintf(b, sizeof b, "%.6g", v); return std::string(b); }
@@ -211,11 +213,20 @@ int run(const Options& o) {
   if (!o.matrices.empty()) io::write_file_atomic(o.matrices, matrices_yaml(o.wind_mps, lm));
   std::vector<sim::MarginRow> margin_rows = sim::margins(*sc, lm, "ideal", false);
   for (auto& r : margin_rows) r.imu = "none";
-  for (const auto& n : names) for (const auto& r : sim::margins(*sc, lm, n, true)) margin_rows.push_back(r);
+  // Per IMU: its sampled margins, then its sampled modes (the work that grows with --imu).
+  sim::Progress progress(sim::progress_style(o.quiet), "wtsim stability", 2 * names.size(), "IMU studies");
+  for (const auto& n : names) {
+    for (const auto& r : sim::margins(*sc, lm, n, true)) margin_rows.push_back(r);
+    progress.advance();
+  }
   // The modes always: the verdict lines end the margins table too, and the map draws them.
   std::vector<sim::ModeRow> rows = sim::continuous_modes(*sc, lm, false);
   for (const auto& r : sim::continuous_modes(*sc, lm, true)) rows.push_back(r);
-  for (const auto& n : names) for (const auto& r : sim::sampled_modes(*sc, lm, n)) rows.push_back(r);
+  for (const auto& n : names) {
+    for (const auto& r : sim::sampled_modes(*sc, lm, n)) rows.push_back(r);
+    progress.advance();
+  }
+  progress.finish();
   sim::sort_by_mode(rows);
   if (!o.plot.empty() && plot_modes(rows, o.plot, o.wind_mps) != 0) return plotting_failed("stability");
   if (o.margins) {
