@@ -22,7 +22,7 @@ std::vector<std::string> fields(const std::string& line) {
 }
 
 TEST(StabilityCommand, VerdictLinesFollowTheRows) {
-  const CliResult csv = run_cli("stability --wind 35 --imu fog_analog --format csv");
+  const CliResult csv = run_cli("stability --quiet --wind 35 --imu fog_analog --format csv");
   ASSERT_EQ(csv.rc, 0) << csv.out;
   std::istringstream in(csv.out);
   std::string line;
@@ -48,7 +48,7 @@ TEST(StabilityCommand, VerdictLinesFollowTheRows) {
       b.zeta = std::min(b.zeta, std::stod(f[at["damping"]]));
   }
   ASSERT_GE(blocks.size(), 3u);
-  const CliResult table = run_cli("stability --wind 35 --imu fog_analog");
+  const CliResult table = run_cli("stability --quiet --wind 35 --imu fog_analog");
   ASSERT_EQ(table.rc, 0) << table.out;
   int verdicts = 0;
   for (const auto& [key, b] : blocks) {
