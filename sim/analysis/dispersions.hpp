@@ -2,7 +2,11 @@
 // Parameter dispersions for `wtsim montecarlo`: which configuration values are uncertain, by how
 // much, and each sample's draw of them.
 //
-// A dispersions file (YAML) is a mapping with one key, `dispersions:`, a list of entries:
+// A dispersions file (YAML) is a list of entries at its root (or, equally, a mapping whose one
+// key `dispersions:` holds that list; the root list is the short form users write, and messages
+// then read "dispersions[i]..." either way). IMPORTANT for the reader: the project's strict
+// reader (yamlcfg::load) insists on a mapping at the root, so read the root list with yaml-cpp
+// directly (YAML::LoadFile; marks give line and column, 1-based = mark.line + 1) or wrap it.
 //
 //   - key: aero.derivatives.Cm_q            # one key path, as --set takes it ...
 //     normal: {sigma_pct: 20}               # ... or `keys: [a, b, ...]`: a group, one draw for all
@@ -17,10 +21,12 @@
 //   normal:    {sigma: s} → nominal + s z (in the key's unit);  {sigma_pct: p} → nominal (1 + p/100 z)
 //   uniform:   {low: a, high: b} → a + (b − a) u (a ≤ b, absolute); {pct: p} → nominal (1 + p/100 (2u − 1))
 //   lognormal: {sigma_pct: p} → nominal exp(ln(1 + p/100) z)  (nominal > 0)
-//   `truncate_sigma: t` (normal and lognormal, t > 0): z is redrawn until |z| ≤ t.
+//   `truncate_sigma: t` (normal and lognormal, t ≥ 0.1): z is redrawn until |z| ≤ t. (Below 0.1
+//   more than 12 draws in 13 would be redrawn; so narrow a normal is better written a uniform.)
 // A group applies its one draw to every key, each about its own nominal (a pct or lognormal
 // form; an absolute form applies the same offset or value to each). An `id` (optional) names an
-// entry in samples.csv; default: its key, or the group's first key + "+" + count.
+// entry in samples.csv (letters, digits and _ . + - [ ]); default: its key, or the group's first
+// key + "+" + its number of keys (`aero.derivatives.Cl_p+3`).
 //
 // Determinism: sample k's draws derive from (seed, k) only (and, with --method lhs, from the
 // sample count N: the strata), never from the order or the thread that draws them, so a sample
@@ -54,7 +60,10 @@ struct Dispersion {
 /// resolved configuration, a key whose value is not a number (a string, a mapping, a list), a
 /// negative or zero sigma, pct or truncate_sigma, a uniform with low > high, a lognormal of a
 /// nominal ≤ 0, a key dispersed twice (also across groups), an id twice, and more than 10,000
-/// entries.
+/// entries. An unknown key is reported before anything else wrong with its mapping.
+///
+///   d.yaml:3:10: dispersions[0].key: expected a key path of the configuration, found
+///     "aero.derivatives.Cm_qq" (aero.derivatives has no key Cm_qq)
 std::vector<Dispersion> load_dispersions(const std::string& path, const Scenario& nominal);
 
 /// The value of the number at `key_path` (as --set takes it: `a.b[2].c`) in the scenario's
@@ -91,6 +100,15 @@ class Sampler {
   SamplingMethod method_;
   std::vector<std::vector<std::uint32_t>> strata_;  ///< lhs: per dispersion, π_d (empty for random)
 };
+
+/// Φ(x), the standard normal distribution function, as erfc(−x/√2)/2 (accurate in the lower
+/// tail to std::erfc's relative accuracy).
+double normal_cdf(double x);
+
+/// Φ⁻¹(p), the standard normal quantile: Acklam's rational approximation (relative error below
+/// 1.2e-9) refined by one Halley step on normal_cdf, to within a few 1e-16 relative for p ≤ 0.5;
+/// p > 0.5 as −Φ⁻¹(1 − p) (1 − p exact there). ±∞ at p = 0 and 1, NaN outside [0, 1].
+double normal_quantile(double p);
 
 /// The global noise seed of sample k: derive_seed(seed, "noise/" + k). Each case's run seed then
 /// follows from it as in `wtsim run` (case_seed).
