@@ -111,41 +111,50 @@ void settled_cells(io::CsvWriter& csv, const RunMetrics& m) {
 std::string summary_csv(const std::vector<BatchRun>& runs) {
   std::string out;
   io::CsvWriter csv(out);
-  csv.header({"case", "imu", "seed", "surface", "input", "amplitude_deg", "pulse_width_s", "wind_mps",
-              "wind_end_mps", "status", "peak_p_deg_s", "peak_q_deg_s", "peak_r_deg_s",
-              "max_offset_m", "max_attitude_deg", "slack_samples", "guard_reengaged",
-              "reengage_s", "sim_s", "osc_index_deg_s", "time_to_peak_s", "rate_rms_error_deg_s",
-              "surface_rate_rms_deg_s", "diff_vs_ideal_deg_s", "meas_step_deg_s", "peak_transient_deg_s",
-              "q_off_rms_deg_s", "settled_start_s", "q_settled_rms_deg_s", "theta_settled_rms_deg",
-              "p_settled_rms_deg_s", "r_settled_rms_deg_s", "phi_settled_rms_deg", "de_rate_settled_rms_deg_s",
-              "da_rate_settled_rms_deg_s", "dr_rate_settled_rms_deg_s", "de_cmd_levels_settled",
-              "da_cmd_levels_settled", "dr_cmd_levels_settled", "de_cmd_step_on_deg", "da_cmd_step_on_deg",
-              "dr_cmd_step_on_deg", "limit_cycle_q_deg_s", "message"});
+  csv.header(summary_columns());
   for (const auto& r : runs) {
-    const CaseSpec& c = *r.cs;
-    const RunSummary& s = r.result.summary;
-    csv.cell(c.id).cell(r.imu).cell(r.global_seed).cell(to_string(c.surface)).cell(c.input)
-        .cell((c.signal ? c.signal->amplitude_rad() : 0.0) * units::kDegPerRad)
-        .cell(c.signal ? c.signal->pulse_width_s() : 0.0).cell(c.wind_mps).cell(c.wind_end_mps)
-        .cell(to_string(r.result.status))
-        .cell(s.peak_p * units::kDegPerRad).cell(s.peak_q * units::kDegPerRad).cell(s.peak_r * units::kDegPerRad)
-        .cell(s.max_offset_m).cell(s.max_attitude * units::kDegPerRad)
-        .cell(static_cast<long>(s.slack_samples)).cell(s.guard_reengaged ? 1L : 0L)
-        .cell(s.reengage_s).cell(r.result.sim_s);
-    const RunMetrics& m = r.metrics;
-    metric_cell(csv, m.osc_index, units::kDegPerRad);
-    metric_cell(csv, m.time_to_peak_s, 1.0);
-    csv.cell(m.rate_rms_error * units::kDegPerRad).cell(m.surface_rate_rms * units::kDegPerRad);
-    metric_cell(csv, m.diff_vs_ideal, units::kDegPerRad);
-    csv.cell(m.meas_step * units::kDegPerRad);
-    settled_cells(csv, m);
-    csv.cell(r.result.message);
+    summary_cells(csv, r);
     csv.end_row();
   }
   return out;
 }
 
 }  // namespace
+
+const std::vector<std::string>& summary_columns() {
+  static const std::vector<std::string> kColumns = {
+      "case", "imu", "seed", "surface", "input", "amplitude_deg", "pulse_width_s", "wind_mps",
+      "wind_end_mps", "status", "peak_p_deg_s", "peak_q_deg_s", "peak_r_deg_s", "max_offset_m",
+      "max_attitude_deg", "slack_samples", "guard_reengaged", "reengage_s", "sim_s", "osc_index_deg_s",
+      "time_to_peak_s", "rate_rms_error_deg_s", "surface_rate_rms_deg_s", "diff_vs_ideal_deg_s",
+      "meas_step_deg_s", "peak_transient_deg_s", "q_off_rms_deg_s", "settled_start_s", "q_settled_rms_deg_s",
+      "theta_settled_rms_deg", "p_settled_rms_deg_s", "r_settled_rms_deg_s", "phi_settled_rms_deg",
+      "de_rate_settled_rms_deg_s", "da_rate_settled_rms_deg_s", "dr_rate_settled_rms_deg_s",
+      "de_cmd_levels_settled", "da_cmd_levels_settled", "dr_cmd_levels_settled", "de_cmd_step_on_deg",
+      "da_cmd_step_on_deg", "dr_cmd_step_on_deg", "limit_cycle_q_deg_s", "message"};
+  return kColumns;
+}
+
+void summary_cells(io::CsvWriter& csv, const BatchRun& r) {
+  const CaseSpec& c = *r.cs;
+  const RunSummary& s = r.result.summary;
+  csv.cell(c.id).cell(r.imu).cell(r.global_seed).cell(to_string(c.surface)).cell(c.input)
+      .cell((c.signal ? c.signal->amplitude_rad() : 0.0) * units::kDegPerRad)
+      .cell(c.signal ? c.signal->pulse_width_s() : 0.0).cell(c.wind_mps).cell(c.wind_end_mps)
+      .cell(to_string(r.result.status))
+      .cell(s.peak_p * units::kDegPerRad).cell(s.peak_q * units::kDegPerRad).cell(s.peak_r * units::kDegPerRad)
+      .cell(s.max_offset_m).cell(s.max_attitude * units::kDegPerRad)
+      .cell(static_cast<long>(s.slack_samples)).cell(s.guard_reengaged ? 1L : 0L)
+      .cell(s.reengage_s).cell(r.result.sim_s);
+  const RunMetrics& m = r.metrics;
+  metric_cell(csv, m.osc_index, units::kDegPerRad);
+  metric_cell(csv, m.time_to_peak_s, 1.0);
+  csv.cell(m.rate_rms_error * units::kDegPerRad).cell(m.surface_rate_rms * units::kDegPerRad);
+  metric_cell(csv, m.diff_vs_ideal, units::kDegPerRad);
+  csv.cell(m.meas_step * units::kDegPerRad);
+  settled_cells(csv, m);
+  csv.cell(r.result.message);
+}
 
 TestAxis test_axis(const CaseSpec& c) {
   if (c.surface == models::kAileron) return {Col::p, Col::p_meas, Col::da};

@@ -17,6 +17,7 @@
 #include "sim/metrics.hpp"
 #include "sim/run_dir.hpp"
 #include "sim/scenario.hpp"
+#include "sim/io/csv.hpp"
 #include "sim/progress.hpp"
 #include "sim/simulation.hpp"
 
@@ -51,6 +52,11 @@ struct BatchRun {
   RunMetrics metrics;
   bool reference_only = false;  ///< a case's ideal run flown only as the diff_vs_ideal reference
 };
+
+/// summary.csv's columns, and one run's cells in that order (the row without its end): shared by
+/// the batch and by montecarlo's samples.csv.
+const std::vector<std::string>& summary_columns();
+void summary_cells(io::CsvWriter& csv, const BatchRun& r);
 
 /// The test axis of a case: the rate and surface its input excites (elevator → q, aileron → p,
 /// rudder → r; static cases → q). Columns of the recorder table.

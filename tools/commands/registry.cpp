@@ -12,6 +12,7 @@ Command calibrate_command();
 Command stability_command();
 Command gains_command();
 Command sweep_command();
+Command montecarlo_command();
 Command report_command();
 Command identify_command();
 Command compare_command();
@@ -20,7 +21,7 @@ Command plot_command();
 
 std::vector<Command> commands() {
   return {run_command(),       merge_command(), trim_command(),  spec_command(),    calibrate_command(),
-          stability_command(), gains_command(), sweep_command(), report_command(), identify_command(),
+          stability_command(), gains_command(), sweep_command(), montecarlo_command(), report_command(), identify_command(),
           compare_command(),   show_command(),  plot_command()};
 }
 
