@@ -230,6 +230,18 @@ std::string file_sha256(const std::string& path) {
   return h.hex_digest();
 }
 
+nlohmann::json read_json_record(const std::string& path) {
+  const std::string text = read_bounded(path);
+  if (json_depth(text, kMaxManifestDepth) > kMaxManifestDepth)
+    throw ManifestError(path + ": expected JSON nested at most " + std::to_string(kMaxManifestDepth) +
+                        " levels deep, found deeper nesting");
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception&) {
+    throw ManifestError(path + ": expected JSON, found text that is not valid JSON");
+  }
+}
+
 Manifest read_manifest(const std::string& path) {
   Manifest m;
   m.path = path;

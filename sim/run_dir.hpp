@@ -115,6 +115,11 @@ Manifest read_manifest(const std::string& path);
 /// that it does not list, and summary.csv one row per run. Throws ManifestError.
 Manifest verify_finished(const std::string& dir);
 
+/// A small JSON record a command wrote (montecarlo.json): at most kMaxManifestBytes and
+/// kMaxManifestDepth deep, checked before parsing (the parser and its comparisons recurse), and
+/// valid JSON. Throws ManifestError naming the file.
+nlohmann::json read_json_record(const std::string& path);
+
 /// SHA-256 (hex) of a file's bytes, read in blocks; throws ManifestError naming it.
 std::string file_sha256(const std::string& path);
 

@@ -5,6 +5,7 @@
 #include "sim/trim.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -21,6 +22,7 @@
 #include "sim/interrupt.hpp"
 #include "sim/io/csv.hpp"
 #include "sim/io/files.hpp"
+#include "sim/io/sha256.hpp"
 #include "sim/io/text.hpp"
 #include "sim/metrics.hpp"
 #include "sim/run_dir.hpp"
@@ -237,6 +239,23 @@ void stability_rows(io::CsvWriter& csv, const Scenario& sc, std::uint64_t k, con
       csv.end_row();
     }
   }
+}
+
+/// mc_summary.csv and sensitivity.csv from DIR/samples.csv, then DIR/montecarlo.json (`meta`
+/// with the files' SHA-256), last: what a run and a merge both end with.
+void finish_outputs(const std::string& dir, const std::string& samples_sha, nlohmann::json meta,
+                    const std::map<std::string, std::string>& history_files) {
+  const std::string text = run_dir::read_bytes(dir + "/samples.csv");
+  const std::vector<std::string> drawn = meta.at("drawn").get<std::vector<std::string>>();
+  const bool stability = meta.at("mode") == "stability";
+  nlohmann::json files = nlohmann::json::object();
+  files["samples.csv"] = samples_sha;
+  files["mc_summary.csv"] =
+      io::write_file_atomic(dir + "/mc_summary.csv", stability ? stability_summary_csv(text) : mc_summary_csv(text, drawn));
+  if (!stability) files["sensitivity.csv"] = io::write_file_atomic(dir + "/sensitivity.csv", sensitivity_csv(text, drawn));
+  for (const auto& [n, sha] : history_files) files[n] = sha;
+  meta["files"] = files;
+  io::write_file_atomic(dir + "/montecarlo.json", meta.dump(2) + "\n");
 }
 
 }  // namespace
@@ -536,14 +555,6 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
   progress.finish();
   throw_if_interrupted("no samples.csv written");
   const std::string samples_sha = samples_file.commit();
-  const std::string text = run_dir::read_bytes(o.out_dir + "/samples.csv");
-  nlohmann::json files = nlohmann::json::object();
-  files["samples.csv"] = samples_sha;
-  files["mc_summary.csv"] = io::write_file_atomic(
-      o.out_dir + "/mc_summary.csv", o.stability_only ? stability_summary_csv(text) : mc_summary_csv(text, drawn));
-  if (!o.stability_only)
-    files["sensitivity.csv"] = io::write_file_atomic(o.out_dir + "/sensitivity.csv", sensitivity_csv(text, drawn));
-  for (const auto& [n, s] : history_files) files[n] = s;
   nlohmann::json m;
   m["config"] = nominal.source;
   m["sets"] = o.sets;
@@ -554,9 +565,119 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
   m["shard"] = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
   m["drawn"] = drawn;
   m["mode"] = o.stability_only ? "stability" : "flown";
-  m["files"] = files;
-  io::write_file_atomic(o.out_dir + "/montecarlo.json", m.dump(2) + "\n");
+  finish_outputs(o.out_dir, samples_sha, m, history_files);
   return res;
+}
+
+namespace {
+
+/// The records of a CSV text, each with its line end, split at newlines outside quotes.
+std::vector<std::string_view> raw_records(std::string_view text) {
+  std::vector<std::string_view> out;
+  bool quoted = false;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] == '"') quoted = !quoted;
+    else if (text[i] == '\n' && !quoted) {
+      out.push_back(text.substr(start, i + 1 - start));
+      start = i + 1;
+    }
+  }
+  if (start < text.size()) out.push_back(text.substr(start));
+  return out;
+}
+
+}  // namespace
+
+bool is_montecarlo_dir(const std::string& dir) { return fs::is_regular_file(dir + "/montecarlo.json"); }
+
+std::uint64_t merge_montecarlo(const std::vector<std::string>& shards, const std::string& out_dir) {
+  if (shards.empty()) throw std::invalid_argument("merge: expected at least one shard");
+  io::check_output_apart(shards, out_dir, "shards", "shard");
+  struct Shard {
+    std::string dir;
+    nlohmann::json meta;
+    std::string samples;
+    int k = 0, n = 0;
+  };
+  std::vector<Shard> in;
+  for (const auto& d : shards) {
+    Shard s;
+    s.dir = d;
+    const std::string path = d + "/montecarlo.json";
+    s.meta = run_dir::read_json_record(path);
+    for (const char* k : {"config", "sets", "dispersions", "seed", "samples", "method", "shard", "drawn", "mode", "files"})
+      if (!s.meta.is_object() || !s.meta.contains(k))
+        throw std::invalid_argument(path + ": expected the key \"" + std::string(k) + "\" of wtsim montecarlo's record");
+    const auto& files = s.meta.at("files");
+    if (!files.is_object() || !files.contains("samples.csv") || !files.at("samples.csv").is_string())
+      throw std::invalid_argument(path + ": files: expected samples.csv's SHA-256");
+    s.samples = run_dir::read_bytes(d + "/samples.csv");
+    if (io::sha256_hex(s.samples) != files.at("samples.csv").get<std::string>())
+      throw std::invalid_argument(d + "/samples.csv: expected the SHA-256 recorded in " + path + ", found other bytes");
+    const std::string shard = s.meta.at("shard").is_string() ? s.meta.at("shard").get<std::string>() : "";
+    std::tie(s.k, s.n) = parse_shard(shard);
+    in.push_back(std::move(s));
+  }
+  // One study: everything but the shard and the files the same; every K of N once.
+  std::set<int> seen;
+  for (const auto& s : in) {
+    for (const char* k : {"config", "sets", "dispersions", "seed", "samples", "method", "drawn", "mode"})
+      if (s.meta.at(k) != in.front().meta.at(k))
+        throw std::invalid_argument(s.dir + "/montecarlo.json: " + k + ": expected the value of " + in.front().dir +
+                                    " (one study), found another");
+    if (s.n != in.front().n)
+      throw std::invalid_argument(s.dir + "/montecarlo.json: shard: expected K/" + std::to_string(in.front().n) + ", found " +
+                                  std::to_string(s.k) + "/" + std::to_string(s.n));
+    if (!seen.insert(s.k).second) throw std::invalid_argument("merge: shard " + std::to_string(s.k) + " given twice");
+  }
+  for (int k = 1; k <= in.front().n; ++k)
+    if (!seen.count(k)) throw std::invalid_argument("merge: shard " + std::to_string(k) + "/" + std::to_string(in.front().n) + " missing");
+  // The rows of every shard, in sample order (a sample's rows stay together and in their order).
+  std::string header;
+  std::vector<std::pair<std::uint64_t, std::string_view>> rows;
+  for (const auto& s : in) {
+    const auto recs = raw_records(s.samples);
+    if (recs.empty()) throw std::invalid_argument(s.dir + "/samples.csv: empty");
+    if (header.empty()) header = std::string(recs.front());
+    else if (recs.front() != header)
+      throw std::invalid_argument(s.dir + "/samples.csv: expected the header of " + in.front().dir + ", found another");
+    for (std::size_t i = 1; i < recs.size(); ++i) {
+      const std::string_view r = recs[i];
+      std::uint64_t k = 0;
+      const auto [p, ec] = std::from_chars(r.data(), r.data() + r.size(), k);
+      if (ec != std::errc() || p == r.data() + r.size() || *p != ',')
+        throw std::invalid_argument(s.dir + "/samples.csv:" + std::to_string(i + 1) + ":1: expected a sample number");
+      rows.emplace_back(k, r);
+    }
+  }
+  std::stable_sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  const io::DirectoryLock lock(out_dir, "wtsim merge");
+  io::AtomicFile f(out_dir + "/samples.csv", io::AtomicFile::Durability::atomic);
+  f.write(header);
+  std::set<std::uint64_t> samples;
+  for (const auto& [k, r] : rows) {
+    f.write(r);
+    samples.insert(k);
+  }
+  // The history files, checked against their shard's record and copied.
+  std::map<std::string, std::string> history;
+  for (const auto& s : in)
+    for (const auto& [name, sha] : s.meta.at("files").items()) {
+      if (name.rfind("runs/", 0) != 0 || name.find("..") != std::string::npos || name.find('/', 5) != std::string::npos)
+        continue;
+      const std::string bytes = run_dir::read_bytes(s.dir + "/" + name);
+      if (!sha.is_string() || io::sha256_hex(bytes) != sha.get<std::string>())
+        throw std::invalid_argument(s.dir + "/" + name + ": expected the SHA-256 recorded in its montecarlo.json, found other bytes");
+      io::ensure_directory(out_dir + "/runs");
+      history[name] = io::write_file_atomic(out_dir + "/" + name, bytes);
+    }
+  const std::string sha = f.commit();
+  nlohmann::json meta = in.front().meta;
+  meta.erase("files");
+  meta["shard"] = "1/1";
+  finish_outputs(out_dir, sha, meta, history);
+  return samples.size();
 }
 
 }  // namespace wtsim::sim

@@ -66,6 +66,17 @@ struct MonteCarloResult {
 MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
                                 const std::function<Scenario(const std::vector<std::string>& sets)>& load);
 
+/// Whether DIR is a montecarlo output (it holds montecarlo.json).
+bool is_montecarlo_dir(const std::string& dir);
+
+/// `wtsim merge` of montecarlo shards: every K of one N, of one study (config, --set, dispersions,
+/// seed, samples, method, mode the same), each samples.csv as its montecarlo.json records it;
+/// samples.csv rebuilt in sample order and the rest computed from it, so the output is
+/// byte-identical to the unsharded run's (montecarlo.json included, shard "1/1"). Throws
+/// std::invalid_argument naming the shard and what is wrong, before anything is written.
+/// Returns the number of samples merged.
+std::uint64_t merge_montecarlo(const std::vector<std::string>& shards, const std::string& out_dir);
+
 /// With stability_only, samples.csv has per sample × wind × block (sas, model, imu, clock): status
 /// (ok, or error with its message when the trim or the analysis failed), stable (1: every
 /// eigenvalue's real part < 0), min_damping with its mode and frequency (the least-damped

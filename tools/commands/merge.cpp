@@ -4,6 +4,7 @@
 #include "command.hpp"
 #include "common.hpp"
 #include "sim/interrupt.hpp"
+#include "sim/analysis/montecarlo.hpp"
 #include "sim/merge.hpp"
 
 namespace wtsim::cli {
@@ -24,13 +25,25 @@ void add_options(CLI::App& cmd, Options& o) {
       "Exit code: 0 merged and every run ok, 1 merged but some run not ok, 2 the directories do not\n"
       "make up one batch (a shard missing, twice, unfinished, from another config, seed, seeds or\n"
       "selection, a manifest malformed, a file changed), --out is a shard or in use; 130/143 stopped by\n"
-      "SIGINT/SIGTERM (--out untouched).");
+      "SIGINT/SIGTERM (--out untouched).\n"
+      "Shards of `wtsim montecarlo --shard K/N` (directories with montecarlo.json) merge the same way:\n"
+      "samples.csv in sample order and the statistics from it, byte-identical to an unsharded run.");
   cmd.add_option("dirs", o.dirs, "the shard output directories")->required();
   cmd.add_option("--out", o.out, "the merged output directory")->required();
 }
 
 int run(const Options& o) {
   const sim::InterruptHandler stop_on_signal;
+  if (!o.dirs.empty() && sim::is_montecarlo_dir(o.dirs.front())) {
+    try {
+      const std::uint64_t n = sim::merge_montecarlo(o.dirs, o.out);
+      std::cerr << "wtsim merge: " << o.dirs.size() << " montecarlo shards, " << n << " samples; results in " << o.out << "/\n";
+    } catch (const std::invalid_argument& e) {
+      throw sim::MergeError(e.what());
+    }
+    std::cout << o.out << "\n";
+    return 0;
+  }
   const auto r = sim::merge_shards(o.dirs, o.out, comparison_outputs("merge"));
   std::cerr << "wtsim merge: " << r.summary_line << "\n";
   std::cout << o.out << "\n";

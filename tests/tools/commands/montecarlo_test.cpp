@@ -119,3 +119,40 @@ TEST(MontecarloCommand, StabilityOnlyIsWtsimStabilityAtTheDrawnParameters) {
 
 }  // namespace
 }  // namespace wtsim::test
+
+namespace wtsim::test {
+namespace {
+
+TEST(MontecarloCommand, FourShardsThroughGnuParallelMergeIntoTheSingleMachinesFiles) {
+  // As docs/analysis.md "Monte Carlo" runs a study on a cluster: N shards in any order and place,
+  // then `wtsim merge`. GNU parallel is installed by tools/setup.
+  const std::string disp = write_dispersions("wtsim_mc_par.yaml", kDisp);
+  const std::string full = scratch_dir("wtsim_mc_par_full"), merged = scratch_dir("wtsim_mc_par_merged");
+  const std::string shards = scratch_dir("wtsim_mc_par_shards");
+  const std::string args = "--quiet --dispersions " + disp + " --samples 12 --cases 19-03 --imu fog_analog";
+  ASSERT_EQ(run_cli("montecarlo " + args + " --jobs 2 --out " + full).rc, 0);
+  const std::string cmd = std::string("parallel -j 2 ") + WTSIM_BINARY + " montecarlo " + args + " --shard {}/4 --out " +
+                          shards + "/s{} ::: 1 2 3 4 > /dev/null 2>&1 && echo ran";
+  FILE* p = popen(("cd " + std::string(WTSIM_SOURCE_DIR) + " && " + cmd).c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  char buf[64] = {};
+  const bool ran = std::fgets(buf, sizeof buf, p) != nullptr && std::string(buf).rfind("ran", 0) == 0;
+  pclose(p);
+  ASSERT_TRUE(ran) << "GNU parallel did not run the shards (tools/setup installs it): " << cmd;
+  const CliResult m = run_cli("merge " + shards + "/s1 " + shards + "/s2 " + shards + "/s3 " + shards + "/s4 --out " + merged);
+  ASSERT_EQ(m.rc, 0) << m.out;
+  for (const char* f : {"samples.csv", "mc_summary.csv", "sensitivity.csv", "montecarlo.json"}) {
+    const std::string a = file_bytes(full + "/" + f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_TRUE(a == file_bytes(merged + "/" + f)) << f << " differs from the single machine's";
+  }
+  // A shard missing is refused, nothing written.
+  const std::string bad = scratch_dir("wtsim_mc_par_bad");
+  const CliResult r = run_cli("merge " + shards + "/s1 " + shards + "/s2 " + shards + "/s4 --out " + bad);
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_NE(r.out.find("shard 3/4 missing"), std::string::npos) << r.out;
+  EXPECT_EQ(file_bytes(bad + "/samples.csv"), "");
+}
+
+}  // namespace
+}  // namespace wtsim::test
