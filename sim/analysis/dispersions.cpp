@@ -308,7 +308,9 @@ double nominal_value(const Scenario& sc, const std::string& key_path) {
 }
 
 std::vector<Dispersion> load_dispersions(const std::string& path, const Scenario& nominal) {
-  const yamlcfg::Loaded loaded = yamlcfg::load(path);
+  yamlcfg::Schema schema;
+  schema.sequence_root_key = "dispersions";  // the short form: the list at the root
+  const yamlcfg::Loaded loaded = yamlcfg::load(path, {}, schema);
   Map r = yamlcfg::root(loaded);
   reject_unknown(*loaded.root, "", {"dispersions"});
   if (!r.has("dispersions")) r.fail_here("expected the key dispersions (a list of entries), found none");

@@ -723,6 +723,8 @@ class Loader {
   /// Every file's `overrides:` entries, in the order they apply (an included file's first).
   const std::vector<Entry>& file_overrides() const { return file_overrides_; }
   std::size_t& node_count() { return node_count_; }
+  /// Schema::sequence_root_key: the root file may be a sequence, read as {key: sequence}.
+  void set_sequence_root_key(std::string key) { sequence_root_key_ = std::move(key); }
 
  private:
   std::vector<Include> take_includes(Value& root, const std::string& file) const;
@@ -737,6 +739,7 @@ class Loader {
   std::vector<Entry> file_overrides_;
   std::vector<std::pair<std::string, std::string>> open_files_;  // (identity, name), include chain
   std::unordered_map<std::string, std::string> done_files_;      // identity -> name
+  std::string sequence_root_key_;
 };
 
 Value Loader::load_file(const std::string& name, const Mark& site, const std::string& site_path) {
@@ -775,6 +778,16 @@ Value Loader::load_file(const std::string& name, const Mark& site, const std::st
   const Source source{name, false};
   check_open_brackets(bytes, source, "");
   const YAML::Node doc = parse_file(bytes, source);
+  if (doc.IsSequence() && !sequence_root_key_.empty() && open_files_.empty()) {
+    // A list at the root of the root file: the short form of {key: list}, its items' paths key[i].
+    check_single_document(bytes, source, "");
+    Value root;
+    root.kind = Value::Kind::mapping;
+    root.mark = source.at(doc.Mark());
+    root.entries.push_back(Entry{sequence_root_key_, root.mark,
+                                 Converter(source, node_count_, sequence_root_key_, 2).run(doc)});
+    return root;
+  }
   if (!doc.IsMap()) {
     const std::string expected = "expected a mapping at the root, found ";
     if (doc.IsNull() && doc.Mark().line < 0)
@@ -1095,6 +1108,7 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides, 
                       "not UTF-8 from byte " + std::to_string(bad + 1) + " on");
   Loaded out;
   Loader loader(out, schema.optional_mappings);
+  loader.set_sequence_root_key(schema.sequence_root_key);
   Value root = loader.load_file(path, Mark{path, 0, 0}, "");
   const Editor edit(schema.optional_mappings, schema.new_keys, loader.node_count());
   if (schema.resolve) schema.resolve(root, edit);

@@ -162,6 +162,9 @@ struct Schema {
   std::vector<std::string> optional_mappings;
   std::vector<std::string> new_keys;
   std::function<void(Value& root, const Editor& edit)> resolve;
+  /// Non-empty: the root file may hold a sequence at its root instead of a mapping, read as the
+  /// mapping {sequence_root_key: that sequence} (a dispersions file's short form).
+  std::string sequence_root_key;
 };
 
 /// What a node is, as a message's "found ..." shows it.
