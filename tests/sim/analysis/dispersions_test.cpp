@@ -428,6 +428,38 @@ TEST(SamplerGroups, OneDrawEachKeyAboutItsOwnNominal) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The default file
+
+TEST(DispersionDefaults, DefaultFileLoadsAgainstTheDefaultScenario) {
+  const std::vector<Dispersion> d =
+      load_dispersions(WTSIM_SOURCE_DIR "/config/dispersions.yaml", nominal_scenario());
+  EXPECT_GE(d.size(), 20u);
+  for (const auto& x : d) {
+    EXPECT_FALSE(x.id.empty());
+    EXPECT_EQ(x.keys.size(), x.nominal.size());
+  }
+}
+
+TEST(DispersionDefaults, DefaultSamplesMakeValidScenarios) {
+  // Every key must be one --set can change and the scenario loader accepts the drawn value for:
+  // the extreme strata of a 4-sample LHS and two random samples.
+  const std::vector<Dispersion> d =
+      load_dispersions(WTSIM_SOURCE_DIR "/config/dispersions.yaml", nominal_scenario());
+  for (SamplingMethod method : {SamplingMethod::lhs, SamplingMethod::random}) {
+    const Sampler s(d, 1, 4, method);
+    for (std::uint64_t k : {0u, 3u}) {
+      const SampleDraw x = s.draw(k);
+      Scenario drawn;
+      ASSERT_NO_THROW(drawn = load_scenario(WTSIM_SOURCE_DIR "/config/table4.yaml", x.sets)) << "sample " << k;
+      // The configuration flown holds each drawn value, as the same double.
+      for (std::size_t i = 0; i < d.size(); ++i)
+        for (std::size_t j = 0; j < d[i].keys.size(); ++j)
+          EXPECT_EQ(nominal_value(drawn, d[i].keys[j]), x.values[i][j]) << d[i].keys[j];
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Errors: each a ConfigError with file:line:col, the key path, expected and found
 
 void expect_holds(const std::string& msg, const std::vector<std::string>& parts) {
