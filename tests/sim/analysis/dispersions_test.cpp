@@ -3,6 +3,7 @@
 #include "sim/analysis/dispersions.hpp"
 
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <boost/math/distributions/normal.hpp>
 
@@ -668,6 +669,36 @@ TEST(DispersionErrors, TooManyEntries) {
   for (int i = 0; i <= 10000; ++i) text += "  - {key: aero.derivatives.Cm_q, normal: {sigma: 1}}\n";
   expect_holds(error_of("too_many", text),
                {"too_many.yaml:2:3: ", "dispersions: ", "expected at most 10000 entries, found 10001 entries"});
+}
+
+// The bad-input fixtures for `wtsim montecarlo --dispersions` (tests/fixtures/bad_input/mc_*.yaml),
+// whose index entries wait in mc_index_pending.yaml until the command exists: each fixture's
+// ConfigError holds every `expect` substring of its entry.
+TEST(DispersionFixtures, PendingBadInputEntriesHoldTheirMessages) {
+  const std::string dir = WTSIM_SOURCE_DIR "/tests/fixtures/bad_input";
+  const YAML::Node index = YAML::LoadFile(dir + "/mc_index_pending.yaml");
+  ASSERT_TRUE(index["fixtures"].IsSequence());
+  std::size_t checked = 0;
+  for (const auto& entry : index["fixtures"]) {
+    const std::string name = entry["name"].as<std::string>();
+    std::string file;
+    const YAML::Node args = entry["args"];
+    for (std::size_t i = 0; i + 1 < args.size(); ++i)
+      if (args[i].as<std::string>() == "--dispersions") file = args[i + 1].as<std::string>();
+    ASSERT_EQ(file.rfind("{fixtures}/", 0), 0u) << name;
+    file = dir + file.substr(std::string("{fixtures}").size());
+    std::string msg = "<no ConfigError thrown>";
+    try {
+      load_dispersions(file, nominal_scenario());
+    } catch (const yamlcfg::ConfigError& e) {
+      msg = e.what();
+    }
+    for (const auto& part : entry["expect"])
+      EXPECT_NE(msg.find(part.as<std::string>()), std::string::npos)
+          << name << ": missing \"" << part.as<std::string>() << "\" in: " << msg;
+    ++checked;
+  }
+  EXPECT_GE(checked, 12u);
 }
 
 }  // namespace
