@@ -88,6 +88,8 @@ struct SampleDraw {
 /// of 0..N−1 drawn once from derive_seed(seed, "lhs/" + id_d) (Fisher-Yates with that Rng), v the
 /// sample's own uniform draw; a normal z is then Φ⁻¹(u), and truncation maps u into [Φ(−t), Φ(t)]
 /// instead of redrawing. With random, truncation redraws z. Thread-safe: draw() is const.
+/// n_samples ≥ 1 (lhs: at most 2³² − 1), else std::invalid_argument; draw(k) takes k < n_samples,
+/// else std::out_of_range. An lhs u of exactly 0 (probability 2⁻⁵³/N) gives z = Φ⁻¹(2⁻⁶⁰) ≈ −8.8.
 class Sampler {
  public:
   Sampler(std::vector<Dispersion> d, std::uint64_t seed, std::uint64_t n_samples, SamplingMethod method);
