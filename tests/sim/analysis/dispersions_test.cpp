@@ -671,34 +671,36 @@ TEST(DispersionErrors, TooManyEntries) {
                {"too_many.yaml:2:3: ", "dispersions: ", "expected at most 10000 entries, found 10001 entries"});
 }
 
-// The bad-input fixtures for `wtsim montecarlo --dispersions` (tests/fixtures/bad_input/mc_*.yaml),
-// whose index entries wait in mc_index_pending.yaml until the command exists: each fixture's
-// ConfigError holds every `expect` substring of its entry.
-TEST(DispersionFixtures, PendingBadInputEntriesHoldTheirMessages) {
-  const std::string dir = WTSIM_SOURCE_DIR "/tests/fixtures/bad_input";
-  const YAML::Node index = YAML::LoadFile(dir + "/mc_index_pending.yaml");
-  ASSERT_TRUE(index["fixtures"].IsSequence());
-  std::size_t checked = 0;
-  for (const auto& entry : index["fixtures"]) {
-    const std::string name = entry["name"].as<std::string>();
-    std::string file;
-    const YAML::Node args = entry["args"];
-    for (std::size_t i = 0; i + 1 < args.size(); ++i)
-      if (args[i].as<std::string>() == "--dispersions") file = args[i + 1].as<std::string>();
-    ASSERT_EQ(file.rfind("{fixtures}/", 0), 0u) << name;
-    file = dir + file.substr(std::string("{fixtures}").size());
-    std::string msg = "<no ConfigError thrown>";
-    try {
-      load_dispersions(file, nominal_scenario());
-    } catch (const yamlcfg::ConfigError& e) {
-      msg = e.what();
-    }
-    for (const auto& part : entry["expect"])
-      EXPECT_NE(msg.find(part.as<std::string>()), std::string::npos)
-          << name << ": missing \"" << part.as<std::string>() << "\" in: " << msg;
-    ++checked;
+TEST(LoadDispersions, AListAtTheRootIsTheShortFormOfTheMapping) {
+  // The same two entries as a root list and under `dispersions:`: the same dispersions, and an
+  // error in the short form is placed and named as in the long one.
+  const std::string body = "- {key: aero.derivatives.Cm_q, normal: {sigma_pct: 20}}\n"
+                           "- {key: cables.front.pretension_N, uniform: {pct: 10}}\n";
+  std::string indented;
+  for (std::size_t at = 0; at < body.size();) {
+    const std::size_t end = body.find('\n', at);
+    indented += "  " + body.substr(at, end + 1 - at);
+    at = end + 1;
   }
-  EXPECT_GE(checked, 12u);
+  const auto a = load_dispersions(write_file("short_form", body), nominal_scenario());
+  const auto b = load_dispersions(write_file("long_form", "dispersions:\n" + indented), nominal_scenario());
+  ASSERT_EQ(a.size(), 2u);
+  ASSERT_EQ(b.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(a[i].keys, b[i].keys);
+    EXPECT_EQ(a[i].nominal, b[i].nominal);
+    EXPECT_EQ(a[i].sigma, b[i].sigma);
+    EXPECT_EQ(a[i].low, b[i].low);
+  }
+  try {
+    load_dispersions(write_file("short_bad", "- {key: aero.derivatives.Cm_q, normal: {sigma_pct: -5}}\n"),
+                     nominal_scenario());
+    FAIL() << "a negative sigma_pct accepted";
+  } catch (const yamlcfg::ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("short_bad.yaml:1:52: "), std::string::npos) << m;
+    EXPECT_NE(m.find("dispersions[0].normal.sigma_pct: expected a number > 0, found -5"), std::string::npos) << m;
+  }
 }
 
 }  // namespace
