@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <optional>
 #include <string_view>
 #include <sstream>
@@ -713,6 +714,40 @@ void merge_included(Entry& inc, Entry& own, const std::string& path, bool top_le
                         "overrides:, e.g. overrides: {" + path + ": ...})");
 }
 
+/// The trees of the files loaded cleanly in this process, by name and bytes (at most 64; the
+/// oldest half dropped beyond). Thread-safe: montecarlo loads on several threads.
+class ParsedFiles {
+ public:
+  struct Hit {
+    Value root;
+    std::size_t nodes = 0;
+  };
+  static ParsedFiles& instance() {
+    static ParsedFiles p;
+    return p;
+  }
+  std::optional<Hit> find(const std::string& name, const std::string& bytes) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& e : entries_)
+      if (e.name == name && e.bytes == bytes) return Hit{e.root, e.nodes};
+    return std::nullopt;
+  }
+  void store(const std::string& name, const std::string& bytes, const Value& root, std::size_t nodes) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (entries_.size() >= 64) entries_.erase(entries_.begin(), entries_.begin() + 32);
+    entries_.push_back({name, bytes, root, nodes});
+  }
+
+ private:
+  struct Entry {
+    std::string name, bytes;
+    Value root;
+    std::size_t nodes;
+  };
+  std::mutex mutex_;
+  std::vector<Entry> entries_;
+};
+
 class Loader {
  public:
   Loader(Loaded& out, const std::vector<std::string>& optional_mappings)
@@ -728,6 +763,8 @@ class Loader {
 
  private:
   std::vector<Include> take_includes(Value& root, const std::string& file) const;
+  /// The rest of load_file once the file's own tree is there: its includes and overrides.
+  Value finish_file(Value root, const std::string& name, const std::string& id);
   void take_overrides(Value& root, std::vector<Entry>& into) const;
   Value& step_into(Value& parent, const Step& step, std::string& shown, const Mark& at) const {
     return step_into_path(parent, step, shown, at, optional_);
@@ -776,6 +813,15 @@ Value Loader::load_file(const std::string& name, const Mark& site, const std::st
                           std::to_string(bytes.size()) + ":" + bytes + "\n";
 
   const Source source{name, false};
+  // A file read before in this process with the same name and bytes: its tree again, without
+  // parsing (montecarlo loads the configuration once per sample; yaml-cpp's scanner was a fifth of
+  // that). Only files that loaded cleanly are kept, so every check they passed holds again.
+  if (auto hit = ParsedFiles::instance().find(name, bytes)) {
+    node_count_ += hit->nodes;
+    if (node_count_ > kMaxNodes) throw ConfigError(Mark{name, 1, 1}, "", too_many_nodes());
+    open_files_.emplace_back(id, name);
+    return finish_file(std::move(hit->root), name, id);
+  }
   check_open_brackets(bytes, source, "");
   const YAML::Node doc = parse_file(bytes, source);
   if (doc.IsSequence() && !sequence_root_key_.empty() && open_files_.empty()) {
@@ -800,7 +846,13 @@ Value Loader::load_file(const std::string& name, const Mark& site, const std::st
   check_single_document(bytes, source, "");
 
   open_files_.emplace_back(id, name);
+  const std::size_t nodes_before = node_count_;
   Value root = Converter(source, node_count_, "", 1).run(doc);
+  ParsedFiles::instance().store(name, bytes, root, node_count_ - nodes_before);
+  return finish_file(std::move(root), name, id);
+}
+
+Value Loader::finish_file(Value root, const std::string& name, const std::string& id) {
   const std::vector<Include> includes = take_includes(root, name);
   std::vector<Entry> own_overrides;
   take_overrides(root, own_overrides);
