@@ -405,15 +405,17 @@ std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, co
   const auto ch = channel_dynamics(sc.imus.at(imu));
   if (!has_random_phase(ch)) return labelled(sampled_rows(sc, lm, imu, ch), "given", 0);
   // Ten fractions of the period: on the 0.5 ms grid a 5 ms hold takes each of its phases once.
-  std::vector<ModeRow> worst;
+  // The mean clock (u = 0.5) is the sixth of them: kept, not computed again.
+  std::vector<ModeRow> worst, mean;
   double worst_z = INFINITY, worst_u = 0;
   for (int j = 0; j < 10; ++j) {
     const double u = j / 10.0;
     std::vector<ModeRow> rows = sampled_rows(sc, lm, imu, resolve_phases(ch, u));
+    if (j == 5) mean = rows;
     const double z = least_damping(rows);
     if (z < worst_z) { worst_z = z; worst_u = u; worst = std::move(rows); }
   }
-  std::vector<ModeRow> out = labelled(sampled_rows(sc, lm, imu, resolve_phases(ch, 0.5)), "mean", 0.5);
+  std::vector<ModeRow> out = labelled(std::move(mean), "mean", 0.5);
   for (auto& r : labelled(std::move(worst), "worst", worst_u)) out.push_back(std::move(r));
   return out;
 }
