@@ -42,6 +42,14 @@ std::vector<std::string> drawn_columns_of(const std::vector<Dispersion>& d) {
   return out;
 }
 
+/// The parameters of the sensitivities: per dispersion its first key (a group's keys move
+/// together, so one column stands for them all).
+std::vector<std::string> parameter_columns_of(const std::vector<Dispersion>& d) {
+  std::vector<std::string> out;
+  for (const auto& x : d) out.push_back(x.keys.front());
+  return out;
+}
+
 /// Rows handed in by sample, in any order, written in sample order.
 class OrderedWriter {
  public:
@@ -252,7 +260,9 @@ void finish_outputs(const std::string& dir, const std::string& samples_sha, nloh
   files["samples.csv"] = samples_sha;
   files["mc_summary.csv"] =
       io::write_file_atomic(dir + "/mc_summary.csv", stability ? stability_summary_csv(text) : mc_summary_csv(text, drawn));
-  if (!stability) files["sensitivity.csv"] = io::write_file_atomic(dir + "/sensitivity.csv", sensitivity_csv(text, drawn));
+  if (!stability)
+    files["sensitivity.csv"] = io::write_file_atomic(
+        dir + "/sensitivity.csv", sensitivity_csv(text, drawn, meta.at("parameters").get<std::vector<std::string>>()));
   for (const auto& [n, sha] : history_files) files[n] = sha;
   meta["files"] = files;
   io::write_file_atomic(dir + "/montecarlo.json", meta.dump(2) + "\n");
@@ -401,7 +411,8 @@ std::string mc_summary_csv(const std::string& samples_csv, const std::vector<std
   return out;
 }
 
-std::string sensitivity_csv(const std::string& samples_csv, const std::vector<std::string>& drawn) {
+std::string sensitivity_csv(const std::string& samples_csv, const std::vector<std::string>& drawn,
+                            const std::vector<std::string>& parameters) {
   const Table t = read_table(samples_csv);
   std::string out;
   io::CsvWriter csv(out);
@@ -412,7 +423,7 @@ std::string sensitivity_csv(const std::string& samples_csv, const std::vector<st
     const auto& rows = t.rows.at(g);
     for (const auto& m : metrics) {
       const std::size_t cm = t.col(m);
-      for (const auto& p : drawn) {
+      for (const auto& p : parameters) {
         const std::size_t cp = t.col(p);
         if (cp == t.head.size()) continue;
         std::vector<double> x, y;
@@ -449,7 +460,7 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
   bo.imus = o.imus;
   const auto selection = select_runs(nominal, bo);
   if (selection.empty()) throw std::invalid_argument("--cases/--imu: the selection flies nothing");
-  const std::vector<std::string> drawn = drawn_columns_of(disp);
+  const std::vector<std::string> drawn = drawn_columns_of(disp), parameters = parameter_columns_of(disp);
   const Sampler sampler(std::move(disp), o.seed, o.samples, o.method);
 
   // The shard's samples, in order.
@@ -564,6 +575,7 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
   m["method"] = o.method == SamplingMethod::lhs ? "lhs" : "random";
   m["shard"] = std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count);
   m["drawn"] = drawn;
+  m["parameters"] = parameters;
   m["mode"] = o.stability_only ? "stability" : "flown";
   finish_outputs(o.out_dir, samples_sha, m, history_files);
   return res;
@@ -606,7 +618,8 @@ std::uint64_t merge_montecarlo(const std::vector<std::string>& shards, const std
     s.dir = d;
     const std::string path = d + "/montecarlo.json";
     s.meta = run_dir::read_json_record(path);
-    for (const char* k : {"config", "sets", "dispersions", "seed", "samples", "method", "shard", "drawn", "mode", "files"})
+    for (const char* k : {"config", "sets", "dispersions", "seed", "samples", "method", "shard", "drawn", "parameters", "mode",
+                          "files"})
       if (!s.meta.is_object() || !s.meta.contains(k))
         throw std::invalid_argument(path + ": expected the key \"" + std::string(k) + "\" of wtsim montecarlo's record");
     const auto& files = s.meta.at("files");
@@ -622,7 +635,7 @@ std::uint64_t merge_montecarlo(const std::vector<std::string>& shards, const std
   // One study: everything but the shard and the files the same; every K of N once.
   std::set<int> seen;
   for (const auto& s : in) {
-    for (const char* k : {"config", "sets", "dispersions", "seed", "samples", "method", "drawn", "mode"})
+    for (const char* k : {"config", "sets", "dispersions", "seed", "samples", "method", "drawn", "parameters", "mode"})
       if (s.meta.at(k) != in.front().meta.at(k))
         throw std::invalid_argument(s.dir + "/montecarlo.json: " + k + ": expected the value of " + in.front().dir +
                                     " (one study), found another");

@@ -10,7 +10,7 @@
 //                       Student-t interval, sd, p05, p50, p95 (linear interpolation between order
 //                       statistics); and per case × IMU × status, rows with metric
 //                       `status=<name>`: n the count, mean the share, the interval Wilson's 95 %
-//   DIR/sensitivity.csv per case × IMU × metric × dispersed column: Spearman's rank correlation
+//   DIR/sensitivity.csv per case × IMU × metric × dispersion (a group by its first key): Spearman's rank correlation
 //                       over the ok samples, its 95 % interval (Fisher z, se 1.03/√(n−3))
 //   DIR/runs/<case>__<imu>__m<k>.csv  with --history failed (runs not ok) or all
 //   DIR/montecarlo.json the inputs (config, dispersions, seed, samples, method, shard) and the
@@ -87,6 +87,8 @@ std::string stability_summary_csv(const std::string& samples_csv);
 
 /// The statistics files from samples.csv's text (exposed for tests).
 std::string mc_summary_csv(const std::string& samples_csv, const std::vector<std::string>& drawn_columns);
-std::string sensitivity_csv(const std::string& samples_csv, const std::vector<std::string>& drawn_columns);
+/// `parameters`: the drawn columns to correlate with (a group's first key stands for the group).
+std::string sensitivity_csv(const std::string& samples_csv, const std::vector<std::string>& drawn_columns,
+                            const std::vector<std::string>& parameters);
 
 }  // namespace wtsim::sim

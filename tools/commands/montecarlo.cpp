@@ -17,6 +17,7 @@ namespace {
 struct Options {
   ConfigOptions config;
   std::string dispersions, cases, imus, method = "random", history = "none", shard, reference, out = "montecarlo";
+  std::string metric = "q_settled_rms_deg_s";
   long long samples = 100, seed = -1;
   int jobs = 1;
   double wind_mps = 0;  ///< 0: not given
@@ -34,7 +35,8 @@ void add_options(CLI::App& cmd, Options& o) {
       "                       rows status=<name>: the count and share with Wilson's 95 % interval\n"
       "  DIR/sensitivity.csv  Spearman rank correlation of each metric with each drawn value, 95 % interval\n"
       "  DIR/montecarlo.json  the inputs and every file's SHA-256, written last\n"
-      "Exit code: 0 every run ok, 1 some run not ok, 2 bad command line, config or dispersions file,\n"
+      "  DIR/mc_hist_<metric>.png, DIR/mc_tornado_<metric>.png  the figures (--metric)\n"
+      "Exit code: 0 every run ok, 1 some run not ok or plotting failed, 2 bad command line, config or dispersions file,\n"
       "130/143 stopped by SIGINT/SIGTERM (no samples.csv).");
   add_config_options(cmd, o.config);
   cmd.add_option("--dispersions", o.dispersions, "the dispersions file (e.g. config/dispersions.yaml)")->required();
@@ -61,6 +63,11 @@ void add_options(CLI::App& cmd, Options& o) {
   cmd.add_flag("--margins", o.margins,
                "with --stability-only: also each sampled loop's smallest phase and gain margin (slower: its\n"
                "cost per sample and IMU is in docs/analysis.md, \"Monte Carlo\")");
+  cmd.add_option("--metric", o.metric,
+                 "the summary metric of the figures: DIR/mc_hist_<metric>.png (histogram per IMU) and\n"
+                 "DIR/mc_tornado_<metric>.png (its rank correlations); default q_settled_rms_deg_s.\n"
+                 "With --stability-only: DIR/mc_hist_min_damping.png. Figures need python3-matplotlib")
+      ->check(CLI::IsMember(sim::summary_columns()));
   cmd.add_option("--out", o.out, "output directory (default montecarlo)");
   add_quiet_option(cmd, o.quiet);
 }
@@ -99,10 +106,13 @@ int run(const Options& o) {
     std::cerr << "wtsim: config error: " << e.what() << "\n";
     return kExitUsage;
   }
+  int rc = r.not_ok ? 1 : 0;
+  // The figures are drawn from the files, after montecarlo.json: a failed plot loses no data.
+  if (run_plot("montecarlo.py", {o.out, o.metric}) != 0) rc = plotting_failed("montecarlo");
   std::cerr << "wtsim montecarlo: " << r.samples << " samples, " << r.runs << " runs"
             << (r.not_ok ? ", " + std::to_string(r.not_ok) + " not ok" : "") << "; results in " << o.out << "/\n";
   std::cout << o.out << "\n";
-  return r.not_ok ? 1 : 0;
+  return rc;
 }
 
 }  // namespace

@@ -81,7 +81,7 @@ TEST(Sensitivity, SpearmanRankCorrelation) {
   for (int i = 0; i < 5; ++i)
     csv += std::to_string(i) + "," + std::to_string(i + 1) + ",c1,fog,7,ok," + std::to_string(y[i]) + "," +
            std::to_string((i + 1) * (i + 1) * (i + 1)) + ",\n";
-  const auto rows = rows_of(sensitivity_csv(csv, {"k_m"}));
+  const auto rows = rows_of(sensitivity_csv(csv, {"k_m"}, {"k_m"}));
   const auto& ry = find(rows, "y_deg", "k_m");
   EXPECT_EQ(ry.at("n"), "5");
   EXPECT_NEAR(std::stod(ry.at("spearman")), 0.8, 1e-12);
