@@ -9,6 +9,9 @@ DIR/mc_tornado_METRIC.png, the Spearman rank correlation of METRIC with each dra
 (largest |rho| on top, at most 15, per case x IMU), its 95 % interval as an error bar.
 Stability only: DIR/mc_hist_min_damping.png, the least governed damping ratio per block
 (SAS state, model, IMU, clock), with the design floor zeta = 0.2 marked.
+Both: DIR/report.md, the figures with the numbers they come from (mc_summary.csv's rows for
+METRIC or the stability probabilities, and the five largest rank correlations), every figure
+quoted from this directory's files.
 """
 import csv
 import math
@@ -114,12 +117,63 @@ def stability(d):
     return 0
 
 
+def fmt(x):
+    v = num(x)
+    return "" if v is None else f"{v:.4g}"
+
+
+def report(d, metric, is_flown):
+    """DIR/report.md: the study's numbers as the files give them, and its figures."""
+    md = ["# wtsim montecarlo", "", f"Source: `{d}` (samples.csv, mc_summary.csv"
+          + (", sensitivity.csv" if is_flown else "") + "). Intervals are 95 %.", ""]
+    summ = read(os.path.join(d, "mc_summary.csv"))
+    if is_flown:
+        md += [f"## {metric}", "", "| case | IMU | n | mean | interval | sd | p05 | p50 | p95 |", "|---|---|---|---|---|---|---|---|---|"]
+        for r in summ:
+            if r["metric"] == metric:
+                md.append(f"| {r['case']} | {r['imu']} | {r['n']} | {fmt(r['mean'])} | [{fmt(r['ci95_low'])}, "
+                          f"{fmt(r['ci95_high'])}] | {fmt(r['sd'])} | {fmt(r['p05'])} | {fmt(r['p50'])} | {fmt(r['p95'])} |")
+        md += ["", "## Run status", "", "| case | IMU | status | runs | share | interval |", "|---|---|---|---|---|---|"]
+        for r in summ:
+            if r["metric"].startswith("status="):
+                md.append(f"| {r['case']} | {r['imu']} | {r['metric'][7:]} | {r['n']} | {fmt(r['mean'])} | "
+                          f"[{fmt(r['ci95_low'])}, {fmt(r['ci95_high'])}] |")
+        sens = [r for r in read(os.path.join(d, "sensitivity.csv")) if r["metric"] == metric and num(r["spearman"]) is not None]
+        md += ["", f"## What {metric} depends on most", "",
+               "Spearman rank correlation with each dispersion's draw; an interval that excludes 0 is resolved.", "",
+               "| case | IMU | parameter | rho | interval |", "|---|---|---|---|---|"]
+        for g in sorted({(r["case"], r["imu"]) for r in sens}):
+            top = sorted((r for r in sens if (r["case"], r["imu"]) == g), key=lambda r: -abs(num(r["spearman"])))[:5]
+            for r in top:
+                md.append(f"| {g[0]} | {g[1]} | `{r['parameter']}` | {fmt(r['spearman'])} | [{fmt(r['ci95_low'])}, {fmt(r['ci95_high'])}] |")
+        md += ["", f"![histogram](mc_hist_{metric}.png)", "", f"![tornado](mc_tornado_{metric}.png)", ""]
+    else:
+        md += ["## Robust stability", "", "P(stable): every eigenvalue in the left half plane; P(ζ ≥ 0.2): the least governed "
+               "damping ratio at or above the design floor.", "",
+               "| wind m/s | SAS | model | IMU | clock | n | P(stable) | interval | P(ζ ≥ 0.2) | interval | ζ p05 | ζ p50 |",
+               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in summ:
+            md.append(f"| {r['wind_mps']} | {r['sas']} | {r['model']} | {r['imu']} | {r['clock']} | {r['n']} | "
+                      f"{fmt(r['p_stable'])} | [{fmt(r['p_stable_ci95_low'])}, {fmt(r['p_stable_ci95_high'])}] | "
+                      f"{fmt(r['p_damping_ge_0_2'])} | [{fmt(r['p_damping_ge_0_2_ci95_low'])}, "
+                      f"{fmt(r['p_damping_ge_0_2_ci95_high'])}] | {fmt(r['min_damping_p05'])} | {fmt(r['min_damping_p50'])} |")
+        md += ["", "![least damping](mc_hist_min_damping.png)", ""]
+    tmp = os.path.join(d, ".report.md.tmp")
+    with open(tmp, "w") as f:
+        f.write("\n".join(md) + "\n")
+    os.replace(tmp, os.path.join(d, "report.md"))
+
+
 def main(argv):
     if len(argv) != 3:
         print(__doc__, file=sys.stderr)
         return 2
     d, metric = argv[1], argv[2]
-    return flown(d, metric) if os.path.isfile(os.path.join(d, "sensitivity.csv")) else stability(d)
+    is_flown = os.path.isfile(os.path.join(d, "sensitivity.csv"))
+    rc = flown(d, metric) if is_flown else stability(d)
+    if rc == 0:
+        report(d, metric, is_flown)
+    return rc
 
 
 if __name__ == "__main__":

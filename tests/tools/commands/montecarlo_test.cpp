@@ -56,6 +56,10 @@ TEST(MontecarloCommand, AShardsSamplesAreTheFullRunsRowsByteForByte) {
   EXPECT_EQ(b[2], a[6]);
   // Different samples drew different values (else the dispersion did nothing).
   EXPECT_NE(split(a[1])[1], split(a[2])[1]);
+  // The figures and the report, from the files (python3-matplotlib from tools/setup).
+  EXPECT_EQ(file_bytes(full + "/mc_hist_q_settled_rms_deg_s.png").substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(file_bytes(full + "/mc_tornado_q_settled_rms_deg_s.png").substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_NE(file_bytes(full + "/report.md").find("## q_settled_rms_deg_s"), std::string::npos);
 }
 
 TEST(MontecarloCommand, AZeroWidthDispersionFliesTheNominalRunOfTheSamplesSeed) {
