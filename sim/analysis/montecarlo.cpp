@@ -460,6 +460,12 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
   bo.imus = o.imus;
   const auto selection = select_runs(nominal, bo);
   if (selection.empty()) throw std::invalid_argument("--cases/--imu: the selection flies nothing");
+  // Latin hypercube strata are held for every sample and dispersion (4 bytes each): bounded.
+  constexpr std::uint64_t kMaxStrata = std::uint64_t{1} << 26;  // 256 MiB
+  if (o.method == SamplingMethod::lhs && !disp.empty() && o.samples > kMaxStrata / disp.size())
+    throw std::invalid_argument("--method lhs: expected at most " + std::to_string(kMaxStrata) +
+                                " strata (samples x dispersions) in memory, found " + std::to_string(o.samples) + " x " +
+                                std::to_string(disp.size()) + "; use --method random, or fewer samples per study");
   const std::vector<std::string> drawn = drawn_columns_of(disp), parameters = parameter_columns_of(disp);
   const Sampler sampler(std::move(disp), o.seed, o.samples, o.method);
 
