@@ -484,16 +484,21 @@ std::optional<std::uint64_t> free_bytes(const std::string& dir) {
 
 }  // namespace
 
-void check_output_size(const Scenario& sc, const BatchOptions& o) {
-  const OutputPrediction p = predict_output(sc, o);
+void check_output_size(const Scenario& sc, const BatchOptions& o, std::uint64_t repeat) {
+  OutputPrediction p = predict_output(sc, o);
   if (p.files == 0) return;
+  // `repeat` copies of the batch (montecarlo's samples), saturating.
+  constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
+  p.bytes = repeat && p.bytes > kMax / repeat ? kMax : p.bytes * repeat;
+  p.files = repeat && p.files > kMax / repeat ? kMax : p.files * repeat;
   const std::string found =
       "found a prediction of " + size_text(p.bytes) + " (" + std::to_string(p.bytes) + " bytes) of time histories: " +
       std::to_string(p.files) + (p.files == 1 ? " file" : " files") + " of up to " +
       io::format_number(p.largest_rows, 15) + " rows (case " + p.largest->id + ": duration_s " +
       io::format_number(p.largest->duration_s, 9) + " x run.log_rate_hz " + io::format_number(sc.run.log_rate_hz, 9) +
       ") x " + std::to_string(p.columns) + " columns x " + std::to_string(kHistoryCellBytes) + " bytes";
-  const std::string remedy = "; shorten duration_s, lower run.log_rate_hz, select fewer runs or write --no-history";
+  const std::string remedy = "; shorten duration_s, lower run.log_rate_hz, select fewer runs or write --no-history"
+                             " (montecarlo: --history none or failed)";
   if (p.bytes > sc.run.max_output_bytes)
     throw std::invalid_argument("run.max_output_bytes: expected a batch output of at most " +
                                 size_text(sc.run.max_output_bytes) + " (" + std::to_string(sc.run.max_output_bytes) +

@@ -114,7 +114,8 @@ OutputPrediction predict_output(const Scenario& sc, const BatchOptions& o);
 /// Refuses a batch, before anything is written, whose predicted output (predict_output) is above
 /// run.max_output_bytes or above the free space of the filesystem holding DIR (its nearest
 /// existing parent while DIR does not exist yet): std::invalid_argument with both sizes.
-void check_output_size(const Scenario& sc, const BatchOptions& o);
+/// `repeat`: the batch that many times over (montecarlo's samples with --history all).
+void check_output_size(const Scenario& sc, const BatchOptions& o, std::uint64_t repeat = 1);
 
 BatchResult run_batch(const Scenario& sc, const BatchOptions& o);
 

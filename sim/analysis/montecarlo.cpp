@@ -474,6 +474,13 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
   for (std::uint64_t k = 0; k < o.samples; ++k)
     if (static_cast<int>(k % static_cast<std::uint64_t>(o.shard_count)) == o.shard_index - 1) mine.push_back(k);
 
+  if (o.history == HistoryPolicy::all && !o.stability_only) {
+    // Every run's history: the batch's prediction times the shard's samples, before anything is flown.
+    BatchOptions hb = bo;
+    hb.out_dir = o.out_dir;
+    hb.write_history = true;
+    check_output_size(nominal, hb, mine.size());
+  }
   io::ensure_directory(o.out_dir);
   if (o.history != HistoryPolicy::none) io::ensure_directory(o.out_dir + "/runs");
   io::AtomicFile samples_file(o.out_dir + "/samples.csv", io::AtomicFile::Durability::atomic);
