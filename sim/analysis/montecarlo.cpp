@@ -1,6 +1,7 @@
 #include "sim/analysis/montecarlo.hpp"
 
 #include "sim/analysis/stability.hpp"
+#include "sim/analysis/summary_table.hpp"
 #include "sim/linearize.hpp"
 #include "sim/trim.hpp"
 
@@ -143,13 +144,12 @@ Table read_table(const std::string& text) {
   return t;
 }
 
-/// The metric columns: summary.csv's numeric outputs (not the run's identity or inputs).
+/// The metric columns: summary.csv's (summary_table.hpp), not the sample number or a drawn value.
 std::vector<std::string> metric_columns(const Table& t, const std::vector<std::string>& drawn) {
-  static const std::set<std::string> kNot = {"sample", "case", "imu", "seed", "surface", "input", "amplitude_deg",
-                                             "pulse_width_s", "wind_mps", "wind_end_mps", "status", "sim_s", "message"};
   std::vector<std::string> out;
   for (const auto& h : t.head)
-    if (!kNot.count(h) && std::find(drawn.begin(), drawn.end(), h) == drawn.end()) out.push_back(h);
+    if (h != "sample" && is_summary_metric(h) && std::find(drawn.begin(), drawn.end(), h) == drawn.end())
+      out.push_back(h);
   return out;
 }
 

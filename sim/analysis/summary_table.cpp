@@ -16,6 +16,12 @@ const std::set<std::string_view> kNotMetrics = {"case", "imu", "seed", "surface"
                                                 "pulse_width_s", "wind_mps", "wind_end_mps", "status",
                                                 "sim_s", "message"};
 
+}  // namespace
+
+bool is_summary_metric(std::string_view column) { return !kNotMetrics.count(column); }
+
+namespace {
+
 std::size_t column_of(const std::vector<std::string>& header, const char* col, const std::string& name) {
   const auto it = std::find(header.begin(), header.end(), col);
   if (it == header.end()) throw std::runtime_error(name + ": no \"" + col + "\" column");

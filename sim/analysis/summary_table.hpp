@@ -26,6 +26,9 @@ struct SummaryTable {
   std::map<std::string, std::map<std::string, std::map<std::uint64_t, Run>>> runs;
 };
 
+/// Whether a summary.csv column is a metric (not the run's identity or inputs, listed above).
+bool is_summary_metric(std::string_view column);
+
 /// The table from summary.csv's bytes; `name` prefixes every message (a path or "summary.csv").
 /// Throws std::runtime_error when the text is not CSV, is empty, or lacks the case, imu or
 /// status column.

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/csv_rows.hpp"
+
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -14,30 +16,7 @@
 namespace wtsim::sim {
 namespace {
 
-/// compare.csv back as rows of name → cell.
-std::vector<std::map<std::string, std::string>> rows_of(const std::string& csv) {
-  std::istringstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> head;
-  {
-    std::istringstream h(line);
-    std::string c;
-    while (std::getline(h, c, ',')) head.push_back(c);
-  }
-  std::vector<std::map<std::string, std::string>> out;
-  while (std::getline(in, line)) {
-    std::map<std::string, std::string> r;
-    std::istringstream l(line);
-    std::string c;
-    for (std::size_t i = 0; i < head.size(); ++i) {
-      if (!std::getline(l, c, ',')) c.clear();
-      r[head[i]] = c;
-    }
-    out.push_back(r);
-  }
-  return out;
-}
+using test::csv_rows;
 
 constexpr const char* kHead = "case,imu,seed,status,x_deg,y_s\n";
 
@@ -52,7 +31,7 @@ TEST(CompareSummaries, PairedDifferenceSeedBySeedWithItsStudentInterval) {
   const CompareResult r = compare_summaries(a, b);
   EXPECT_EQ(r.metrics, 2u);
   EXPECT_TRUE(r.changes.empty());
-  const auto rows = rows_of(r.csv);
+  const auto rows = csv_rows(r.csv);
   ASSERT_EQ(rows.size(), 2u);
   // The CSV prints 9 significant digits: a relative error of up to 5e-9.
   constexpr double kPrinted = 1e-8;
@@ -76,7 +55,7 @@ TEST(CompareSummaries, OnlySeedsOkInBothArePairedAndStatusChangesAreListed) {
   const SummaryTable b = parse_summary(std::string(kHead) +
                                        "c1,fog,1,ok,3,1\nc1,fog,2,diverged,,\nc1,fog,3,ok,9,1\n");
   const CompareResult r = compare_summaries(a, b);
-  const auto rows = rows_of(r.csv);
+  const auto rows = csv_rows(r.csv);
   ASSERT_FALSE(rows.empty());
   EXPECT_EQ(rows[0].at("seeds"), "1");
   EXPECT_NEAR(std::stod(rows[0].at("diff")), 2.0, 1e-12);

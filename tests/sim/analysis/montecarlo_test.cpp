@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/csv_rows.hpp"
+
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -11,21 +13,7 @@
 namespace wtsim::sim {
 namespace {
 
-std::vector<std::map<std::string, std::string>> rows_of(const std::string& csv) {
-  std::istringstream in(csv);
-  std::string line, c;
-  std::getline(in, line);
-  std::vector<std::string> head;
-  for (std::istringstream h(line); std::getline(h, c, ',');) head.push_back(c);
-  std::vector<std::map<std::string, std::string>> out;
-  while (std::getline(in, line)) {
-    std::map<std::string, std::string> r;
-    std::istringstream l(line);
-    for (const auto& h : head) r[h] = std::getline(l, c, ',') ? c : "";
-    out.push_back(r);
-  }
-  return out;
-}
+using test::csv_rows;
 
 const std::map<std::string, std::string>& find(const std::vector<std::map<std::string, std::string>>& rows,
                                                 const std::string& metric, const std::string& parameter = "") {
@@ -44,7 +32,7 @@ TEST(McSummary, MomentsAndPercentilesOfTheOkRuns) {
   std::string csv = "sample,k_m,case,imu,seed,status,x_deg,message\n";
   for (int i = 1; i <= 100; ++i)
     csv += std::to_string(i - 1) + ",0.5,c1,fog,7,ok," + std::to_string(i) + ",\n";
-  const auto rows = rows_of(mc_summary_csv(csv, {"k_m"}));
+  const auto rows = csv_rows(mc_summary_csv(csv, {"k_m"}));
   const auto& x = find(rows, "x_deg");
   EXPECT_EQ(x.at("n"), "100");
   EXPECT_NEAR(std::stod(x.at("mean")), 50.5, 1e-9);
@@ -62,7 +50,7 @@ TEST(McSummary, StatusSharesWithWilsonIntervals) {
   // 8 ok of 10: the Wilson 95 % interval of 0.8 is [0.4902, 0.9433] (Wilson 1927; tabulated).
   std::string csv = "sample,case,imu,seed,status,x_deg,message\n";
   for (int i = 0; i < 10; ++i) csv += std::to_string(i) + ",c1,fog,7," + (i < 8 ? "ok" : "envelope") + "," + std::to_string(i) + ",\n";
-  const auto rows = rows_of(mc_summary_csv(csv, {}));
+  const auto rows = csv_rows(mc_summary_csv(csv, {}));
   const auto& ok = find(rows, "status=ok");
   EXPECT_EQ(ok.at("n"), "8");
   EXPECT_NEAR(std::stod(ok.at("mean")), 0.8, 1e-12);
@@ -81,7 +69,7 @@ TEST(Sensitivity, SpearmanRankCorrelation) {
   for (int i = 0; i < 5; ++i)
     csv += std::to_string(i) + "," + std::to_string(i + 1) + ",c1,fog,7,ok," + std::to_string(y[i]) + "," +
            std::to_string((i + 1) * (i + 1) * (i + 1)) + ",\n";
-  const auto rows = rows_of(sensitivity_csv(csv, {"k_m"}, {"k_m"}));
+  const auto rows = csv_rows(sensitivity_csv(csv, {"k_m"}, {"k_m"}));
   const auto& ry = find(rows, "y_deg", "k_m");
   EXPECT_EQ(ry.at("n"), "5");
   EXPECT_NEAR(std::stod(ry.at("spearman")), 0.8, 1e-12);

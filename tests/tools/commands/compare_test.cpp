@@ -2,6 +2,8 @@
 // directories that answer no paired question are refused.
 #include <gtest/gtest.h>
 
+#include "tests/csv_rows.hpp"
+
 #include <map>
 #include <sstream>
 #include <string>
@@ -12,22 +14,6 @@
 namespace wtsim::test {
 namespace {
 
-/// A CSV without quoted cells as rows of name → cell.
-std::vector<std::map<std::string, std::string>> rows(const std::string& text) {
-  std::istringstream in(text);
-  std::string line, c;
-  std::getline(in, line);
-  std::vector<std::string> head;
-  for (std::istringstream h(line); std::getline(h, c, ',');) head.push_back(c);
-  std::vector<std::map<std::string, std::string>> out;
-  while (std::getline(in, line)) {
-    std::map<std::string, std::string> r;
-    std::istringstream l(line);
-    for (const auto& h : head) r[h] = std::getline(l, c, ',') ? c : "";
-    out.push_back(r);
-  }
-  return out;
-}
 
 TEST(CompareCommand, DiffIsBMinusAOfTheSummariesValues) {
   const std::string a = scratch_dir("wtsim_cmp_a"), b = scratch_dir("wtsim_cmp_b"), c = scratch_dir("wtsim_cmp_c");
@@ -35,8 +21,8 @@ TEST(CompareCommand, DiffIsBMinusAOfTheSummariesValues) {
   ASSERT_EQ(run_cli("run --cases 19-03 --imu ideal --set sas.pitch.k_rate_s=0.74 --out " + b).rc, 0);
   const CliResult r = run_cli("compare " + a + " " + b + " --out " + c);
   ASSERT_EQ(r.rc, 0) << r.out;
-  const auto sa = rows(file_bytes(a + "/summary.csv")), sb = rows(file_bytes(b + "/summary.csv"));
-  const auto cmp = rows(file_bytes(c + "/compare.csv"));
+  const auto sa = csv_rows(file_bytes(a + "/summary.csv")), sb = csv_rows(file_bytes(b + "/summary.csv"));
+  const auto cmp = csv_rows(file_bytes(c + "/compare.csv"));
   ASSERT_EQ(sa.size(), 1u);
   ASSERT_FALSE(cmp.empty());
   int checked = 0;
