@@ -6,6 +6,8 @@
 #include "sim/config/yaml_reader.hpp"
 
 #include <gtest/gtest.h>
+
+#include "tests/scratch_test.hpp"
 #include <unistd.h>
 
 #include <filesystem>
@@ -19,22 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class OverlayTest : public ::testing::Test {
+class OverlayTest : public test::ScratchTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("wtsim_overlay_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string write(const std::string& name, const std::string& text) const {
-    const fs::path p = dir_ / name;
-    std::ofstream(p, std::ios::binary) << text;
-    return p.string();
-  }
+  OverlayTest() : ScratchTest("wtsim_overlay_") {}
   /// base.yaml, which every overlay here includes.
   std::string base() const {
     return write("base.yaml",
@@ -49,7 +38,6 @@ class OverlayTest : public ::testing::Test {
                  "  - {id: c2}\n");
   }
 
-  fs::path dir_;
 };
 
 std::string error_of(const std::function<void()>& f) {

@@ -6,6 +6,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "tests/scratch_test.hpp"
+
 #include <algorithm>
 #include <filesystem>
 #include <functional>
@@ -26,23 +28,9 @@ using ::testing::HasSubstr;
 const std::string kConfigDir = WTSIM_SOURCE_DIR "/config";
 const std::string kDefault = kConfigDir + "/table4.yaml";
 
-class VariantsTest : public ::testing::Test {
+class VariantsTest : public test::ScratchTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("wtsim_variants_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string write(const std::string& name, const std::string& text) const {
-    const fs::path p = dir_ / name;
-    fs::create_directories(p.parent_path());
-    std::ofstream(p, std::ios::binary) << text;
-    return p.string();
-  }
+  VariantsTest() : ScratchTest("wtsim_variants_") {}
   /// An overlay of the default config: include of table4.yaml, then `text`.
   std::string overlay(const std::string& text) const { return write("study.yaml", "include: [" + kDefault + "]\n" + text); }
 
@@ -67,7 +55,6 @@ class VariantsTest : public ::testing::Test {
     return sha;
   }
 
-  fs::path dir_;
 };
 
 std::string error_of(const std::function<void()>& f) {
