@@ -37,7 +37,6 @@ class OverlayTest : public test::ScratchTest {
                  "  - {id: c1}\n"
                  "  - {id: c2}\n");
   }
-
 };
 
 std::string error_of(const std::function<void()>& f) {
