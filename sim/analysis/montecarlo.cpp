@@ -451,9 +451,9 @@ std::string sensitivity_csv(const std::string& samples_csv, const std::vector<st
 }
 
 MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
-                                const std::function<Scenario(const std::vector<std::string>& sets)>& load) {
+                                const std::function<Scenario(const std::vector<std::string>& sets, ResolvedText)>& load) {
   if (o.samples == 0) throw std::invalid_argument("--samples: expected at least 1 sample, found 0");
-  const Scenario nominal = load(o.sets);
+  const Scenario nominal = load(o.sets, ResolvedText::write);
   std::vector<Dispersion> disp = load_dispersions(o.dispersions_path, nominal);
   BatchOptions bo;
   bo.case_patterns = o.case_patterns;
@@ -527,7 +527,7 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
     const SampleDraw d = sampler.draw(k);
     std::vector<std::string> sets = o.sets;
     sets.insert(sets.end(), d.sets.begin(), d.sets.end());
-    const Scenario sc = load(sets);
+    const Scenario sc = load(sets, ResolvedText::skip);
     const std::uint64_t noise = sample_noise_seed(o.seed, k);
     std::string rows;
     io::CsvWriter csv(rows);

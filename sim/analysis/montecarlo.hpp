@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "sim/analysis/dispersions.hpp"
+#include "sim/config/load.hpp"
 #include "sim/progress.hpp"
 #include "sim/scenario.hpp"
 
@@ -59,12 +60,13 @@ struct MonteCarloResult {
   std::uint64_t samples = 0, runs = 0, not_ok = 0;
 };
 
-/// `load` is the CLI's loader (the config file with the given --set texts). Checks the
+/// `load` is the CLI's loader (the config file with the given --set texts; a sample's scenario is
+/// loaded without its resolved text, ResolvedText::skip). Checks the
 /// dispersions against the nominal scenario and the selection before anything is flown; the
 /// caller holds DIR's lock. Throws yamlcfg::ConfigError for a bad dispersions file and
 /// std::invalid_argument for a bad selection.
 MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
-                                const std::function<Scenario(const std::vector<std::string>& sets)>& load);
+                                const std::function<Scenario(const std::vector<std::string>& sets, ResolvedText)>& load);
 
 /// Whether DIR is a montecarlo output (it holds montecarlo.json).
 bool is_montecarlo_dir(const std::string& dir);

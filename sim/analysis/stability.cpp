@@ -3,7 +3,9 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <numeric>
+#include <stdexcept>
 #include <unsupported/Eigen/MatrixFunctions>
 
 namespace wtsim::sim {
@@ -134,11 +136,12 @@ bool governed(const std::string& m) {
 std::vector<ModeRow> continuous_modes(const Scenario& sc, const LinearModel& lm, bool sas_on) {
   const Eigen::MatrixXd A = sas_on ? closed_loop_sas(sc, lm) : lm.A;
   Eigen::EigenSolver<Eigen::MatrixXd> es(A);
+  const Eigen::MatrixXcd V = es.eigenvectors();
   std::vector<ModeRow> rows;
   for (int i = 0; i < A.rows(); ++i) {
     const cd l = es.eigenvalues()(i);
     if (l.imag() < -1e-9) continue;  // one row per complex pair
-    Eigen::VectorXcd v = es.eigenvectors().col(i);
+    const Eigen::VectorXcd v = V.col(i);
     if (v.head(kN).norm() < 1e-9 * v.norm()) {  // an integrator's own mode
       ModeRow r = make_row(sas_on ? "on" : "off", "continuous", "", l, v.head(kN));
       r.mode = "lift integrator (heave)";
@@ -209,6 +212,32 @@ SampledLayout sampled_layout(const std::vector<ChannelDynamics>& ch, double tick
 /// each channel's sampler sees of it.
 struct ContinuousPart {
   Eigen::MatrixXd Phi, Gam, Cy;
+
+  /// Over m base steps with the command held: x_m = Φ^m x_0 + Γ_m u, Γ_m = Σ_{j<m} Φ^j Γ (the
+  /// exact discretisation m times); and what the channels see of it, C_y Φ^m and C_y Γ_m.
+  /// Computed up to m on first use (SampledStep::advance).
+  struct Powers {
+    std::vector<Eigen::MatrixXd> Phi, Gam, CyPhi, CyGam;
+  };
+  const Powers& powers(long m) const {
+    if (pow_.Phi.empty()) {
+      const Eigen::Index nxa = Phi.rows();
+      pow_.Phi.push_back(Eigen::MatrixXd::Identity(nxa, nxa));
+      pow_.Gam.push_back(Eigen::MatrixXd::Zero(nxa, Gam.cols()));
+      pow_.CyPhi.push_back(Cy);
+      pow_.CyGam.push_back(Eigen::MatrixXd::Zero(Cy.rows(), Gam.cols()));
+    }
+    while (static_cast<long>(pow_.Phi.size()) <= m) {
+      pow_.Phi.push_back(Phi * pow_.Phi.back());
+      pow_.Gam.push_back(Phi * pow_.Gam.back() + Gam);
+      pow_.CyPhi.push_back(Cy * pow_.Phi.back());
+      pow_.CyGam.push_back(Cy * pow_.Gam.back());
+    }
+    return pow_;
+  }
+
+ private:
+  mutable Powers pow_;
 };
 
 ContinuousPart continuous_part(const LinearModel& lm, const std::vector<ChannelDynamics>& ch, const SampledLayout& L) {
@@ -243,103 +272,249 @@ ContinuousPart continuous_part(const LinearModel& lm, const std::vector<ChannelD
   return c;
 }
 
-/// One base step n of the sampled loop as a matrix on the whole state.
+/// One base step n of the sampled loop, applied in place to the rows of a matrix X over the whole
+/// state (X ← step(n) · X). Each part of the step rewrites only a few rows, so the step is applied
+/// part by part instead of as an N×N product: a) the holds due, b) the computer at its instants,
+/// c) the delay lines' shift, d) the plant and filters over the base step.
 class SampledStep {
  public:
-  SampledStep(const Scenario& sc, const SampledLayout& L, const ContinuousPart& c) : sc_(sc), L_(L), c_(c) {
-    const controllers::LinearGains g = sc.law->linear_gains();
-    Ky_ = g.Ky;
-    Ki_ = g.Ki;
+  SampledStep(const Scenario& sc, const SampledLayout& L, const ContinuousPart& c, const controllers::LinearGains& g)
+      : Tc_(sc.computer.period_s), L_(L), c_(c), Ky_(g.Ky), Ki_(g.Ki) {}
+
+  /// X ← step(n) · X, for X with the whole state's rows and any number of columns.
+  void apply(long n, Eigen::MatrixXd& X) {
+    const int nxa = L_.nxa;
+    sample(n, X);
+    // c) delay lines shift: r[d] takes the previous r[d−1], r[0] the value the channel passes on
+    for (int i = 0; i < kP; ++i) {
+      const int r = L_.r_off[i];
+      for (long d = L_.D[i] - 1; d >= 1; --d) X.row(r + d) = X.row(r + d - 1);
+      if (L_.D[i] > 0) pass(i, X, X.row(r));
+    }
+    // d) the plant and filters over the base step with the held command
+    top_.noalias() = c_.Phi * X.topRows(nxa);
+    top_.noalias() += c_.Gam * X.middleRows(L_.o_u, kM);
+    X.topRows(nxa) = top_;
   }
 
-  Eigen::MatrixXd operator()(long n) const {
-    Eigen::MatrixXd M = holds(n);
-    if (n % L_.Nc == 0) M = computer() * M;
-    M = shift() * M;
-    // d) the plant and filters over the base step with the held command
-    Eigen::MatrixXd P = Eigen::MatrixXd::Identity(L_.N, L_.N);
-    P.topLeftCorner(L_.nxa, L_.nxa) = c_.Phi;
-    P.block(0, L_.o_u, L_.nxa, kM) = c_.Gam;
-    return Eigen::MatrixXd(P * M);
+  /// Parts a) and b) of step n.
+  void sample(long n, Eigen::MatrixXd& X) {
+    const int nxa = L_.nxa;
+    const Eigen::Index cols = X.cols();
+    // a) a chain with clock phase φ samples φ after the computer's instants of its period: its
+    //    hold takes the channel's current value.
+    for (int i = 0; i < kP; ++i)
+      if (L_.Nh[i] > 0 && ((n - L_.Ph[i]) % L_.Nh[i] + L_.Nh[i]) % L_.Nh[i] == 0)
+        X.row(L_.o_h + i).noalias() = c_.Cy.row(i) * X.topRows(nxa);
+    // b) the computer samples: u = Ky y + Ki (I + e Tc), I += e Tc (controllers/sas.cpp: ControlLaw::step)
+    if (n % L_.Nc == 0) {
+      Y_.resize(kP, cols);
+      for (int i = 0; i < kP; ++i) {
+        if (L_.D[i] > 0) Y_.row(i) = X.row(L_.r_off[i] + L_.D[i] - 1);
+        else pass(i, X, Y_.row(i));
+      }
+      auto I = X.middleRows(L_.o_i, 2);
+      I.row(0) += Tc_ * Y_.row(8);
+      I.row(1) += Tc_ * Y_.row(7);
+      X.middleRows(L_.o_u, kM).noalias() = Ky_ * Y_;
+      X.middleRows(L_.o_u, kM).noalias() += Ki_ * I;
+    }
+  }
+
+  /// Whether step n holds a sample (a hold due, or the computer's instant): a) or b) act.
+  bool event(long n) const {
+    if (n % L_.Nc == 0) return true;
+    for (int i = 0; i < kP; ++i)
+      if (L_.Nh[i] > 0 && ((n - L_.Ph[i]) % L_.Nh[i] + L_.Nh[i]) % L_.Nh[i] == 0) return true;
+    return false;
+  }
+
+  /// X ← step(n + k − 1) ⋯ step(n) · X, where steps n + 1 … n + k − 1 hold no sample (event()):
+  /// those only shift the delay lines and advance the plant with the same command, so the k
+  /// steps are a) and b) at n, then the plant over k steps at once (Φ^k, Γ_k) and each line
+  /// shifted by k, its k newest registers the values passed at the k steps (a held value, or
+  /// C_y x at each step: C_y Φ^m x + C_y Γ_m u). The same as apply() k times, to rounding
+  /// (tests/sim/analysis/stability_test.cpp compares the modes of the two).
+  void advance(long n, long k, Eigen::MatrixXd& X) {
+    const int nxa = L_.nxa;
+    sample(n, X);
+    const ContinuousPart::Powers& pw = c_.powers(k);
+    const auto top0 = X.topRows(nxa);
+    const auto U = X.middleRows(L_.o_u, kM);
+    for (int i = 0; i < kP; ++i) {
+      const int r = L_.r_off[i];
+      const long D = L_.D[i];
+      for (long d = D - 1; d >= k; --d) X.row(r + d) = X.row(r + d - k);
+      for (long d = 0; d < std::min(k, D); ++d) {
+        const long m = k - 1 - d;  // the step of the span whose passed value r[d] holds
+        if (L_.Nh[i] > 0) {
+          X.row(r + d) = X.row(L_.o_h + i);
+        } else {
+          X.row(r + d).noalias() = pw.CyPhi[m].row(i) * top0;
+          X.row(r + d).noalias() += pw.CyGam[m].row(i) * U;
+        }
+      }
+    }
+    top_.noalias() = pw.Phi[k] * top0;
+    top_.noalias() += pw.Gam[k] * U;
+    X.topRows(nxa) = top_;
   }
 
  private:
-  /// a) holds due at this step take the channel's current value
-  Eigen::MatrixXd holds(long n) const {
-    Eigen::MatrixXd H = Eigen::MatrixXd::Identity(L_.N, L_.N);
-    // A chain with clock phase φ samples φ after the computer's instants of its period.
-    for (int i = 0; i < kP; ++i)
-      if (L_.Nh[i] > 0 && ((n - L_.Ph[i]) % L_.Nh[i] + L_.Nh[i]) % L_.Nh[i] == 0) {
-        H.row(L_.o_h + i).setZero();
-        H.block(L_.o_h + i, 0, 1, L_.nxa) = c_.Cy.row(i);
-      }
-    return H;
-  }
-  /// the value each channel passes on (held or direct), as a row over the state after a)
-  Eigen::RowVectorXd pass(int i) const {
-    Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(L_.N);
-    if (L_.Nh[i] > 0) r(L_.o_h + i) = 1; else r.head(L_.nxa) = c_.Cy.row(i);
-    return r;
-  }
-  /// what the computer reads of channel i: the passed value, or the end of its delay line
-  Eigen::RowVectorXd meas(int i) const {
-    if (L_.D[i] == 0) return pass(i);
-    Eigen::RowVectorXd r = Eigen::RowVectorXd::Zero(L_.N);
-    r(L_.r_off[i] + L_.D[i] - 1) = 1;
-    return r;
-  }
-  /// b) the computer samples: u = Ky y + Ki (I + e Tc), I += e Tc (controllers/sas.cpp: ControlLaw::step)
-  Eigen::MatrixXd computer() const {
-    const int N = L_.N;
-    Eigen::MatrixXd Y(kP, N);
-    for (int i = 0; i < kP; ++i) Y.row(i) = meas(i);
-    Eigen::MatrixXd C = Eigen::MatrixXd::Identity(N, N);
-    Eigen::MatrixXd Ipos(2, N);
-    Ipos.row(0) = Y.row(8);
-    Ipos.row(1) = Y.row(7);
-    Eigen::MatrixXd Inew = Eigen::MatrixXd::Zero(2, N);
-    Inew.block(0, L_.o_i, 2, 2) = Eigen::Matrix2d::Identity();
-    Inew += sc_.computer.period_s * Ipos;
-    C.block(L_.o_i, 0, 2, N) = Inew;
-    C.block(L_.o_u, 0, kM, N) = Ky_ * Y + Ki_ * Inew;
-    return C;
-  }
-  /// c) delay lines shift: r[0] takes the passed value, r[d] the previous r[d-1]
-  Eigen::MatrixXd shift() const {
-    Eigen::MatrixXd S = Eigen::MatrixXd::Identity(L_.N, L_.N);
-    for (int i = 0; i < kP; ++i)
-      for (long d = L_.D[i] - 1; d >= 0; --d) {
-        S.row(L_.r_off[i] + d).setZero();
-        if (d == 0) S.row(L_.r_off[i]) = pass(i);
-        else S(L_.r_off[i] + d, L_.r_off[i] + d - 1) = 1;
-      }
-    return S;
+  /// the value channel i passes on (held or direct), from the rows of X after a)
+  template <class Row>
+  void pass(int i, const Eigen::MatrixXd& X, Row&& out) const {
+    if (L_.Nh[i] > 0) out = X.row(L_.o_h + i);
+    else out.noalias() = c_.Cy.row(i) * X.topRows(L_.nxa);
   }
 
-  const Scenario& sc_;
+  double Tc_;
   const SampledLayout& L_;
   const ContinuousPart& c_;
   Eigen::MatrixXd Ky_, Ki_;
+  Eigen::MatrixXd Y_, top_;  // workspace
 };
 
-/// Eigenvalues of the monodromy matrix over the common period P, as mode rows.
-std::vector<ModeRow> monodromy_rows(const Eigen::MatrixXd& Mon, double P, const std::string& imu) {
-  Eigen::EigenSolver<Eigen::MatrixXd> es(Mon);
-  std::vector<ModeRow> rows;
-  for (int i = 0; i < Mon.rows(); ++i) {
-    const cd z = es.eigenvalues()(i);
-    if (std::abs(z) < 1e-8) continue;  // delay registers: deadbeat, nothing to report
-    if (z.imag() < -1e-12) continue;
-    const cd s = std::log(z) / P;
-    Eigen::VectorXcd v = es.eigenvectors().col(i);
+/// The states whose value at the start of the period can reach its end: the columns of the
+/// monodromy matrix that SampledStep::apply does not leave zero by its order alone. The plant,
+/// filters and integrators (read by the computer at step 0); a hold not refreshed at step 0 (it is
+/// passed on then); delay register r[d] of a line of D when the computer reads it, at the end of
+/// the line (k = D − 1 − d shifts later, an instant of the computer: k mod Nc = 0, k < Lp), or
+/// when it is still in the line at the end (d + Lp ≤ D − 1). Not the held command u: the computer
+/// writes it at step 0 before the plant reads it, nor the hold of a channel without one.
+/// (tests/sim/analysis/stability_test.cpp checks this against the whole matrix's zero columns.)
+std::vector<int> live_states(const SampledLayout& L) {
+  std::vector<int> live;
+  for (int j = 0; j < L.nxa; ++j) live.push_back(j);
+  for (int i = 0; i < kP; ++i)
+    if (L.Nh[i] > 0 && L.Ph[i] != 0) live.push_back(L.o_h + i);
+  for (int i = 0; i < kP; ++i)
+    for (long d = 0; d < L.D[i]; ++d) {
+      const long k = L.D[i] - 1 - d;
+      if ((k % L.Nc == 0 && k < L.Lp) || d + L.Lp <= L.D[i] - 1) live.push_back(L.r_off[i] + static_cast<int>(d));
+    }
+  live.push_back(L.o_i);
+  live.push_back(L.o_i + 1);
+  std::sort(live.begin(), live.end());
+  return live;
+}
+
+/// The eigenvalue problem of the monodromy matrix M over the common period P, as mode rows, from
+/// its live columns X = M[:, live] (live_states: every other column is zero).
+///
+/// A state whose value at the start of the period reaches nothing by its end (a delay register
+/// shifted out before the computer reads it, the hold of a channel without one) is a zero column
+/// of M: ordered last, M is block lower triangular, [[A, 0], [b, 0]], so its eigenvalues are those
+/// of A and zeros. Those columns are left out, and then, again until none is left, the columns
+/// that are zero over the states kept: a smaller eigenvalue problem, and the deadbeat zeros exact
+/// instead of a defective cluster that rounding spreads to |z| ~ 1e−8. An eigenvector of A is the
+/// kept part of one of M (A v = λ v); the rest follows by applying M/λ once per round.
+class Deflated {
+ public:
+  Deflated(Eigen::MatrixXd X, std::vector<int> live, double P) : X_(std::move(X)), live_(std::move(live)), P_(P) {
+    const int n1 = static_cast<int>(live_.size());
+    std::vector<char> kept(n1, 1);  // over the live columns
+    for (bool removed = true; removed;) {
+      std::vector<int> zero;
+      for (int b = 0; b < n1; ++b) {
+        if (!kept[b]) continue;
+        bool all_zero = true;
+        for (int a = 0; a < n1 && all_zero; ++a) all_zero = !kept[a] || X_(live_[a], b) == 0.0;
+        if (all_zero) zero.push_back(b);
+      }
+      for (int b : zero) kept[b] = 0;
+      removed = !zero.empty();
+      rounds_ += removed;
+    }
+    for (int b = 0; b < n1; ++b)
+      if (kept[b]) idx_.push_back(b);
+    const int n = static_cast<int>(idx_.size());
+    R_.resize(n, n);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) R_(a, b) = X_(live_[idx_[a]], idx_[b]);
+    in_kept_.assign(X_.rows(), 0);
+    for (int a = 0; a < n; ++a) in_kept_[live_[idx_[a]]] = 1;
+  }
+
+  /// Every mode, each eigenvector from the eigensolver.
+  std::vector<ModeRow> rows(const std::string& imu) const {
+    Eigen::EigenSolver<Eigen::MatrixXd> es(R_);
+    if (es.info() != Eigen::Success) throw std::runtime_error("sampled loop: the monodromy matrix's eigenvalues did not converge");
+    const Eigen::VectorXcd lambda = es.eigenvalues();
+    const Eigen::MatrixXcd V = es.eigenvectors();  // complex vectors built from the real Schur form once
+    std::vector<ModeRow> out;
+    for (Eigen::Index i = 0; i < lambda.size(); ++i)
+      if (reported(lambda(i))) out.push_back(row(imu, lambda(i), V.col(i)));
+    return out;
+  }
+
+  /// The smallest damping ratio of the governed modes of rows() (−1 for an unstable real mode),
+  /// from the eigenvalues alone and the eigenvectors of only the modes
+  /// less damped than the least-damped governed one (by inverse iteration): the phase search of
+  /// sampled_modes() needs no more. Ties in damping are taken in the eigensolver's order, as
+  /// rows() lists them.
+  double least_damping() const {
+    Eigen::EigenSolver<Eigen::MatrixXd> es(R_, false);
+    if (es.info() != Eigen::Success) throw std::runtime_error("sampled loop: the monodromy matrix's eigenvalues did not converge");
+    const Eigen::VectorXcd lambda = es.eigenvalues();
+    std::vector<std::pair<double, Eigen::Index>> order;
+    for (Eigen::Index i = 0; i < lambda.size(); ++i)
+      if (reported(lambda(i))) {
+        const cd s = std::log(lambda(i)) / P_;
+        const double wn = std::abs(s), zeta = wn > 0 ? -s.real() / wn : 1.0;
+        order.emplace_back(s.real() > 0 && s.imag() == 0 ? -1.0 : zeta, i);
+      }
+    std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    const Eigen::MatrixXcd Rc = R_.cast<cd>();
+    const Eigen::Index n = R_.rows();
+    for (const auto& [zeta, i] : order) {
+      // Inverse iteration, shifted off the eigenvalue by a rounding's width.
+      const cd z = lambda(i);
+      const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(Rc - (z + 1e-10 * std::max(1.0, std::abs(z))) *
+                                                           Eigen::MatrixXcd::Identity(n, n));
+      Eigen::VectorXcd x = Eigen::VectorXcd::Ones(n);
+      for (int k = 0; k < 3; ++k) x = lu.solve(x).normalized();
+      const ModeRow r = row("", z, x);
+      if (governed(r.mode) && r.mode != "controller/sensor state") return zeta;
+    }
+    return INFINITY;
+  }
+
+ private:
+  static bool reported(const cd& z) {
+    return std::abs(z) >= 1e-8        // delay registers: deadbeat, nothing to report
+           && z.imag() >= -1e-12;     // one row per complex pair
+  }
+
+  ModeRow row(const std::string& imu, const cd& z, const Eigen::VectorXcd& kept_part) const {
+    const int N = static_cast<int>(X_.rows()), n1 = static_cast<int>(live_.size());
+    // The kept part as the eigensolver gives it; the rest from it (applying M/λ to the kept part
+    // too would multiply its rounding by |M|/|λ|, large for the fast modes).
+    Eigen::VectorXcd v = Eigen::VectorXcd::Zero(N), w(n1), u(N);
+    for (std::size_t a = 0; a < idx_.size(); ++a) v(live_[idx_[a]]) = kept_part(static_cast<Eigen::Index>(a));
+    for (int r = 0; r < rounds_; ++r) {
+      for (int b = 0; b < n1; ++b) w(b) = v(live_[b]);
+      u.noalias() = X_ * w;  // real X times complex w, column by column
+      u /= z;
+      for (int j = 0; j < N; ++j)
+        if (!in_kept_[j]) v(j) = u(j);
+    }
+    const cd s = std::log(z) / P_;
     ModeRow r = make_row("on", "sampled", imu, s, v.head(kN));
     if (v.head(kN).norm() < 1e-6 * v.norm()) r.mode = "controller/sensor state";
     r.z = z;
-    r.period_s = P;
-    rows.push_back(r);
+    r.period_s = P_;
+    return r;
   }
-  return rows;
-}
+
+  Eigen::MatrixXd X_;
+  std::vector<int> live_;
+  double P_;
+  int rounds_ = 1;              // the columns outside `live`
+  std::vector<int> idx_;        // positions in `live` kept
+  Eigen::MatrixXd R_;           // the matrix over the kept states
+  std::vector<char> in_kept_;   // over the whole state
+};
 
 }  // namespace
 
@@ -360,29 +535,62 @@ std::vector<ChannelDynamics> resolve_phases(std::vector<ChannelDynamics> ch, dou
   return ch;
 }
 
-/// The smallest damping ratio of the governed modes among SAS-on rows (−1 for an unstable real mode).
+/// The smallest damping ratio of the governed modes among SAS-on rows (−1 for an unstable real
+/// mode), as Deflated::least_damping() finds it from the eigenvalues.
 double least_damping(const std::vector<ModeRow>& rows) {
   double z = INFINITY;
   for (const auto& r : rows)
-    if (governed(r.mode) && r.mode != "controller/sensor state") z = std::min(z, r.s.real() > 0 && r.s.imag() == 0 ? -1.0 : r.damping);
+    if (governed(r.mode) && r.mode != "controller/sensor state")
+      z = std::min(z, r.s.real() > 0 && r.s.imag() == 0 ? -1.0 : r.damping);
   return z;
+}
+
+/// States that feed nothing back would be neutral modes: the holds of channels without a hold
+/// and zero-gain integrators. Pinned: their rows of the monodromy matrix set to zero.
+void pin_neutral_states(Eigen::MatrixXd& X, const SampledLayout& L, const controllers::LinearGains& g) {
+  for (int i = 0; i < kP; ++i)
+    if (L.Nh[i] == 0) X.row(L.o_h + i).setZero();
+  if (!g.integrates[0]) X.row(L.o_i).setZero();
+  if (!g.integrates[1]) X.row(L.o_i + 1).setZero();
+}
+
+/// The continuous part over each base step a study's clock phases take (sampled_modes: the ten
+/// phases of a `random` clock share three or four), computed once each.
+class ContinuousParts {
+ public:
+  const ContinuousPart& at(const LinearModel& lm, const std::vector<ChannelDynamics>& ch, const SampledLayout& L) {
+    for (const auto& [base, c] : parts_)
+      if (base == L.base) return c;
+    parts_.emplace_back(L.base, continuous_part(lm, ch, L));
+    return parts_.back().second;
+  }
+
+ private:
+  std::deque<std::pair<double, ContinuousPart>> parts_;  // stable references
+};
+
+/// The sampled loop of these channel dynamics over its common period.
+Deflated sampled_loop(const Scenario& sc, const LinearModel& lm, const std::vector<ChannelDynamics>& ch,
+                      const controllers::LinearGains& g, ContinuousParts& parts) {
+  const SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
+  SampledStep step(sc, L, parts.at(lm, ch, L), g);
+  std::vector<int> live = live_states(L);
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(L.N, static_cast<Eigen::Index>(live.size()));
+  for (std::size_t c = 0; c < live.size(); ++c) X(live[c], static_cast<Eigen::Index>(c)) = 1;
+  for (long n = 0; n < L.Lp;) {
+    long k = 1;
+    while (n + k < L.Lp && !step.event(n + k)) ++k;
+    step.advance(n, k, X);
+    n += k;
+  }
+  pin_neutral_states(X, L, g);
+  return Deflated(std::move(X), std::move(live), static_cast<double>(L.Lp) * L.base);
 }
 
 std::vector<ModeRow> sampled_rows(const Scenario& sc, const LinearModel& lm, const std::string& imu,
                                   const std::vector<ChannelDynamics>& ch) {
-  const SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
-  const ContinuousPart c = continuous_part(lm, ch, L);
-  const SampledStep step(sc, L, c);
-  Eigen::MatrixXd Mon = Eigen::MatrixXd::Identity(L.N, L.N);
-  for (long n = 0; n < L.Lp; ++n) Mon = step(n) * Mon;
-  // States that feed nothing back would be neutral modes: the holds of channels without a hold
-  // and zero-gain integrators. Pin them.
-  for (int i = 0; i < kP; ++i)
-    if (L.Nh[i] == 0) Mon.row(L.o_h + i).setZero();
-  const controllers::LinearGains g = sc.law->linear_gains();
-  if (!g.integrates[0]) { Mon.row(L.o_i).setZero(); }
-  if (!g.integrates[1]) { Mon.row(L.o_i + 1).setZero(); }
-  return monodromy_rows(Mon, static_cast<double>(L.Lp) * L.base, imu);
+  ContinuousParts parts;
+  return sampled_loop(sc, lm, ch, sc.law->linear_gains(), parts).rows(imu);
 }
 
 std::vector<ModeRow> labelled(std::vector<ModeRow> rows, const char* clock, double fraction) {
@@ -397,6 +605,20 @@ std::vector<ModeRow> sampled_modes_of(const Scenario& sc, const LinearModel& lm,
   return sampled_rows(sc, lm, imu, channels);
 }
 
+Monodromy sampled_monodromy(const Scenario& sc, const LinearModel& lm, const std::vector<ChannelDynamics>& ch) {
+  const SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
+  const ContinuousPart c = continuous_part(lm, ch, L);
+  const controllers::LinearGains g = sc.law->linear_gains();
+  SampledStep step(sc, L, c, g);
+  Monodromy m;
+  m.M = Eigen::MatrixXd::Identity(L.N, L.N);
+  for (long n = 0; n < L.Lp; ++n) step.apply(n, m.M);
+  pin_neutral_states(m.M, L, g);
+  m.live = live_states(L);
+  m.period_s = static_cast<double>(L.Lp) * L.base;
+  return m;
+}
+
 std::vector<ModeRow> sampled_modes_at(const Scenario& sc, const LinearModel& lm, const std::string& imu, double fraction) {
   return sampled_rows(sc, lm, imu, resolve_phases(channel_dynamics(sc.imus.at(imu)), fraction));
 }
@@ -406,15 +628,26 @@ std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, co
   if (!has_random_phase(ch)) return labelled(sampled_rows(sc, lm, imu, ch), "given", 0);
   // Ten fractions of the period: on the 0.5 ms grid a 5 ms hold takes each of its phases once.
   // The mean clock (u = 0.5) is the sixth of them: kept, not computed again.
-  std::vector<ModeRow> worst, mean;
+  // The search takes each phase's least damping from its eigenvalues (Deflated::least_damping);
+  // the rows are written for the mean and the worst phase only.
+  const controllers::LinearGains g = sc.law->linear_gains();
+  ContinuousParts parts;
+  std::optional<Deflated> worst_loop;
   double worst_z = INFINITY, worst_u = 0;
+  std::vector<ModeRow> mean;
   for (int j = 0; j < 10; ++j) {
     const double u = j / 10.0;
-    std::vector<ModeRow> rows = sampled_rows(sc, lm, imu, resolve_phases(ch, u));
-    if (j == 5) mean = rows;
-    const double z = least_damping(rows);
-    if (z < worst_z) { worst_z = z; worst_u = u; worst = std::move(rows); }
+    Deflated loop = sampled_loop(sc, lm, resolve_phases(ch, u), g, parts);
+    // The mean clock's rows are written whatever the search finds: its least damping from them.
+    if (j == 5) mean = loop.rows(imu);
+    const double z = j == 5 ? least_damping(mean) : loop.least_damping();
+    // Strictly less damped by more than rounding: of phases that tie (a mode the clocks do not
+    // move), the first is `worst`, whatever the last digits say.
+    const bool is_worst = z < worst_z - 1e-9;
+    if (is_worst) { worst_z = z; worst_u = u; }
+    if (is_worst) worst_loop = std::move(loop);
   }
+  std::vector<ModeRow> worst = worst_u == 0.5 ? mean : worst_loop->rows(imu);
   std::vector<ModeRow> out = labelled(std::move(mean), "mean", 0.5);
   for (auto& r : labelled(std::move(worst), "worst", worst_u)) out.push_back(std::move(r));
   return out;

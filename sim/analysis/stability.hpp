@@ -65,11 +65,21 @@ std::vector<ModeRow> continuous_modes(const Scenario& sc, const LinearModel& lm,
 /// set ("given"); one with `random` chains gives two: "mean" (those chains at half their period)
 /// and "worst" (their phase swept together over one period, as the same fraction of each chain's
 /// period on the 0.5 ms grid of the base step, the fraction whose least-damped governed mode is
-/// least damped). Phases on the base step's grid: a configured one is rounded to it.
+/// least damped, the first of those that tie within 1e-9). Phases on the base step's grid: a
+/// configured one is rounded to it.
 std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, const std::string& imu);
 /// The sampled modes of given channel dynamics (phases as given; a `random` one taken as 0).
 std::vector<ModeRow> sampled_modes_of(const Scenario& sc, const LinearModel& lm, const std::string& imu,
                                       const std::vector<ChannelDynamics>& channels);
+/// The sampled loop's whole monodromy matrix over its common period (every column, from the
+/// identity; the neutral states pinned, as the modes take it), and the states whose columns the mode analysis propagates (the others are zero by
+/// the step's order): for tests of that shortcut.
+struct Monodromy {
+  Eigen::MatrixXd M;
+  std::vector<int> live;
+  double period_s = 0;
+};
+Monodromy sampled_monodromy(const Scenario& sc, const LinearModel& lm, const std::vector<ChannelDynamics>& channels);
 /// The sampled modes with every `random` chain's phase at `fraction` of its hold period.
 std::vector<ModeRow> sampled_modes_at(const Scenario& sc, const LinearModel& lm, const std::string& imu, double fraction);
 /// Loop-at-a-time margins. Sampled: a sensor hold that divides the computer's period adds the

@@ -793,7 +793,7 @@ std::string resolved_text(const yamlcfg::Loaded& loaded, const std::string& path
 
 }  // namespace
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides, ResolvedText resolved) {
   const yamlcfg::Loaded loaded = yamlcfg::load(path, overrides, schema());
   Map r = yamlcfg::root(loaded);
   Scenario sc;
@@ -825,7 +825,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   r.done();
   for (const auto& o : loaded.overrides) sc.overrides.push_back({o.key, o.value, o.place});
   sc.sets = loaded.sets;
-  sc.resolved_yaml = resolved_text(loaded, path);
+  if (resolved == ResolvedText::write) sc.resolved_yaml = resolved_text(loaded, path);
   return sc;
 }
 

@@ -1054,15 +1054,26 @@ void Loader::apply_override(Value& root, const std::string& text) {
                           " to be a mapping, found " + describe(*parent));
 
   const std::string value_text = text.substr(eq + 1);
-  check_open_brackets(value_text, source, leaf_path);
-  const YAML::Node y = parse_document(value_text, source, leaf_path);
-  check_single_document(value_text, source, leaf_path);
-  if ((y.IsSequence() || y.IsMap()) && y.Style() == YAML::EmitterStyle::Block)
-    throw ConfigError(
-        at, leaf_path,
-        std::string("expected a scalar or a flow value such as [1, 2] or {a: 1}, found a block ") +
-            (y.IsMap() ? "mapping" : "sequence"));
-  Value value = Converter(source, node_count_, leaf_path, static_cast<int>(steps.size()) + 1).run(y);
+  Value value;
+  if (is_decimal_number(value_text)) {
+    // A plain decimal number is the plain scalar the parser would give (Converter::convert), made
+    // without it: montecarlo applies one such override per dispersed key to every sample.
+    if (++node_count_ > kMaxNodes) throw ConfigError(at, leaf_path, too_many_nodes());
+    if (static_cast<int>(steps.size()) + 1 > kMaxDepth) throw ConfigError(at, leaf_path, too_deep(""));
+    value.kind = Value::Kind::scalar;
+    value.mark = at;
+    value.text = value_text;
+  } else {
+    check_open_brackets(value_text, source, leaf_path);
+    const YAML::Node y = parse_document(value_text, source, leaf_path);
+    check_single_document(value_text, source, leaf_path);
+    if ((y.IsSequence() || y.IsMap()) && y.Style() == YAML::EmitterStyle::Block)
+      throw ConfigError(
+          at, leaf_path,
+          std::string("expected a scalar or a flow value such as [1, 2] or {a: 1}, found a block ") +
+              (y.IsMap() ? "mapping" : "sequence"));
+    value = Converter(source, node_count_, leaf_path, static_cast<int>(steps.size()) + 1).run(y);
+  }
 
   if (is_relative(value)) {
     Value* target = leaf.is_index ? nullptr : const_cast<Value*>(parent->find(leaf.key));

@@ -101,7 +101,9 @@ int run(const Options& o) {
   const io::DirectoryLock lock(o.out, "wtsim montecarlo");
   sim::MonteCarloResult r;
   try {
-    r = sim::run_montecarlo(mo, [&](const std::vector<std::string>& sets) { return sim::load_scenario(path, sets); });
+    r = sim::run_montecarlo(mo, [&](const std::vector<std::string>& sets, sim::ResolvedText resolved) {
+      return sim::load_scenario(path, sets, resolved);
+    });
   } catch (const yamlcfg::ConfigError& e) {
     std::cerr << "wtsim: config error: " << e.what() << "\n";
     return kExitUsage;

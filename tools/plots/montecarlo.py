@@ -15,6 +15,7 @@ quoted from this directory's files.
 """
 import csv
 import math
+import json
 import os
 import sys
 
@@ -169,7 +170,9 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     d, metric = argv[1], argv[2]
-    is_flown = os.path.isfile(os.path.join(d, "sensitivity.csv"))
+    # montecarlo.json says which kind of study wrote the directory (both write sensitivity.csv).
+    with open(os.path.join(d, "montecarlo.json")) as f:
+        is_flown = json.load(f).get("mode") == "flown"
     rc = flown(d, metric) if is_flown else stability(d)
     if rc == 0:
         report(d, metric, is_flown)

@@ -366,6 +366,69 @@ TEST(ClockPhase, RandomClocksGiveAMeanAndAWorstCase) {
   EXPECT_GT(worst, 0u);
 }
 
+// The mode analysis propagates only the columns of the monodromy matrix that the step's order can
+// make non-zero (a register shifted out unread, the command the computer overwrites at step 0
+// are left out) and drops further zero columns before the eigenvalue problem. A second route: the
+// whole matrix from the identity, its left-out columns exactly zero, and its eigenvalues from a
+// plain dense eigensolver, each of the analysis's z among them to 1e-9, for every IMU and four
+// clock phases, at two winds.
+TEST(SampledLoop, LeftOutColumnsAreZeroAndTheModesAreTheWholeMatrixs) {
+  for (double V : {30.0, 40.0})
+    for (const auto& imu : kImus)
+      for (double u : {0.0, 0.3, 0.5, 0.8}) {
+        std::vector<ChannelDynamics> ch = channel_dynamics(config().imus.at(imu));
+        for (auto& c : ch)
+          if (c.hold_s > 0) c.phase_s = std::round(u * c.hold_s / 0.0005) * 0.0005;
+        const std::string at = imu + " V=" + std::to_string(V) + " u=" + std::to_string(u);
+        const Monodromy m = sampled_monodromy(config(), point(V).lm, ch);
+        std::vector<char> live(m.M.cols(), 0);
+        for (int j : m.live) live[j] = 1;
+        for (Eigen::Index j = 0; j < m.M.cols(); ++j) {
+          if (!live[j]) {
+            EXPECT_EQ(m.M.col(j).cwiseAbs().maxCoeff(), 0.0) << at << " column " << j;
+          }
+        }
+        const Eigen::VectorXcd whole = Eigen::EigenSolver<Eigen::MatrixXd>(m.M, false).eigenvalues();
+        const auto rows = sampled_modes_of(config(), point(V).lm, imu, ch);
+        ASSERT_FALSE(rows.empty()) << at;
+        for (const auto& r : rows) {
+          double nearest = INFINITY;
+          for (Eigen::Index k = 0; k < whole.size(); ++k) nearest = std::min(nearest, std::abs(whole(k) - r.z));
+          // The dense route puts its zeros as a defective cluster that rounding spreads (a
+          // Jordan block of k zeros to ~(1e-16)^(1/k)) and moves the small eigenvalues near it:
+          // those (|z| < 0.05, s < −150 1/s over the 20 ms period) to 1e-6.
+          EXPECT_LT(nearest, std::abs(r.z) < 0.05 ? 1e-6 : 1e-9 * std::abs(r.z)) << at << " z=" << r.z;
+        }
+      }
+}
+
+// The phase search takes each phase's least damping from its eigenvalues and names only the modes
+// it needs; a second route: every phase's whole rows (sampled_modes_at), their least-damped
+// governed mode by the rows' own names. `worst` is the least damped of the ten, to 1e-9, and is
+// the phase it names.
+TEST(ClockPhase, TheWorstPhaseIsTheLeastDampedOfTheTenByTheirWholeRows) {
+  auto least = [](const std::vector<ModeRow>& rows, const char* clock) {
+    double z = INFINITY;
+    for (const auto& r : rows)
+      if ((clock == nullptr || r.clock == clock) && governed(r.mode) && r.mode != "controller/sensor state")
+        z = std::min(z, r.s.real() > 0 && r.s.imag() == 0 ? -1.0 : r.damping);
+    return z;
+  };
+  for (double V : {30.0, 40.0})
+    for (const auto& imu : kImus) {
+      const auto modes = sampled_modes(config(), point(V).lm, imu);
+      if (modes.front().clock == "given") continue;
+      const double worst = least(modes, "worst");
+      double fraction = -1;
+      for (const auto& r : modes)
+        if (r.clock == "worst") fraction = r.phase_fraction;
+      double lowest = INFINITY;
+      for (int j = 0; j < 10; ++j) lowest = std::min(lowest, least(sampled_modes_at(config(), point(V).lm, imu, j / 10.0), nullptr));
+      EXPECT_NEAR(worst, lowest, 1e-9) << imu << " V=" << V;
+      EXPECT_NEAR(least(sampled_modes_at(config(), point(V).lm, imu, fraction), nullptr), worst, 1e-12) << imu << " V=" << V;
+    }
+}
+
 TEST(Linearize, IsAboutAnEquilibrium) {
   // The trim's own residual, and a second evaluation of the plant at the state linearize()
   // differentiates about: every derivative vanishes (Newton tolerance 1e-10 on these terms).
