@@ -694,57 +694,66 @@ std::vector<MarginRow> margins_with(const Scenario& sc, const LinearModel& lm, c
   // actuator input, the other loops closed. G = C (jωI − A)⁻¹ B; D the measured channels'
   // dynamics (sampled: filters, latency and the sensor's hold as e^(−jω(τ + age)), hold_age(), and the
   // computer's zero-order hold (1 − e^(−jωT))/(jωT)); K = K_y + K_i / (jω) on z and y.
+  // H is the same for the three loops: computed once per frequency.
   const controllers::LinearGains g = sc.law->linear_gains();
   const Eigen::MatrixXd &Ky = g.Ky, &Ki = g.Ki;
   const auto ch = channel_dynamics(sc.imus.at(imu));
   const double Tc = sc.computer.period_s;
   const char* names[kM] = {"pitch", "roll", "yaw"};
-  std::vector<MarginRow> out;
+  struct Track {  // one loop's sweep
+    MarginRow m;
+    double prev_mag = 0, prev_ph = 0, prev_w = 0, unwrap = 0, last_raw = 0;
+    bool have_prev = false;
+  };
+  std::vector<Track> loops(kM);
+  for (int j = 0; j < kM; ++j) {
+    loops[j].m.loop = names[j];
+    loops[j].m.model = sampled ? "sampled" : "continuous";
+    loops[j].m.imu = imu;
+  }
   const int nw = 3000;
   const double w0 = 0.05, w1 = M_PI / Tc;  // up to the computer's Nyquist frequency
-  for (int j = 0; j < kM; ++j) {
-    MarginRow m;
-    m.loop = names[j]; m.model = sampled ? "sampled" : "continuous"; m.imu = imu;
-    double prev_mag = 0, prev_ph = 0, prev_w = 0;
-    bool have_prev = false;
-    double unwrap = 0, last_raw = 0;
-    for (int k = 0; k < nw; ++k) {
-      const double w = w0 * std::pow(w1 / w0, static_cast<double>(k) / (nw - 1));
-      const cd s(0, w);
-      const Eigen::MatrixXcd G = lm.C.cast<cd>() * (s * Eigen::MatrixXcd::Identity(kN, kN) - lm.A.cast<cd>()).inverse() * lm.B.cast<cd>();
-      Eigen::MatrixXcd Dm = Eigen::MatrixXcd::Identity(kP, kP);
-      if (sampled)
-        for (int i = 0; i < kP; ++i) {
-          cd d = std::exp(-s * (ch[i].latency_s + hold_age(ch[i], Tc, worst)));
-          for (const auto& f : ch[i].filters)
-            d *= (f.C.cast<cd>() * (s * Eigen::MatrixXcd::Identity(f.A.rows(), f.A.rows()) - f.A.cast<cd>()).inverse() * f.B.cast<cd>())(0, 0);
-          d *= (1.0 - std::exp(-s * Tc)) / (s * Tc);
-          Dm(i, i) = d;
-        }
-      Eigen::MatrixXcd K = Ky.cast<cd>();
-      K.col(8) += Ki.col(0).cast<cd>() / s;
-      K.col(7) += Ki.col(1).cast<cd>() / s;
-      const Eigen::MatrixXcd H = K * Dm * G;
+  const Eigen::MatrixXcd Ac = lm.A.cast<cd>(), Bc = lm.B.cast<cd>(), Cc = lm.C.cast<cd>();
+  for (int k = 0; k < nw; ++k) {
+    const double w = w0 * std::pow(w1 / w0, static_cast<double>(k) / (nw - 1));
+    const cd s(0, w);
+    const Eigen::MatrixXcd G = Cc * (s * Eigen::MatrixXcd::Identity(kN, kN) - Ac).partialPivLu().solve(Bc);
+    Eigen::MatrixXcd Dm = Eigen::MatrixXcd::Identity(kP, kP);
+    if (sampled)
+      for (int i = 0; i < kP; ++i) {
+        cd d = std::exp(-s * (ch[i].latency_s + hold_age(ch[i], Tc, worst)));
+        for (const auto& f : ch[i].filters)
+          d *= (f.C.cast<cd>() * (s * Eigen::MatrixXcd::Identity(f.A.rows(), f.A.rows()) - f.A.cast<cd>()).inverse() * f.B.cast<cd>())(0, 0);
+        d *= (1.0 - std::exp(-s * Tc)) / (s * Tc);
+        Dm(i, i) = d;
+      }
+    Eigen::MatrixXcd K = Ky.cast<cd>();
+    K.col(8) += Ki.col(0).cast<cd>() / s;
+    K.col(7) += Ki.col(1).cast<cd>() / s;
+    const Eigen::MatrixXcd H = K * Dm * G;
+    for (int j = 0; j < kM; ++j) {
+      Track& t = loops[j];
+      MarginRow& m = t.m;
       Eigen::MatrixXcd Pm = Eigen::MatrixXcd::Identity(kM, kM);
       Pm(j, j) = 0;
       const Eigen::MatrixXcd T = (Eigen::MatrixXcd::Identity(kM, kM) - H * Pm).inverse() * H;
       const cd L = -T(j, j);
       const double mag = std::abs(L);
       double raw = std::arg(L);
-      if (have_prev) {
-        while (raw + unwrap - last_raw > M_PI) unwrap -= 2 * M_PI;
-        while (raw + unwrap - last_raw < -M_PI) unwrap += 2 * M_PI;
+      if (t.have_prev) {
+        while (raw + t.unwrap - t.last_raw > M_PI) t.unwrap -= 2 * M_PI;
+        while (raw + t.unwrap - t.last_raw < -M_PI) t.unwrap += 2 * M_PI;
       }
-      const double ph = raw + unwrap;
-      last_raw = ph;
-      if (have_prev) {
+      const double ph = raw + t.unwrap;
+      t.last_raw = ph;
+      if (t.have_prev) {
         // every gain crossover (|L| through 1, either way; the SAS-off plant is unstable, so the
         // loop may cross upward too). At each, Δ = the phase lag that would put L on −1:
         // (φ + 180°) mod 360°. Phase margin: the smallest angular distance min(Δ, 360° − Δ);
         // delay margin: the smallest Δ/ω (a delay only adds lag).
-        if ((prev_mag - 1) * (mag - 1) < 0) {
-          const double a = (1 - prev_mag) / (mag - prev_mag), wc = prev_w + a * (w - prev_w);
-          const double phc = prev_ph + a * (ph - prev_ph);
+        if ((t.prev_mag - 1) * (mag - 1) < 0) {
+          const double a = (1 - t.prev_mag) / (mag - t.prev_mag), wc = t.prev_w + a * (w - t.prev_w);
+          const double phc = t.prev_ph + a * (ph - t.prev_ph);
           double lag = std::fmod(phc + M_PI, 2 * M_PI);
           if (lag < 0) lag += 2 * M_PI;
           const double pm = std::min(lag, 2 * M_PI - lag) * 180 / M_PI;
@@ -755,18 +764,19 @@ std::vector<MarginRow> margins_with(const Scenario& sc, const LinearModel& lm, c
           m.delay_margin_ms = std::min(m.delay_margin_ms, lag / wc * 1000);
         }
         // phase crossover (through −180° + n 360°): the gain margin is the smallest over those with |L| < 1
-        const double c0 = std::floor((prev_ph + M_PI) / (2 * M_PI)), c1 = std::floor((ph + M_PI) / (2 * M_PI));
+        const double c0 = std::floor((t.prev_ph + M_PI) / (2 * M_PI)), c1 = std::floor((ph + M_PI) / (2 * M_PI));
         if (c0 != c1) {
           const double target = (std::max(c0, c1)) * 2 * M_PI - M_PI;
-          const double a = (target - prev_ph) / (ph - prev_ph), mg = prev_mag + a * (mag - prev_mag);
+          const double a = (target - t.prev_ph) / (ph - t.prev_ph), mg = t.prev_mag + a * (mag - t.prev_mag);
           const double gm = -20 * std::log10(mg);
           if (mg < 1 && (gm < m.gain_margin_db || !std::isfinite(m.gain_margin_db))) m.gain_margin_db = gm;
         }
       }
-      prev_mag = mag; prev_ph = ph; prev_w = w; have_prev = true;
+      t.prev_mag = mag; t.prev_ph = ph; t.prev_w = w; t.have_prev = true;
     }
-    out.push_back(m);
   }
+  std::vector<MarginRow> out;
+  for (const Track& t : loops) out.push_back(t.m);
   return out;
 }
 
