@@ -451,9 +451,9 @@ std::string sensitivity_csv(const std::string& samples_csv, const std::vector<st
 }
 
 MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
-                                const std::function<Scenario(const std::vector<std::string>& sets, ResolvedText)>& load) {
+                                const std::function<Scenario(const std::vector<std::string>& sets, const LoadOptions&)>& load) {
   if (o.samples == 0) throw std::invalid_argument("--samples: expected at least 1 sample, found 0");
-  const Scenario nominal = load(o.sets, ResolvedText::write);
+  const Scenario nominal = load(o.sets, LoadOptions{});
   std::vector<Dispersion> disp = load_dispersions(o.dispersions_path, nominal);
   BatchOptions bo;
   bo.case_patterns = o.case_patterns;
@@ -515,6 +515,11 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
     h.header(names);
     samples_file.write(head);
   }
+  // A sample's scenario: the selected variants only (and the ideal reference's), no resolved text.
+  LoadOptions sample_load;
+  sample_load.resolved_text = false;
+  sample_load.only_imus = imus;
+  if (o.reference_ideal) sample_load.only_imus.push_back("ideal");
   OrderedWriter writer(samples_file, 0);
   MonteCarloResult res;
   res.samples = mine.size();
@@ -527,7 +532,7 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
     const SampleDraw d = sampler.draw(k);
     std::vector<std::string> sets = o.sets;
     sets.insert(sets.end(), d.sets.begin(), d.sets.end());
-    const Scenario sc = load(sets, ResolvedText::skip);
+    const Scenario sc = load(sets, sample_load);
     const std::uint64_t noise = sample_noise_seed(o.seed, k);
     std::string rows;
     io::CsvWriter csv(rows);

@@ -61,12 +61,12 @@ struct MonteCarloResult {
 };
 
 /// `load` is the CLI's loader (the config file with the given --set texts; a sample's scenario is
-/// loaded without its resolved text, ResolvedText::skip). Checks the
+/// loaded without its resolved text and with the selected variants only, LoadOptions). Checks the
 /// dispersions against the nominal scenario and the selection before anything is flown; the
 /// caller holds DIR's lock. Throws yamlcfg::ConfigError for a bad dispersions file and
 /// std::invalid_argument for a bad selection.
 MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
-                                const std::function<Scenario(const std::vector<std::string>& sets, ResolvedText)>& load);
+                                const std::function<Scenario(const std::vector<std::string>& sets, const LoadOptions&)>& load);
 
 /// Whether DIR is a montecarlo output (it holds montecarlo.json).
 bool is_montecarlo_dir(const std::string& dir);

@@ -617,16 +617,23 @@ TrimParams load_trim(Map t) {
   return p;
 }
 
-void load_imus(Map im, Scenario& sc, const std::string& dir) {
+/// The variants' names; Scenario::imus gets those of `only` (all when it is empty).
+std::set<std::string> load_imus(Map im, Scenario& sc, const std::string& dir, const std::vector<std::string>& only) {
+  std::set<std::string> names;
   for (const auto& n : im.keys()) {
     check_name(im, n, n, true);
-    sc.imus[n] = load_suite(im.map(n), n, sc.clock, sc.plant.airframe, dir);
+    names.insert(n);
+    if (only.empty() || std::find(only.begin(), only.end(), n) != only.end())
+      sc.imus[n] = load_suite(im.map(n), n, sc.clock, sc.plant.airframe, dir);
+    else
+      im.consume(n);
   }
-  if (sc.imus.empty()) im.fail_here("expected at least one sensor variant");
+  if (names.empty()) im.fail_here("expected at least one sensor variant");
   im.done();
+  return names;
 }
 
-RunDefaults load_run(Map run, const Scenario& sc) {
+RunDefaults load_run(Map run, const Scenario& sc, const std::set<std::string>& variants) {
   RunDefaults p;
   p.log_rate_hz = run.num("log_rate_hz", Bounds::positive());
   whole_ticks(run, "log_rate_hz", 1.0 / p.log_rate_hz, sc.clock, sc.clock.tick_s);
@@ -634,7 +641,7 @@ RunDefaults load_run(Map run, const Scenario& sc) {
       run.integer("seed", static_cast<std::int64_t>(p.seed), 0, std::numeric_limits<std::int64_t>::max()));
   p.imus = run.str_list("imus");
   for (const auto& n : p.imus)
-    if (!sc.imus.count(n)) run.fail("imus", "names of variants defined under imus:", io::quote(n));
+    if (!variants.count(n)) run.fail("imus", "names of variants defined under imus:", io::quote(n));
   if (p.imus.empty()) run.fail("imus", "at least one sensor variant", "an empty list");
   if (run.has("timeout_s")) p.timeout_s = run.num("timeout_s", Bounds::positive());
   p.max_output_bytes = static_cast<std::uint64_t>(run.integer(
@@ -643,11 +650,11 @@ RunDefaults load_run(Map run, const Scenario& sc) {
   return p;
 }
 
-SweepDefaults load_sweep(Map s, const Scenario& sc) {
+SweepDefaults load_sweep(Map s, const Scenario& sc, const std::set<std::string>& variants) {
   SweepDefaults p;
   p.case_id = s.str("case", p.case_id);
   p.base = s.str("base", p.base);
-  if (!sc.imus.count(p.base)) s.fail("base", "a variant defined under imus:", io::quote(p.base));
+  if (!variants.count(p.base)) s.fail("base", "a variant defined under imus:", io::quote(p.base));
   if (s.has("bits")) {
     p.bits.clear();
     for (double b : s.num_list("bits", 1, 64, Bounds::closed(2, 24))) {
@@ -793,7 +800,7 @@ std::string resolved_text(const yamlcfg::Loaded& loaded, const std::string& path
 
 }  // namespace
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides, ResolvedText resolved) {
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides, const LoadOptions& options) {
   const yamlcfg::Loaded loaded = yamlcfg::load(path, overrides, schema());
   Map r = yamlcfg::root(loaded);
   Scenario sc;
@@ -814,9 +821,9 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   sc.trim = load_trim(r.map("trim"));
   // Shared chain definitions the variants reuse by YAML alias; read through the variants.
   if (r.has("rig_instruments")) r.consume("rig_instruments");
-  load_imus(r.map("imus"), sc, loaded_dir(path));
-  sc.run = load_run(r.map("run"), sc);
-  if (r.has("sweep")) sc.sweep = load_sweep(r.map("sweep"), sc);
+  const std::set<std::string> variants = load_imus(r.map("imus"), sc, loaded_dir(path), options.only_imus);
+  sc.run = load_run(r.map("run"), sc, variants);
+  if (r.has("sweep")) sc.sweep = load_sweep(r.map("sweep"), sc, variants);
   // The recorded commands' bytes enter the digest too: config_sha256 covers every byte a run read.
   std::string data_digest;
   load_cases(r, sc, data_digest);
@@ -825,7 +832,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   r.done();
   for (const auto& o : loaded.overrides) sc.overrides.push_back({o.key, o.value, o.place});
   sc.sets = loaded.sets;
-  if (resolved == ResolvedText::write) sc.resolved_yaml = resolved_text(loaded, path);
+  if (options.resolved_text) sc.resolved_yaml = resolved_text(loaded, path);
   return sc;
 }
 

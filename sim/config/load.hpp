@@ -10,13 +10,19 @@
 
 namespace wtsim::sim {
 
-/// Whether load_scenario writes Scenario::resolved_yaml (the configuration as flown, for a run
-/// directory's config.resolved.yaml). A Monte Carlo sample needs none: its drawn values are in
-/// samples.csv, and the text cost a tenth of loading it.
-enum class ResolvedText { write, skip };
+/// What load_scenario may leave out. A Monte Carlo sample of a scenario already read whole needs
+/// neither: its drawn values are in samples.csv, and it flies only the selected variants.
+struct LoadOptions {
+  /// Write Scenario::resolved_yaml (the configuration as flown, a run directory's
+  /// config.resolved.yaml): a tenth of the time of loading.
+  bool resolved_text = true;
+  /// Non-empty: only these sensor variants are read into Scenario::imus; the others' keys are
+  /// taken as read, unchecked, and their names still name variants (run.imus, sweep.base).
+  std::vector<std::string> only_imus;
+};
 
 /// overrides: the command line's --set "key.path=value" texts, applied before validation.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {},
-                       ResolvedText resolved = ResolvedText::write);
+                       const LoadOptions& options = {});
 
 }  // namespace wtsim::sim

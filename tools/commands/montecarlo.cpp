@@ -101,8 +101,8 @@ int run(const Options& o) {
   const io::DirectoryLock lock(o.out, "wtsim montecarlo");
   sim::MonteCarloResult r;
   try {
-    r = sim::run_montecarlo(mo, [&](const std::vector<std::string>& sets, sim::ResolvedText resolved) {
-      return sim::load_scenario(path, sets, resolved);
+    r = sim::run_montecarlo(mo, [&](const std::vector<std::string>& sets, const sim::LoadOptions& options) {
+      return sim::load_scenario(path, sets, options);
     });
   } catch (const yamlcfg::ConfigError& e) {
     std::cerr << "wtsim: config error: " << e.what() << "\n";
