@@ -59,6 +59,29 @@ rig_instruments:
         adc: {bits: 12, range_V: 10.0}
         compensation: {F_V_per_g: [[10.0, 0, 0], [0, 10.0, 0], [0, 0, 5.0]], bias_V: [0, 0, 0]}
 
+  # The on-board FOG-AHRS of the memo's future work (sec. 4, finding 5; issue 21), which replaces
+  # the vertical gyro: an attitude chain of type ahrs, fed by the variant's own gyro and
+  # accelerometer chains (after their whole chains) and aided in heading by the tracker above
+  # (models/sensors/ahrs.hpp). The memo gives no AHRS design; assumed: a complementary filter
+  # updated with the gyro (5 ms for the OFG-3's analog path, 1 ms for the remedy), on the control
+  # computer's clock. Its time constant trades the two errors: the gyro's (drift b gives b tau:
+  # 10 deg/h for 5 s is 0.014 deg; the 0.78 deg/s quantisation of slow motion is only caught by the
+  # levelling) against the accelerometer's (an acceleration a tilts "up" by atan(a/g); the cable
+  # modes' 0.5-1 Hz heave and surge are attenuated by 1/(2 pi f tau), 0.06 at 0.5 Hz for 5 s).
+  # 5 s in tilt and heading: assumed, docs/physics.md "AHRS" gives the trade as flown.
+  ahrs_5ms: &ahrs_5ms
+    type: ahrs
+    filter: complementary
+    period_s: 0.005
+    tilt_tau_s: 5.0
+    heading_tau_s: 5.0
+  ahrs_1ms: &ahrs_1ms
+    type: ahrs
+    filter: complementary
+    period_s: 0.001
+    tilt_tau_s: 5.0
+    heading_tau_s: 5.0
+
 imus:
   ideal:
     description: truth with no delay, the reference every variant is compared with
@@ -241,6 +264,49 @@ imus:
     vertical_gyro: *rig_vg
     position: *rig_position
     heading: *rig_heading
+
+  ahrs_ideal_imu:
+    description: "ideal gyros and accelerometers (at the JA-5's place) feeding the AHRS: what is left is the levelling's error under the model's own accelerations, and the tracker's"
+    gyro: {type: ideal}
+    accel: {type: ideal, location_m: [-1.60, 0.0, 0.0]}
+    vertical_gyro: *ahrs_5ms
+    position: *rig_position
+    heading: *rig_heading
+
+  fog_ahrs:
+    description: "the memo's FOG-IMU (OFG-3 analog path, JA-5 accelerometers) feeding an on-board AHRS, no vertical gyro"
+    extends: fog_analog
+    set: {vertical_gyro: *ahrs_5ms}
+
+  fog_ahrs_kalman:
+    description: "fog_ahrs with the AHRS's error-state Kalman filter (attitude error and gyro bias) instead of the complementary filter"
+    extends: fog_analog
+    set:
+      vertical_gyro:
+        type: ahrs
+        filter: kalman
+        period_s: 0.005
+        kalman:
+          # The rates it is fed are the 8-bit path's: their 0.78 deg/s step q is white to first
+          # order, sigma = q/sqrt(12) = 0.225 deg/s per 5 ms sample, N = sigma sqrt(T) = 0.016.
+          gyro_noise_deg_s_per_rtHz: 0.016
+          # The drift's Gauss-Markov process (sigma 0.00278 deg/s = 10 deg/h over 300 s) as a
+          # random walk of the same short-term growth: K = sigma sqrt(2/tau) = 2.3e-4.
+          bias_walk_deg_s_per_rts: 2.3e-4
+          attitude_sigma0_deg: 0.5        # assumed: a levelling at rest on the cables
+          bias_sigma0_deg_s: 0.003        # Table 2's +-10 deg/h zero-point drift
+          # Assumed: "up" from f is trusted to 0.5 deg (the cable modes' accelerations of a few
+          # 0.01 g), less by 20 deg per g of | |f|/g - 1 |; the tracker's heading to 0.5 deg. Its
+          # steady gain on one axis is then about N sqrt(T)/sigma = 0.0023 per update, a time
+          # constant of about 2 s (wtsim stability reports the loop with it).
+          gravity_sigma_deg: 0.5
+          gravity_sigma_deg_per_g: 20.0
+          heading_sigma_deg: 0.5
+
+  fog_ahrs_14bit_1ms:
+    description: "the memo's remedy (14-bit, 1 ms) feeding the on-board AHRS at 1 ms, no vertical gyro"
+    extends: fog_14bit_1ms
+    set: {vertical_gyro: *ahrs_1ms}
 
   fog_14bit_1ms:
     description: the memo's proposed remedy (sec. 3.3 (2)), 14-bit conversion and 1 ms update

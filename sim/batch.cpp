@@ -53,7 +53,7 @@ class TraceRows final : public SiRowSink {
   std::vector<std::size_t> begin(const RecordLayout& layout) override {
     const Col cols[kN] = {Col::t,  Col::sas_on, axis_.rate, axis_.meas, axis_.surface, Col::p,      Col::q,
                           Col::r,  Col::phi,    Col::theta, Col::de,    Col::da,       Col::dr,     Col::de_cmd,
-                          Col::da_cmd, Col::dr_cmd};
+                          Col::da_cmd, Col::dr_cmd, Col::psi, Col::phi_meas, Col::theta_meas, Col::psi_meas};
     for (std::size_t k = 0; k < kN; ++k) at_[k] = layout.index(cols[k]);
     return {at_, at_ + kN};
   }
@@ -67,11 +67,13 @@ class TraceRows final : public SiRowSink {
     s.phi = si[at_[8]];
     s.theta = si[at_[9]];
     s.sas_on = si[at_[1]] != 0 ? 1 : 0;
+    s.att_err = std::max({std::fabs(si[at_[17]] - s.phi), std::fabs(si[at_[18]] - s.theta),
+                          std::fabs(models::sensors::wrap_angle(si[at_[19]] - si[at_[16]]))});
     trace_.push(s);
   }
 
  private:
-  static constexpr std::size_t kN = 16;
+  static constexpr std::size_t kN = 20;
   TestAxis axis_;
   RunTrace& trace_;
   std::size_t at_[kN] = {};
@@ -131,7 +133,8 @@ const std::vector<std::string>& summary_columns() {
       "theta_settled_rms_deg", "p_settled_rms_deg_s", "r_settled_rms_deg_s", "phi_settled_rms_deg",
       "de_rate_settled_rms_deg_s", "da_rate_settled_rms_deg_s", "dr_rate_settled_rms_deg_s",
       "de_cmd_levels_settled", "da_cmd_levels_settled", "dr_cmd_levels_settled", "de_cmd_step_on_deg",
-      "da_cmd_step_on_deg", "dr_cmd_step_on_deg", "limit_cycle_q_deg_s", "message"};
+      "da_cmd_step_on_deg", "dr_cmd_step_on_deg", "limit_cycle_q_deg_s", "attitude_error_rms_deg",
+      "attitude_error_peak_deg", "attitude_error_settled_rms_deg", "attitude_error_input_rms_deg", "message"};
   return kColumns;
 }
 
@@ -153,6 +156,9 @@ void summary_cells(io::CsvWriter& csv, const BatchRun& r) {
   metric_cell(csv, m.diff_vs_ideal, units::kDegPerRad);
   csv.cell(m.meas_step * units::kDegPerRad);
   settled_cells(csv, m);
+  csv.cell(m.att_err_rms * units::kDegPerRad).cell(m.att_err_peak * units::kDegPerRad);
+  metric_cell(csv, m.att_err_settled_rms, units::kDegPerRad);
+  metric_cell(csv, m.att_err_input_rms, units::kDegPerRad);
   csv.cell(r.result.message);
 }
 

@@ -245,7 +245,7 @@ RunMetrics compute_metrics(const RunTrace& tr, const RunTrace* ideal) {
   };
   Spill<Forward> fwd;
   BandPassRun forward(hp, lp);
-  MeanSquare err, srate, diff;
+  MeanSquare err, srate, diff, att, att_input;
   double peak_off = -1;
   DistinctValues levels;
   double best = -1, prev_surface = 0;
@@ -260,8 +260,13 @@ RunMetrics compute_metrics(const RunTrace& tr, const RunTrace* ideal) {
       m.time_to_peak_s = s.t - tr.input_start_s;
     }
     if (!s.sas_on) {
-      if (tr.input_start_s >= 0 && s.t >= tr.input_start_s - 1e-12) peak_off = std::max(peak_off, std::fabs(s.rate_true));
+      if (tr.input_start_s >= 0 && s.t >= tr.input_start_s - 1e-12) {
+        peak_off = std::max(peak_off, std::fabs(s.rate_true));
+        att_input.add(s.att_err);
+      }
     }
+    att.add(s.att_err);
+    m.att_err_peak = std::max(m.att_err_peak, s.att_err);
     err.add(s.rate_meas - s.rate_true);
     if (!first) srate.add((s.surface - prev_surface) / tr.dt_s);
     prev_surface = s.surface;
@@ -286,7 +291,16 @@ RunMetrics compute_metrics(const RunTrace& tr, const RunTrace* ideal) {
   if (with_ideal) m.diff_vs_ideal = diff.rms();
   m.meas_step = levels.median_step();
   m.peak_transient = peak_off;
+  m.att_err_rms = att.rms();
+  if (att_input.n > 0) m.att_err_input_rms = att_input.rms();
   m.settled = settled_metrics(tr);
+  if (m.settled.start_s >= 0) {
+    MeanSquare settled;
+    tr.samples.for_each([&](const TraceSample& s) {
+      if (s.t >= m.settled.start_s - 1e-9) settled.add(s.att_err);
+    });
+    m.att_err_settled_rms = settled.rms();
+  }
   // The oscillation index is the test axis's settled motion (issue 15: the 2-25 Hz RMS over the
   // whole SAS-on record was 99 % the forced transient and missed the FOG's 0.2-2 Hz motion).
   m.osc_index = m.settled.test_rate_rms;

@@ -17,6 +17,9 @@ struct TraceSample {
   double phi = 0, theta = 0;      ///< [rad] true roll and pitch attitude
   double defl[3] = {0, 0, 0};     ///< [rad] elevator, aileron, rudder deflections
   double cmd[3] = {0, 0, 0};      ///< [rad] their servo commands
+  /// [rad] the largest of |φ, θ, ψ measured − true| (ψ wrapped): the attitude error of what the
+  /// control computer reads (issue 21)
+  double att_err = 0;
   unsigned char sas_on = 0;
 };
 
@@ -74,6 +77,9 @@ struct RunMetrics {
   double diff_vs_ideal = -1;     ///< [rad/s] RMS of the true-rate difference from the ideal run (−1: none)
   double meas_step = 0;          ///< [rad/s] median step between distinct measured values
   double peak_transient = -1;    ///< [rad/s] largest |rate| from the input's start while the SAS is OFF
+  /// [rad] the attitude error (TraceSample::att_err): RMS and peak over the record, RMS over the
+  /// settled window (−1: none) and from the input's start while the SAS is OFF (−1: no input)
+  double att_err_rms = 0, att_err_peak = 0, att_err_settled_rms = -1, att_err_input_rms = -1;
   SettledMetrics settled;
 };
 

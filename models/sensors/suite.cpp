@@ -165,10 +165,18 @@ SensorSuite::SensorSuite(const SuiteParams& p, const TickClock& clock, std::uint
       accel_(p.accel, clock, derive_seed(seed, "accel")),
       vg_(p.vertical_gyro, clock, derive_seed(seed, "vertical_gyro")),
       pos_(p.position, clock, derive_seed(seed, "position")),
-      heading_(p.heading, clock, derive_seed(seed, "heading")) {}
+      heading_(p.heading, clock, derive_seed(seed, "heading")) {
+  if (p.vertical_gyro.ahrs) ahrs_.emplace(*p.vertical_gyro.ahrs, clock);
+}
+
+sensors::AhrsInput SensorSuite::ahrs_input() const {
+  return {gyro_.out().head<3>(), accel_.out().head<3>(), heading_.out()(0)};
+}
 
 void SensorSuite::initialise(const SensorTruth& t) {
   gyro_.initialise(t); accel_.initialise(t); vg_.initialise(t); pos_.initialise(t); heading_.initialise(t);
+  // Aligned at the run's start, tick 0 (an update instant).
+  if (ahrs_) ahrs_->initialise(0, ahrs_input());
   collect();
 }
 
@@ -176,6 +184,7 @@ std::vector<std::pair<Tick, Tick>> SensorSuite::event_periods() const {
   std::vector<std::pair<Tick, Tick>> ev;
   for (const Chain* c : {&gyro_, &accel_, &vg_, &pos_, &heading_})
     for (const auto& e : c->events()) ev.push_back(e);
+  if (ahrs_) ev.emplace_back(ahrs_->period(), 0);
   std::sort(ev.begin(), ev.end());
   ev.erase(std::unique(ev.begin(), ev.end()), ev.end());
   return ev;
@@ -184,13 +193,19 @@ std::vector<std::pair<Tick, Tick>> SensorSuite::event_periods() const {
 Tick SensorSuite::next_event(Tick k) const {
   Tick next = std::numeric_limits<Tick>::max();
   for (const Chain* c : {&gyro_, &accel_, &vg_, &pos_, &heading_}) next = std::min(next, c->next_event(k));
+  if (ahrs_) {
+    // The next multiple of its period after k (floor division for negative k).
+    const Tick per = ahrs_->period();
+    const Tick n = k >= 0 ? k / per : -((-k + per - 1) / per);
+    next = std::min(next, per * (n + 1));
+  }
   return next;
 }
 
 bool SensorSuite::needs_forces_at(Tick k) const {
   for (const Chain* c : {&gyro_, &accel_, &vg_, &pos_, &heading_})
     if (c->needs_forces() && c->next_event(k - 1) == k) return true;
-  return false;
+  return false;  // the AHRS reads the accelerometer chain's output, not the plant's forces
 }
 
 std::vector<std::pair<std::string, double>> SensorSuite::clock_phases_s() const {
@@ -201,11 +216,13 @@ std::vector<std::pair<std::string, double>> SensorSuite::clock_phases_s() const 
 void SensorSuite::sample(Tick k, const SensorTruth& t) {
   for (Chain* c : {&gyro_, &accel_, &vg_, &pos_, &heading_})
     if (c->next_event(k - 1) == k) c->update(k, t);
+  if (ahrs_) ahrs_->step(k, ahrs_input());
   collect();
 }
 
 void SensorSuite::update(Tick k, const SensorTruth& t) {
   gyro_.update(k, t); accel_.update(k, t); vg_.update(k, t); pos_.update(k, t); heading_.update(k, t);
+  if (ahrs_) ahrs_->step(k, ahrs_input());
   collect();
 }
 
@@ -216,6 +233,12 @@ void SensorSuite::collect() {
   out_.theta = vg_.out()(1);
   out_.p_T = pos_.out().head<3>();
   out_.psi = heading_.out()(0);
+  if (ahrs_) {
+    const Eigen::Vector3d e = ahrs_->euler();
+    out_.phi = e(0);
+    out_.theta = e(1);
+    out_.psi = e(2);
+  }
 }
 
 }  // namespace wtsim::models

@@ -3,6 +3,9 @@
 // measurement and the heading, each a chain of stages from truth to what the control computer
 // reads (DESIGN.md "Sensors: pluggable measurement pipelines"). The engine calls update() at
 // every event tick and read() when the control computer samples; each stage decides when it acts.
+// An attitude chain of type `ahrs` is fed by the other chains instead of truth: updated after
+// them at the same tick, it reads their outputs, and its φ, θ, ψ replace the VG's and the heading
+// chain's (which then is the tracker heading that aids it).
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -11,6 +14,7 @@
 
 #include "models/common/random.hpp"
 #include "models/common/ticks.hpp"
+#include "models/sensors/ahrs.hpp"
 #include "models/sensors/measurement.hpp"
 #include "models/sensors/stages.hpp"
 
@@ -37,6 +41,9 @@ struct ChainParams {
   /// [m] sensor location relative to the CM, body axes (accelerometers: the lever arm).
   Eigen::Vector3d location_B = Eigen::Vector3d::Zero();
   std::vector<sensors::StageParams> stages;  ///< empty: ideal
+  /// The attitude chain of type `ahrs` (models/sensors/ahrs.hpp): no stages; the suite computes φ,
+  /// θ and ψ from the gyro, accelerometer and heading chains' outputs.
+  std::optional<sensors::AhrsParams> ahrs;
 };
 
 struct SuiteParams {
@@ -181,7 +188,9 @@ class SensorSuite {
  private:
   void collect();
   SuiteParams p_;
+  sensors::AhrsInput ahrs_input() const;
   Chain gyro_, accel_, vg_, pos_, heading_;
+  std::optional<sensors::Ahrs> ahrs_;
   Measurements out_;
 };
 

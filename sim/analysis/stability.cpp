@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <unsupported/Eigen/MatrixFunctions>
 
@@ -51,7 +52,47 @@ std::vector<ChannelDynamics> channel_dynamics(const models::SuiteParams& s) {
     return d;
   };
   const ChannelDynamics g = of(s.gyro), vg = of(s.vertical_gyro), h = of(s.heading), p = of(s.position);
-  return {g, g, g, vg, vg, h, p, p, p};
+  std::vector<ChannelDynamics> out = {g, g, g, vg, vg, h, p, p, p};
+  if (const auto& a = s.vertical_gyro.ahrs) {
+    // φ, θ and ψ from the AHRS: updated at its period on the computer's clock (phase 0).
+    const double T = a->period_s;
+    for (int i : {3, 4, 5}) {
+      ChannelDynamics d;
+      d.hold_s = T;
+      d.phase_s = 0.0;
+      ChannelDynamics::Ahrs f;
+      if (a->filter == ss::AhrsFilter::complementary) {
+        f.k_x = T / ((i == 5 ? a->heading_tau_s : a->tilt_tau_s) + T);
+      } else {
+        const ss::AhrsKalmanParams& k = a->kalman;
+        std::tie(f.k_x, f.k_b) =
+            ahrs_kalman_gains(T, k.gyro_noise_rad_s_rtHz, k.bias_walk_rad_s_rts, i == 5 ? k.heading_sigma_rad : k.gravity_sigma_rad,
+                              k.attitude_sigma0_rad * k.attitude_sigma0_rad, k.bias_sigma0_rad_s * k.bias_sigma0_rad_s);
+      }
+      d.ahrs = f;
+      out[static_cast<std::size_t>(i)] = d;
+    }
+  }
+  return out;
+}
+
+std::pair<double, double> ahrs_kalman_gains(double T, double N, double K, double sigma, double p_x0, double p_b0) {
+  Eigen::Matrix2d P;
+  P << p_x0, 0, 0, p_b0;
+  Eigen::Matrix2d F;
+  F << 1, -T, 0, 1;
+  const Eigen::Matrix2d Q = Eigen::Vector2d(N * N * T, K * K * T).asDiagonal();
+  Eigen::Vector2d k(0, 0);
+  for (int it = 0; it < 1000000; ++it) {
+    P = F * P * F.transpose() + Q;
+    const Eigen::Vector2d kn = P.col(0) / (P(0, 0) + sigma * sigma);
+    P = P - kn * P.row(0);
+    P = 0.5 * (P + P.transpose()).eval();
+    const bool done = (kn - k).cwiseAbs().maxCoeff() <= 1e-13 * std::max(kn.cwiseAbs().maxCoeff(), 1e-300);
+    k = kn;
+    if (done && it > 10) break;
+  }
+  return {k(0), k(1)};
 }
 
 std::string mode_name(const Eigen::VectorXcd& v, const cd& s) {
@@ -153,13 +194,16 @@ std::vector<ModeRow> continuous_modes(const Scenario& sc, const LinearModel& lm,
 namespace {
 
 /// Where each part of the sampled loop's state sits, and the step counts on the base step:
-/// [plant 15 | filter states | holds (9) | delay registers | integrators (2) | u (3)].
+/// [plant 15 | filter states | holds (9) | delay registers | integrators (2) | AHRS: last gyro
+/// values (3), bias (3) | u (3)]. An AHRS channel's hold is the filter's attitude state.
 struct SampledLayout {
   double base = 0;                 ///< [s] base step
   long Nc = 0, Lp = 0;             ///< computer period and common period, in base steps
   std::vector<long> Nh, D, Ph;     ///< per channel: hold period (0: none), delay and clock phase, in base steps
   std::vector<int> f_off, r_off;   ///< per channel: first filter state (−1: none), first register
-  int nxa = 0, o_h = 0, o_i = 0, o_u = 0, N = 0;
+  int nxa = 0, o_h = 0, o_i = 0, o_w = 0, o_b = 0, o_u = 0, N = 0;
+  bool ahrs = false;               ///< some channel is the AHRS's
+  Eigen::Matrix3d E = Eigen::Matrix3d::Identity();  ///< Euler rates per body rate at trim
 };
 
 SampledLayout sampled_layout(const std::vector<ChannelDynamics>& ch, double tick, double Tc) {
@@ -200,9 +244,17 @@ SampledLayout sampled_layout(const std::vector<ChannelDynamics>& ch, double tick
   L.r_off.assign(kP, 0);
   for (int i = 0; i < kP; ++i) { L.r_off[i] = o_r + nr; nr += static_cast<int>(L.D[i]); }
   L.o_i = o_r + nr;
-  L.o_u = L.o_i + 2;
+  L.o_w = L.o_i + 2;
+  L.o_b = L.o_w + 3;
+  L.o_u = L.o_b + 3;
   L.N = L.o_u + kM;
+  L.ahrs = std::any_of(ch.begin(), ch.end(), [](const ChannelDynamics& c) { return c.ahrs.has_value(); });
   return L;
+}
+
+/// d(φ, θ, ψ)/d(p, q, r) at trim: the attitude outputs' rate through the plant's kinematics.
+Eigen::Matrix3d euler_rate_map(const LinearModel& lm) {
+  return (lm.C.middleRows(3, 3) * lm.A).middleCols(9, 3);
 }
 
 /// The continuous part (plant + filters), exact ZOH discretisation over the base step, and what
@@ -246,7 +298,8 @@ ContinuousPart continuous_part(const LinearModel& lm, const std::vector<ChannelD
 /// One base step n of the sampled loop as a matrix on the whole state.
 class SampledStep {
  public:
-  SampledStep(const Scenario& sc, const SampledLayout& L, const ContinuousPart& c) : sc_(sc), L_(L), c_(c) {
+  SampledStep(const Scenario& sc, const SampledLayout& L, const ContinuousPart& c, const std::vector<ChannelDynamics>& ch)
+      : sc_(sc), L_(L), c_(c), ch_(ch) {
     const controllers::LinearGains g = sc.law->linear_gains();
     Ky_ = g.Ky;
     Ki_ = g.Ki;
@@ -254,6 +307,7 @@ class SampledStep {
 
   Eigen::MatrixXd operator()(long n) const {
     Eigen::MatrixXd M = holds(n);
+    if (L_.ahrs) M = ahrs(n) * M;
     if (n % L_.Nc == 0) M = computer() * M;
     M = shift() * M;
     // d) the plant and filters over the base step with the held command
@@ -269,11 +323,38 @@ class SampledStep {
     Eigen::MatrixXd H = Eigen::MatrixXd::Identity(L_.N, L_.N);
     // A chain with clock phase φ samples φ after the computer's instants of its period.
     for (int i = 0; i < kP; ++i)
-      if (L_.Nh[i] > 0 && ((n - L_.Ph[i]) % L_.Nh[i] + L_.Nh[i]) % L_.Nh[i] == 0) {
+      if (!ch_[i].ahrs && L_.Nh[i] > 0 && ((n - L_.Ph[i]) % L_.Nh[i] + L_.Nh[i]) % L_.Nh[i] == 0) {
         H.row(L_.o_h + i).setZero();
         H.block(L_.o_h + i, 0, 1, L_.nxa) = c_.Cy.row(i);
       }
     return H;
+  }
+  /// a') the AHRS channels due at this step (ChannelDynamics::Ahrs), reading the gyro channels
+  /// after a) as the computer does; the last gyro values then take the current ones
+  Eigen::MatrixXd ahrs(long n) const {
+    Eigen::MatrixXd A = Eigen::MatrixXd::Identity(L_.N, L_.N);
+    bool any = false;
+    for (int i = 3; i < 6; ++i) {
+      if (!ch_[i].ahrs || n % L_.Nh[i] != 0) continue;
+      any = true;
+      const ChannelDynamics::Ahrs& f = *ch_[i].ahrs;
+      const double T = static_cast<double>(L_.Nh[i]) * L_.base;
+      Eigen::RowVectorXd pred = Eigen::RowVectorXd::Zero(L_.N);
+      pred(L_.o_h + i) = 1;
+      for (int j = 0; j < 3; ++j) {
+        Eigen::RowVectorXd w = meas(j);
+        w(L_.o_w + j) += 1;
+        pred += 0.5 * T * L_.E(i - 3, j) * w;
+      }
+      pred(L_.o_b + i - 3) -= T;
+      Eigen::RowVectorXd innov = -pred;
+      innov.head(L_.nxa) += c_.Cy.row(i);
+      A.row(L_.o_h + i) = pred + f.k_x * innov;
+      A.row(L_.o_b + i - 3) += f.k_b * innov;
+    }
+    if (any)
+      for (int j = 0; j < 3; ++j) A.row(L_.o_w + j) = meas(j);
+    return A;
   }
   /// the value each channel passes on (held or direct), as a row over the state after a)
   Eigen::RowVectorXd pass(int i) const {
@@ -319,11 +400,36 @@ class SampledStep {
   const Scenario& sc_;
   const SampledLayout& L_;
   const ContinuousPart& c_;
+  const std::vector<ChannelDynamics>& ch_;
   Eigen::MatrixXd Ky_, Ki_;
 };
 
-/// Eigenvalues of the monodromy matrix over the common period P, as mode rows.
-std::vector<ModeRow> monodromy_rows(const Eigen::MatrixXd& Mon, double P, const std::string& imu) {
+/// Whether a sampled-loop mode s with eigenvector v is the AHRS filter's own: within a decade of
+/// its gains' rates (k_x/T, the blend's 1/τ) and with its estimate's error (the AHRS channels'
+/// state against the plant attitude they estimate) or its bias state larger than the plant
+/// attitude's motion.
+bool ahrs_mode(const cd& s, const Eigen::VectorXcd& v, const SampledLayout& L, const ContinuousPart& c,
+               const std::vector<ChannelDynamics>& ch) {
+  if (!L.ahrs) return false;
+  double rate = 0;
+  for (int i = 3; i < 6; ++i)
+    if (const auto& a = ch[static_cast<std::size_t>(i)].ahrs)
+      rate = std::max(rate, a->k_x / (L.base * static_cast<double>(L.Nh[i])));
+  if (!(std::abs(s) < 10 * rate)) return false;
+  double err = 0, att = 0;
+  for (int i = 3; i < 6; ++i) {
+    if (!ch[static_cast<std::size_t>(i)].ahrs) continue;
+    const std::complex<double> y = (c.Cy.row(i).cast<cd>() * v.head(L.nxa))(0);
+    err = std::max({err, std::abs(v(L.o_h + i) - y), std::abs(v(L.o_b + i - 3)) * L.base * static_cast<double>(L.Nh[i])});
+    att = std::max(att, std::abs(y));
+  }
+  return err > att;
+}
+
+/// Eigenvalues of the monodromy matrix over the common period P, as mode rows; `is_ahrs` names
+/// the AHRS filter's own modes.
+std::vector<ModeRow> monodromy_rows(const Eigen::MatrixXd& Mon, double P, const std::string& imu,
+                                    const std::function<bool(const cd&, const Eigen::VectorXcd&)>& is_ahrs) {
   Eigen::EigenSolver<Eigen::MatrixXd> es(Mon);
   std::vector<ModeRow> rows;
   for (int i = 0; i < Mon.rows(); ++i) {
@@ -334,6 +440,7 @@ std::vector<ModeRow> monodromy_rows(const Eigen::MatrixXd& Mon, double P, const 
     Eigen::VectorXcd v = es.eigenvectors().col(i);
     ModeRow r = make_row("on", "sampled", imu, s, v.head(kN));
     if (v.head(kN).norm() < 1e-6 * v.norm()) r.mode = "controller/sensor state";
+    else if (is_ahrs(s, v)) r.mode = "AHRS filter";
     r.z = z;
     r.period_s = P;
     rows.push_back(r);
@@ -370,9 +477,10 @@ double least_damping(const std::vector<ModeRow>& rows) {
 
 std::vector<ModeRow> sampled_rows(const Scenario& sc, const LinearModel& lm, const std::string& imu,
                                   const std::vector<ChannelDynamics>& ch) {
-  const SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
+  SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
+  L.E = euler_rate_map(lm);
   const ContinuousPart c = continuous_part(lm, ch, L);
-  const SampledStep step(sc, L, c);
+  const SampledStep step(sc, L, c, ch);
   Eigen::MatrixXd Mon = Eigen::MatrixXd::Identity(L.N, L.N);
   for (long n = 0; n < L.Lp; ++n) Mon = step(n) * Mon;
   // States that feed nothing back would be neutral modes: the holds of channels without a hold
@@ -382,7 +490,13 @@ std::vector<ModeRow> sampled_rows(const Scenario& sc, const LinearModel& lm, con
   const controllers::LinearGains g = sc.law->linear_gains();
   if (!g.integrates[0]) { Mon.row(L.o_i).setZero(); }
   if (!g.integrates[1]) { Mon.row(L.o_i + 1).setZero(); }
-  return monodromy_rows(Mon, static_cast<double>(L.Lp) * L.base, imu);
+  // The AHRS's last gyro values without an AHRS, and its bias states without a bias gain.
+  for (int j = 0; j < 3; ++j) {
+    if (!L.ahrs) Mon.row(L.o_w + j).setZero();
+    if (!ch[static_cast<std::size_t>(3 + j)].ahrs || ch[static_cast<std::size_t>(3 + j)].ahrs->k_b == 0) Mon.row(L.o_b + j).setZero();
+  }
+  return monodromy_rows(Mon, static_cast<double>(L.Lp) * L.base, imu,
+                        [&](const cd& s, const Eigen::VectorXcd& v) { return ahrs_mode(s, v, L, c, ch); });
 }
 
 std::vector<ModeRow> labelled(std::vector<ModeRow> rows, const char* clock, double fraction) {
@@ -464,6 +578,7 @@ std::vector<MarginRow> margins_with(const Scenario& sc, const LinearModel& lm, c
   const controllers::LinearGains g = sc.law->linear_gains();
   const Eigen::MatrixXd &Ky = g.Ky, &Ki = g.Ki;
   const auto ch = channel_dynamics(sc.imus.at(imu));
+  const Eigen::Matrix3d E = euler_rate_map(lm);
   const double Tc = sc.computer.period_s;
   const char* names[kM] = {"pitch", "roll", "yaw"};
   std::vector<MarginRow> out;
@@ -480,14 +595,31 @@ std::vector<MarginRow> margins_with(const Scenario& sc, const LinearModel& lm, c
       const cd s(0, w);
       const Eigen::MatrixXcd G = lm.C.cast<cd>() * (s * Eigen::MatrixXcd::Identity(kN, kN) - lm.A.cast<cd>()).inverse() * lm.B.cast<cd>();
       Eigen::MatrixXcd Dm = Eigen::MatrixXcd::Identity(kP, kP);
-      if (sampled)
+      if (sampled) {
+        const cd zoh = (1.0 - std::exp(-s * Tc)) / (s * Tc);
         for (int i = 0; i < kP; ++i) {
           cd d = std::exp(-s * (ch[i].latency_s + hold_age(ch[i], Tc, worst)));
           for (const auto& f : ch[i].filters)
             d *= (f.C.cast<cd>() * (s * Eigen::MatrixXcd::Identity(f.A.rows(), f.A.rows()) - f.A.cast<cd>()).inverse() * f.B.cast<cd>())(0, 0);
-          d *= (1.0 - std::exp(-s * Tc)) / (s * Tc);
           Dm(i, i) = d;
         }
+        for (int i = 3; i < 6; ++i) {
+          if (!ch[i].ahrs) continue;
+          // The AHRS recurrence (ChannelDynamics::Ahrs) in z = e^(sT), with c = T z⁻¹ k_b/(1 − z⁻¹):
+          //   X = [(1 − k_x) T E (1 + z⁻¹)/2 W + (k_x − c) Y] / [(1 − c) − (1 − k_x) z⁻¹],
+          // W the gyro channels as read (their own dynamics), Y the plant's attitude.
+          const ChannelDynamics::Ahrs& f = *ch[i].ahrs;
+          const double T = ch[i].hold_s;
+          const cd zi = std::exp(-s * T);
+          const cd c = T * zi * f.k_b / (1.0 - zi);
+          const cd den = (1.0 - c) - (1.0 - f.k_x) * zi;
+          const cd aw = (1.0 - f.k_x) * T * (1.0 + zi) / 2.0 / den, ay = (f.k_x - c) / den;
+          const cd age = Dm(i, i);
+          for (int j = 0; j < 3; ++j) Dm(i, j) = age * aw * E(i - 3, j) * Dm(j, j);
+          Dm(i, i) = age * ay;
+        }
+        Dm *= zoh;
+      }
       Eigen::MatrixXcd K = Ky.cast<cd>();
       K.col(8) += Ki.col(0).cast<cd>() / s;
       K.col(7) += Ki.col(1).cast<cd>() / s;

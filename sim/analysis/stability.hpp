@@ -47,9 +47,25 @@ struct ChannelDynamics {
   /// `random`, taken by the analyses at a stated fraction of the hold.
   std::optional<double> phase_s;
   std::vector<models::sensors::StateSpace> filters;  ///< analog low-passes in the chain
+  /// An attitude channel computed by the AHRS (models/sensors/ahrs.hpp) from the gyro channels:
+  /// its value is the filter's recurrence at its period (hold_s), not a sample of the plant.
+  struct Ahrs {
+    /// Per update, for small angles about trim: x⁻ = x + T (E (ω₀ + ω₁)/2 − b); then
+    /// x ← x⁻ + k_x (y − x⁻), b ← b + k_b (y − x⁻), with ω the gyro channels as the computer reads
+    /// them, E the Euler-rate map at trim, y the plant's attitude (ideal levelling: the
+    /// accelerometer's tilt under the model's own accelerations is left out).
+    double k_x = 0;  ///< complementary: T/(τ + T); Kalman: its steady-state attitude gain
+    double k_b = 0;  ///< [1/s] Kalman: its steady-state bias gain, ≤ 0 (complementary: 0)
+  };
+  std::optional<Ahrs> ahrs;
 };
 /// Channels in the order of LinearModel::outputs: p, q, r, φ, θ, ψ, x, y, z.
 std::vector<ChannelDynamics> channel_dynamics(const models::SuiteParams& s);
+
+/// The steady-state gains (k_x, k_b) of the AHRS's Kalman filter on one axis at rest: attitude
+/// and bias, F = [1 −T; 0 1], Q = diag(N² T, K² T), H = [1 0], measurement noise σ², from the
+/// Riccati recursion iterated to convergence (at most 10⁶ updates).
+std::pair<double, double> ahrs_kalman_gains(double T, double N, double K, double sigma, double p_x0, double p_b0);
 
 std::string mode_name(const Eigen::VectorXcd& v_plant, const std::complex<double>& s);
 bool governed(const std::string& mode);

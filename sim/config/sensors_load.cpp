@@ -422,6 +422,42 @@ void load_chain_parameters(Map& m, models::ChainParams& c, const Unit& u, const 
   if (r.update_s > 0 || r.bits > 0) models::retime_chain(c, r);
 }
 
+/// The attitude chain of type `ahrs` (models/sensors/ahrs.hpp): its filter, update period and the
+/// filter's parameters, in degrees and g at the boundary.
+ss::AhrsParams load_ahrs(Map& m, const TickClock& clock) {
+  ss::AhrsParams p;
+  const std::string filter = m.choice("filter", "complementary", {"complementary", "kalman"});
+  p.filter = filter == "kalman" ? ss::AhrsFilter::kalman : ss::AhrsFilter::complementary;
+  p.period_s = m.num("period_s", p.period_s, Bounds::positive());
+  Tick tk;
+  if (!clock.to_ticks(p.period_s, tk))
+    m.fail("period_s", "a whole number of clock ticks (tick_s = " + show(clock.tick_s) + " s)", show(p.period_s) + " s");
+  const double deg = units::kRadPerDeg;
+  if (p.filter == ss::AhrsFilter::complementary) {
+    if (m.has("kalman")) m.fail("kalman", "a kalman block only with filter: kalman", "filter: complementary");
+    // A time constant below one update would take out more than half the error per update.
+    p.tilt_tau_s = m.num("tilt_tau_s", p.tilt_tau_s, Bounds::positive());
+    p.heading_tau_s = m.num("heading_tau_s", p.heading_tau_s, Bounds::positive());
+    for (const auto& [k, tau] : {std::pair{"tilt_tau_s", p.tilt_tau_s}, std::pair{"heading_tau_s", p.heading_tau_s}})
+      if (tau < p.period_s)
+        m.fail(k, "a time constant of at least one update period (" + show(p.period_s) + " s)", show(tau) + " s");
+    return p;
+  }
+  for (const char* k : {"tilt_tau_s", "heading_tau_s"})
+    if (m.has(k)) m.fail(k, std::string(k) + " only with filter: complementary (the Kalman filter's gains follow from its noises)", "filter: kalman");
+  Map kf = m.map("kalman");
+  ss::AhrsKalmanParams& c = p.kalman;
+  c.gyro_noise_rad_s_rtHz = kf.num("gyro_noise_deg_s_per_rtHz", Bounds::positive()) * deg;
+  c.bias_walk_rad_s_rts = kf.num("bias_walk_deg_s_per_rts", Bounds::nonnegative()) * deg;
+  c.attitude_sigma0_rad = kf.num("attitude_sigma0_deg", Bounds::positive()) * deg;
+  c.bias_sigma0_rad_s = kf.num("bias_sigma0_deg_s", Bounds::nonnegative()) * deg;
+  c.gravity_sigma_rad = kf.num("gravity_sigma_deg", Bounds::positive()) * deg;
+  c.gravity_sigma_per_g = kf.num("gravity_sigma_deg_per_g", Bounds::nonnegative()) * deg;
+  c.heading_sigma_rad = kf.num("heading_sigma_deg", Bounds::positive()) * deg;
+  kf.done();
+  return p;
+}
+
 models::ChainParams load_chain(Map m, models::ChainQuantity q, const TickClock& clock,
                                const models::AirframeParams& af, const std::string& dir) {
   models::ChainParams c;
@@ -430,10 +466,18 @@ models::ChainParams load_chain(Map m, models::ChainQuantity q, const TickClock& 
   if (q == models::ChainQuantity::specific_force) c.location_B = af.from_cm(m.vec3("location_m", af.cm_datum_B));
   Flow f{u.channels};
   StageInput in{u, f, clock, dir};
-  if (m.has("type")) {  // shorthand: {type: ideal}
-    m.choice("type", {"ideal"});
+  if (m.has("type")) {  // shorthand: {type: ideal}, or the attitude chain's {type: ahrs, ...}
+    const std::string type = m.choice("type", {"ideal", "ahrs"});
+    if (type == "ahrs" && q != models::ChainQuantity::attitude)
+      m.fail("type", "ahrs only in the vertical_gyro (attitude) chain, which it replaces", "it in a " + u.suffix + " chain");
     for (const char* k : {"update_s", "bits"})
-      if (m.has(k)) m.fail(k, std::string("a chain of stages for ") + k + " to change", "a chain of type ideal");
+      if (m.has(k)) m.fail(k, std::string("a chain of stages for ") + k + " to change", "a chain of type " + type);
+    if (type == "ahrs") {
+      if (m.has("clock")) m.fail("clock", "no clock for an ahrs (it runs at phase 0 of the computer's clock)", "a clock");
+      c.ahrs = load_ahrs(m, clock);
+      m.done();
+      return c;
+    }
     if (m.has("clock")) load_chain_clock(m.map("clock"), c, clock);
     m.done();
     return c;

@@ -23,7 +23,8 @@ void add_options(CLI::App& cmd, Options& o) {
       "figs. 18-19 (true and measured rate, surface and its command) and control OFF->ON transients like\n"
       "fig. 16, each as the memo's pair (FOG-IMU against conventional) and the other variants apart,\n"
       "alpha against wind over the quasi-static trim, a metrics table, and the memo's findings\n"
-      "as verdicts computed by stated rules from the directory (tools/plots/findings.py). Uses\n"
+      "as verdicts computed by stated rules from the directory (tools/plots/findings.py), an AHRS section\n"
+      "(the on-board AHRS variants against the vertical gyro, paired over the cases; tools/plots/ahrs.py). Uses\n"
       "python3-matplotlib (tools/setup installs it). DIR must be finished (its manifest.json) and unchanged\n"
       "since (every file's SHA-256 as the manifest says, no run file it does not list), else exit 2.");
   add_run_dir_option(cmd, o.dir);

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The comparison report of a `wtsim run` output directory (issue 4): figures like the memo's
 figs. 16, 18 and 19, the α-sweep against the quasi-static trim, a metrics table, and the memo's
-findings as verdicts computed by stated rules (findings.py). Usage: report.py DIR WTSIM CONFIG"""
+findings as verdicts computed by stated rules (findings.py), the on-board AHRS against the vertical
+gyro (ahrs.py). Usage: report.py DIR WTSIM CONFIG"""
 import csv
 import os
 import subprocess
@@ -267,7 +268,7 @@ def metrics_table(summ):
             ("vs ideal", "diff_vs_ideal_deg_s"), ("meas step", "meas_step_deg_s"), ("q settled", "q_settled_rms_deg_s"),
             ("θ settled deg", "theta_settled_rms_deg"), ("r settled", "r_settled_rms_deg_s"),
             ("rudder rate settled", "dr_rate_settled_rms_deg_s"), ("rudder levels", "dr_cmd_levels_settled"),
-            ("limit cycle q", "limit_cycle_q_deg_s")]
+            ("limit cycle q", "limit_cycle_q_deg_s"), ("attitude err deg", "attitude_error_rms_deg")]
     md.append("| case | IMU | status | " + " | ".join(k for k, _ in keys) + " |")
     md.append("|---|---|---|" + "---|" * len(keys))
     for r in summ:
@@ -338,6 +339,8 @@ def main():
     sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
     import findings  # tools/plots/findings.py
     md += findings.section(d)
+    import ahrs  # tools/plots/ahrs.py: the on-board AHRS against the vertical gyro (issue 21)
+    md += ahrs.section(d)
     progress.advance()
 
     md += identification_section(d, figdir, figs)
