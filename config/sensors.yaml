@@ -3,7 +3,8 @@
 # ground 3-D position measurement and the heading computed from VG attitude and ground data
 # (memo fig. 3, sec. 4). A chain is a list of stages applied in order (models/sensors/stages.hpp);
 # keys carry the chain's unit: gyro *_deg_s, accel *_g, VG and heading *_deg, position *_m,
-# volts *_V after a D/A.
+# volts *_V after a D/A. The vertical_gyro chain may instead be {type: ahrs, ...}, an on-board AHRS
+# fed by the variant's gyro, accel and heading chains (see ahrs_5ms below).
 #
 # Noise densities (noise_density_*_per_rtHz, noise_V_rtHz, detector_noise_W_rtHz) are IEEE Std 952's
 # angle-random-walk reading: a density N [unit/sqrt(Hz)] is drawn as white noise of sigma = N/sqrt(T)

@@ -44,6 +44,18 @@ Unit unit_of(models::ChainQuantity q) {
   return {"?", 1, 0};
 }
 
+/// The chain's key in a variant (config/sensors.yaml).
+const char* chain_name(models::ChainQuantity q) {
+  switch (q) {
+    case models::ChainQuantity::rate: return "gyro";
+    case models::ChainQuantity::specific_force: return "accel";
+    case models::ChainQuantity::attitude: return "vertical_gyro";
+    case models::ChainQuantity::position: return "position";
+    case models::ChainQuantity::heading: return "heading";
+  }
+  return "?";
+}
+
 ss::Vec vec_of(Map& m, const std::string& key, long n, double scale, Bounds b = Bounds::any()) {
   const std::vector<double> v = m.num_list(key, static_cast<std::size_t>(n), static_cast<std::size_t>(n), b);
   ss::Vec out(n);
@@ -469,7 +481,8 @@ models::ChainParams load_chain(Map m, models::ChainQuantity q, const TickClock& 
   if (m.has("type")) {  // shorthand: {type: ideal}, or the attitude chain's {type: ahrs, ...}
     const std::string type = m.choice("type", {"ideal", "ahrs"});
     if (type == "ahrs" && q != models::ChainQuantity::attitude)
-      m.fail("type", "ahrs only in the vertical_gyro (attitude) chain, which it replaces", "it in a " + u.suffix + " chain");
+      m.fail("type", "ahrs only in the vertical_gyro (attitude) chain, which it replaces",
+             std::string("it in the ") + chain_name(q) + " chain");
     for (const char* k : {"update_s", "bits"})
       if (m.has(k)) m.fail(k, std::string("a chain of stages for ") + k + " to change", "a chain of type " + type);
     if (type == "ahrs") {

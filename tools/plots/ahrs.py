@@ -124,7 +124,7 @@ def section(d):
     shares = []
     if e_id is not None:
         shares.append(("the model's own accelerations (cable modes, lever arm) through the levelling", e_id,
-                       f"`{IDEAL_AHRS}`: ideal gyros and accelerometers, so all of its error is the levelling's"))
+                       f"`{IDEAL_AHRS}`: ideal gyros and accelerometers, so its error is the levelling's (and the tracker's)"))
     if e_rem is not None:
         rest = math.sqrt(max(e_rem ** 2 - (e_id or 0) ** 2, 0))
         shares.append(("the remedy's gyro (drift, 14-bit steps, 1 ms)" + ("" if e_id is not None else " with the accelerations"),

@@ -660,3 +660,44 @@ TEST(ModeName, ASlowModeMostlyInTheSurfacesIsNamedByTheMotionItMoves) {
 
 }  // namespace
 }  // namespace wtsim::sim
+
+namespace wtsim::sim {
+namespace {
+
+// The AHRS's Kalman filter on one axis without a bias state (K = 0, no initial bias uncertainty):
+// a random walk of variance q = N² T per update measured with variance r. The steady prediction
+// variance P solves P = P r/(P + r) + q, P² − q P − q r = 0, P = (q + √(q² + 4 q r))/2, and the
+// gain is P/(P + r).
+TEST(AhrsLoop, KalmanGainOfARandomWalkIsTheClosedForm) {
+  const double T = 0.005, N = 0.016 * kDeg, sigma = 0.5 * kDeg;
+  const double q = N * N * T, r = sigma * sigma;
+  const double P = 0.5 * (q + std::sqrt(q * q + 4 * q * r));
+  const auto [kx, kb] = ahrs_kalman_gains(T, N, 0.0, sigma, std::pow(1 * kDeg, 2), 0.0);
+  EXPECT_NEAR(kx, P / (P + r), 1e-9 * P / (P + r)) << "attitude gain";
+  EXPECT_EQ(kb, 0.0) << "no bias gain without bias uncertainty";
+}
+
+// fog_ahrs's attitude channels are the complementary filter's, κ = T/(τ + T) (config: 5 ms, 5 s);
+// in the sampled loop the blend alone would have its pole at z = 1 − κ, s = ln(1 − κ)/T =
+// −0.19990 1/s. The loop around it moves it little: a stable `AHRS filter` mode within 1 % of it,
+// and every sampled mode stable.
+TEST(AhrsLoop, TheComplementaryFilterIsAFirstOrderBlendInTheSampledLoop) {
+  const auto ch = channel_dynamics(config().imus.at("fog_ahrs"));
+  const double T = 0.005, tau = 5.0, kappa = T / (tau + T);
+  for (int i : {3, 4, 5}) {
+    ASSERT_TRUE(ch[static_cast<std::size_t>(i)].ahrs) << "channel " << i;
+    EXPECT_NEAR(ch[static_cast<std::size_t>(i)].ahrs->k_x, kappa, 1e-15) << "channel " << i;
+    EXPECT_EQ(ch[static_cast<std::size_t>(i)].hold_s, T) << "channel " << i;
+  }
+  const double s0 = std::log(1 - kappa) / T;
+  const std::vector<ModeRow> rows = sampled_modes(config(), point(35).lm, "fog_ahrs");
+  int blend = 0;
+  for (const ModeRow& m : rows) {
+    EXPECT_LT(m.s.real(), 0) << m.mode << " " << m.clock;
+    if (m.mode == "AHRS filter" && std::fabs(m.s.real() / s0 - 1) < 0.01 && std::fabs(m.s.imag()) < 1e-9) ++blend;
+  }
+  EXPECT_GE(blend, 1) << "an AHRS filter mode at " << s0 << " 1/s";
+}
+
+}  // namespace
+}  // namespace wtsim::sim
