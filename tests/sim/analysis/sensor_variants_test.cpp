@@ -95,8 +95,8 @@ TEST(SensorVariants, NoComputerAdcIsCoarserThanItsSensorsOutputStep) {
   // The exception, intended: the memo's remedy names "A/D and D/A of about 14 bits" (sec. 3.3
   // (2)), and a 14-bit A/D over ±10 V reads the FOG's ±5 V output at 10/2^13 V = 1.22 mV, twice
   // the D/A's 5.04·2/2^14 = 0.62 mV (x); these variants keep the memo's word length, with the
-  // step stated by spec's rate_resolution_read.
-  const std::set<std::string> intended = {"fog_14bit_1ms", "fog_14bit_5ms"};
+  // step stated by spec's rate_resolution_read. fog_ahrs_14bit_1ms flies fog_14bit_1ms's gyros.
+  const std::set<std::string> intended = {"fog_14bit_1ms", "fog_14bit_5ms", "fog_ahrs_14bit_1ms"};
   int checked = 0;
   for (const auto& [name, v] : config().imus)
     for (const models::ChainParams* c : {&v.gyro, &v.accel, &v.vertical_gyro, &v.position, &v.heading}) {
