@@ -23,6 +23,7 @@
 #include "sim/io/sha256.hpp"
 #include "sim/merge.hpp"
 #include "sim/run_dir.hpp"
+#include "tests/csv_rows.hpp"
 
 namespace wtsim::sim {
 namespace {
@@ -175,6 +176,41 @@ TEST(Batch, SameBytesForAnyJobCountCaseOrderAndCompany) {
   const std::string row_alone = slurp(s.sub("alone") + "/summary.csv");
   const std::string row = row_alone.substr(row_alone.find('\n') + 1);
   EXPECT_NE(t1.at("summary.csv").find(row), std::string::npos) << row;
+}
+
+// summary.csv's attitude error (issue 21) recomputed from the run file's columns: at each row the
+// largest of |φ, θ, ψ measured − true| (ψ's difference wrapped into ±180°), its RMS and its peak
+// over the record. The file holds 9 significant digits, so the two agree to 1e-6 relative. And an
+// AHRS variant's bytes do not depend on the thread count.
+TEST(Batch, AttitudeErrorIsTheLargestMeasuredMinusTrueOfTheRecord) {
+  Scratch s;
+  BatchOptions o = opts(s.sub("j1"), 1);
+  o.case_patterns = {"19-03", "21-4"};
+  o.imus = {"fog_ahrs", "fog_analog"};
+  run_batch(base(), o);
+  o.out_dir = s.sub("j2");
+  o.jobs = 2;
+  run_batch(base(), o);
+  EXPECT_EQ(tree(s.sub("j1")), tree(s.sub("j2")));
+  const auto summary = test::csv_rows(slurp(s.sub("j1") + "/summary.csv"));
+  ASSERT_EQ(summary.size(), 4u);
+  for (const auto& row : summary) {
+    const auto rows = test::csv_rows(slurp(s.sub("j1") + "/runs/" + row.at("case") + "__" + row.at("imu") + ".csv"));
+    ASSERT_GT(rows.size(), 100u);
+    double sum = 0, peak = 0;
+    for (const auto& r : rows) {
+      auto d = [&](const char* a) { return std::stod(r.at(std::string(a) + "_meas_deg")) - std::stod(r.at(std::string(a) + "_deg")); };
+      const double dpsi = std::remainder(d("psi"), 360.0);
+      const double e = std::max({std::fabs(d("phi")), std::fabs(d("theta")), std::fabs(dpsi)});
+      sum += e * e;
+      peak = std::max(peak, e);
+    }
+    const double rms = std::sqrt(sum / static_cast<double>(rows.size()));
+    const std::string what = row.at("case") + " " + row.at("imu");
+    EXPECT_GT(rms, 0.01) << what << ": a real sensor's attitude is not exact";
+    EXPECT_NEAR(std::stod(row.at("attitude_error_rms_deg")), rms, 1e-6 * rms) << what;
+    EXPECT_NEAR(std::stod(row.at("attitude_error_peak_deg")), peak, 1e-6 * peak) << what;
+  }
 }
 
 TEST(Batch, ShardsPartitionTheBatchAndMergeBack) {

@@ -245,6 +245,33 @@ TEST(SettledMetrics, CommandStepWeighsTheStepsThatCarryTheMotionFromTheLastSwitc
   EXPECT_EQ(m.cmd_step_on[0], 0.0);
 }
 
+TEST(Metrics, AttitudeErrorOverTheRecordTheInputAndTheSettledWindow) {
+  // 20 s at 200 Hz. The SAS OFF from 1 s to 4 s with an input from 2 s; the attitude error 0.01 rad
+  // to 2 s, 0.04 rad from 2 s to 4 s, then 0.02 rad; one sample of 0.1 rad at 10 s. By hand:
+  // peak 0.1; during the input (2 s up to the last OFF sample before 4 s: 400 samples of 0.04)
+  // 0.04; the settled window from 4 + 3 = 7 s to 20 s (2601 samples, one of them 0.1) RMS
+  // √((2600·0.02² + 0.1²)/2601); the record's, 4001 samples: 400 of 0.01, 400 of 0.04, 3200 of
+  // 0.02 and the one of 0.1.
+  RunTrace t;
+  t.dt_s = 0.005;
+  t.input_start_s = 2.0;
+  double sum = 0;
+  for (int i = 0; i <= 4000; ++i) {
+    const double ti = i * t.dt_s;
+    TraceSample s{ti, 0, 0, 0};
+    s.sas_on = (i >= 200 && i < 800) ? 0 : 1;
+    s.att_err = i < 400 ? 0.01 : i < 800 ? 0.04 : i == 2000 ? 0.1 : 0.02;
+    sum += s.att_err * s.att_err;
+    t.push(s);
+  }
+  const RunMetrics m = compute_metrics(t, nullptr);
+  EXPECT_DOUBLE_EQ(m.att_err_peak, 0.1);
+  EXPECT_NEAR(m.att_err_input_rms, 0.04, 1e-15);
+  EXPECT_NEAR(m.att_err_settled_rms, std::sqrt((2600 * 0.02 * 0.02 + 0.01) / 2601), 1e-12);
+  EXPECT_NEAR(m.att_err_rms, std::sqrt((400 * 1e-4 + 400 * 16e-4 + 3200 * 4e-4 + 0.01) / 4001), 1e-12);
+  EXPECT_NEAR(m.att_err_rms, std::sqrt(sum / 4001), 1e-12) << "the same sum, accumulated here";
+}
+
 TEST(SettledMetrics, ASpilledWindowGivesWhatTheWholeWindowGives) {
   // 60 s (12,001 samples, past one spill block): the settled q RMS against bandpass() of the
   // window's samples in memory, 0.2-2 Hz.
