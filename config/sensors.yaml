@@ -274,6 +274,11 @@ imus:
     position: *rig_position
     heading: *rig_heading
 
+  ahrs_ideal_imu_at_cm:
+    description: "ahrs_ideal_imu with its accelerometers at the centre of mass: no lever arm, so what is left is the cable modes' acceleration of the CM"
+    extends: ahrs_ideal_imu
+    set: {accel.location_m: [-1.90, 0.0, 0.0]}
+
   fog_ahrs:
     description: "the memo's FOG-IMU (OFG-3 analog path, JA-5 accelerometers) feeding an on-board AHRS, no vertical gyro"
     extends: fog_analog

@@ -43,6 +43,10 @@ struct AhrsKalmanParams {
   double heading_sigma_rad = 0;      ///< [rad] the tracker heading's noise
 };
 
+/// Defaults, assumed (the memo gives no AHRS design): the control computer's 5 ms period
+/// (config/control.yaml) and round 10 s time constants, between the gyro's errors (which a longer
+/// τ lets stand) and the accelerations' (which a shorter one lets in); the shipped variants set
+/// their own (config/sensors.yaml, docs/physics.md "AHRS").
 struct AhrsParams {
   AhrsFilter filter = AhrsFilter::complementary;
   double period_s = 0.005;      ///< [s] update period

@@ -16,6 +16,7 @@ PAIRS = [("fog_ahrs", "fog_analog", "the OFG-3's 8-bit, 5 ms analog path; comple
          ("fog_ahrs_kalman", "fog_analog", "the same gyros; Kalman filter"),
          ("fog_ahrs_14bit_1ms", "fog_14bit_1ms", "the memo's remedy, 14 bit and 1 ms; complementary filter")]
 IDEAL_AHRS = "ahrs_ideal_imu"  # ideal gyros and accelerometers (at the JA-5's place) feeding the AHRS
+IDEAL_AHRS_CM = "ahrs_ideal_imu_at_cm"  # the same with the accelerometers at the centre of mass
 # "As well as the VG": the paired 95 % interval of the relative change of each loop metric lies
 # below this margin (the same ±15 % as finding 4's "equivalent"), and every run is ok.
 HOLD_MARGIN = 0.15
@@ -55,9 +56,34 @@ def _rms(rd, imu, metric):
     return math.sqrt(sum(x * x for x in v) / len(v)) if v else None
 
 
+def drift_share(d):
+    """fog_ahrs's gyro drift through its complementary filter, b τ (the filter's steady error for a
+    bias b, models/sensors/ahrs.hpp), b the Gauss-Markov σ of its gyro chain, from the run's own
+    configuration (config.resolved.yaml); None when that is not at hand."""
+    path = os.path.join(d, "config.resolved.yaml")
+    try:
+        import yaml
+        with open(path) as f:
+            cfg = yaml.safe_load(f)
+        v = cfg["imus"]["fog_ahrs"]
+        a = v["vertical_gyro"]
+        if a.get("type") != "ahrs" or a.get("filter", "complementary") != "complementary":
+            return None
+        tau = float(a.get("tilt_tau_s", 10.0))
+        sigmas = [max(st["gauss_markov"]["sigma_deg_s"]) for st in v["gyro"]["stages"]
+                  if st.get("type") == "error_model" and "gauss_markov" in st]
+        if not sigmas:
+            return None
+        b = max(sigmas)
+        return ("the OFG-3's drift (Table 2's ±10 deg/h)", b * tau,
+                f"analytic: its Gauss-Markov σ {b:.3g} deg/s times `fog_ahrs`'s τ = {tau:g} s, from config.resolved.yaml")
+    except (OSError, ImportError, KeyError, TypeError, ValueError):
+        return None
+
+
 def section(d):
     rd = RunDir(d)
-    ahrs = [a for a, _, _ in PAIRS if a in rd.imus] + ([IDEAL_AHRS] if IDEAL_AHRS in rd.imus else [])
+    ahrs = [a for a, _, _ in PAIRS if a in rd.imus] + [i for i in (IDEAL_AHRS, IDEAL_AHRS_CM) if i in rd.imus]
     md = ["## AHRS: the on-board FOG-AHRS against the vertical gyro", "",
           "The memo's future work (sec. 4): attitude and heading from the IMU's own gyros and accelerometers "
           "(strapdown, levelled by the measured specific force, heading aided by the ground tracker; "
@@ -120,9 +146,16 @@ def section(d):
     # independent sources add in quadrature.
     md += ["**Which error dominates.** The AHRS variants differ in one source each, and independent errors add in "
            "quadrature over the record (RMS over all runs of a variant):", ""]
-    e_fog, e_rem, e_id = (_rms(rd, i, "attitude_error_rms_deg") for i in ("fog_ahrs", "fog_ahrs_14bit_1ms", IDEAL_AHRS))
+    e_fog, e_rem, e_id, e_cm = (_rms(rd, i, "attitude_error_rms_deg")
+                                for i in ("fog_ahrs", "fog_ahrs_14bit_1ms", IDEAL_AHRS, IDEAL_AHRS_CM))
     shares = []
-    if e_id is not None:
+    if e_cm is not None:
+        shares.append(("the cable modes' acceleration of the centre of mass, through the levelling", e_cm,
+                       f"`{IDEAL_AHRS_CM}`: ideal gyros, ideal accelerometers at the CM (and the tracker's heading)"))
+    if e_id is not None and e_cm is not None:
+        shares.append(("the accelerometers' lever arm (ω̇ × r, ω × (ω × r) at the JA-5's place)",
+                       math.sqrt(max(e_id ** 2 - e_cm ** 2, 0)), f"`{IDEAL_AHRS}` less `{IDEAL_AHRS_CM}`"))
+    elif e_id is not None:
         shares.append(("the model's own accelerations (cable modes, lever arm) through the levelling", e_id,
                        f"`{IDEAL_AHRS}`: ideal gyros and accelerometers, so its error is the levelling's (and the tracker's)"))
     if e_rem is not None:
@@ -132,6 +165,9 @@ def section(d):
     if e_fog is not None and e_rem is not None:
         shares.append(("the OFG-3's 8-bit quantisation (0.78 deg/s) and 5 ms update", math.sqrt(max(e_fog ** 2 - e_rem ** 2, 0)),
                        "`fog_ahrs` less `fog_ahrs_14bit_1ms` (the same drift)"))
+    drift = drift_share(d)
+    if drift:
+        shares.append(drift)
     for what, v, how in shares:
         md.append(f"- {what}: {v:.3g} deg ({how})")
     if shares:
