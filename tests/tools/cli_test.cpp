@@ -163,6 +163,30 @@ TEST(Findings, VerdictsOnTheDefaultConfig) {
   for (int n : {1, 2, 3, 4, 5}) EXPECT_EQ(verdict_of(md, n), "reproduced") << "finding " << n;
 }
 
+TEST(Cli, ReportHasAnAhrsSectionFromTheDirectory) {
+  // The AHRS section (tools/plots/ahrs.py) on two cases and two seeds of the AHRS variants and
+  // their VG twin: a verdict per pair, the error split, and the drift's share b τ from the run's
+  // own configuration: fog_ahrs's Gauss-Markov σ 0.00278 deg/s (10 deg/h) times its τ of 5 s is
+  // 0.0139 deg (config/sensors.yaml).
+  const std::string dir = ::testing::TempDir() + "wtsim_report_ahrs_test";
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(run("run --cases 19-03,21-4 --imu fog_analog,fog_ahrs,fog_ahrs_14bit_1ms,ahrs_ideal_imu,ahrs_ideal_imu_at_cm "
+                "--seeds 2 --jobs 2 --no-history --out " + dir).rc, 0);
+  const Result r = run("report " + dir);
+  ASSERT_EQ(r.rc, 0) << r.out;
+  const std::string md = read_text(dir + "/report.md");
+  const std::size_t at = md.find("## AHRS");
+  ASSERT_NE(at, std::string::npos);
+  const std::string sec = md.substr(at, md.find("\n## ", at + 1) - at);
+  const std::size_t pair = sec.find("- `fog_ahrs` against `fog_analog`");
+  ASSERT_NE(pair, std::string::npos) << sec;
+  EXPECT_TRUE(sec.compare(sec.find("**", pair), 11, "**as well**") == 0 ||
+              sec.compare(sec.find("**", pair), 15, "**not as well**") == 0) << sec;
+  EXPECT_NE(sec.find("its VG twin `fog_14bit_1ms` was not flown here"), std::string::npos) << sec;
+  EXPECT_NE(sec.find("the OFG-3's drift (Table 2's ±10 deg/h): 0.0139 deg"), std::string::npos) << sec;
+  EXPECT_NE(sec.find("Dominant: "), std::string::npos) << sec;
+}
+
 TEST(Cli, SweepWritesCsvAndHeatMap) {
   const std::string dir = ::testing::TempDir() + "wtsim_sweep_test";
   const Result r = run("sweep --case 20-07 --base fog_analog --bits 8,14 --update-ms 5 --seeds 2 --out " + dir);

@@ -160,8 +160,10 @@ def section(d):
                        f"`{IDEAL_AHRS}`: ideal gyros and accelerometers, so its error is the levelling's (and the tracker's)"))
     if e_rem is not None:
         rest = math.sqrt(max(e_rem ** 2 - (e_id or 0) ** 2, 0))
+        below = e_id is not None and e_rem <= e_id
         shares.append(("the remedy's gyro (drift, 14-bit steps, 1 ms)" + ("" if e_id is not None else " with the accelerations"),
-                       rest, f"`fog_ahrs_14bit_1ms`{' less the accelerations' if e_id is not None else ''}"))
+                       rest, f"`fog_ahrs_14bit_1ms`{' less the accelerations' if e_id is not None else ''}"
+                       + ("; its total is no larger than theirs here, so this share is not resolved" if below else "")))
     if e_fog is not None and e_rem is not None:
         shares.append(("the OFG-3's 8-bit quantisation (0.78 deg/s) and 5 ms update", math.sqrt(max(e_fog ** 2 - e_rem ** 2, 0)),
                        "`fog_ahrs` less `fog_ahrs_14bit_1ms` (the same drift)"))
