@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <functional>
 #include <numeric>
 #include <stdexcept>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -53,7 +54,47 @@ std::vector<ChannelDynamics> channel_dynamics(const models::SuiteParams& s) {
     return d;
   };
   const ChannelDynamics g = of(s.gyro), vg = of(s.vertical_gyro), h = of(s.heading), p = of(s.position);
-  return {g, g, g, vg, vg, h, p, p, p};
+  std::vector<ChannelDynamics> out = {g, g, g, vg, vg, h, p, p, p};
+  if (const auto& a = s.vertical_gyro.ahrs) {
+    // φ, θ and ψ from the AHRS: updated at its period on the computer's clock (phase 0).
+    const double T = a->period_s;
+    for (int i : {3, 4, 5}) {
+      ChannelDynamics d;
+      d.hold_s = T;
+      d.phase_s = 0.0;
+      ChannelDynamics::Ahrs f;
+      if (a->filter == ss::AhrsFilter::complementary) {
+        f.k_x = T / ((i == 5 ? a->heading_tau_s : a->tilt_tau_s) + T);
+      } else {
+        const ss::AhrsKalmanParams& k = a->kalman;
+        std::tie(f.k_x, f.k_b) =
+            ahrs_kalman_gains(T, k.gyro_noise_rad_s_rtHz, k.bias_walk_rad_s_rts, i == 5 ? k.heading_sigma_rad : k.gravity_sigma_rad,
+                              k.attitude_sigma0_rad * k.attitude_sigma0_rad, k.bias_sigma0_rad_s * k.bias_sigma0_rad_s);
+      }
+      d.ahrs = f;
+      out[static_cast<std::size_t>(i)] = d;
+    }
+  }
+  return out;
+}
+
+std::pair<double, double> ahrs_kalman_gains(double T, double N, double K, double sigma, double p_x0, double p_b0) {
+  Eigen::Matrix2d P;
+  P << p_x0, 0, 0, p_b0;
+  Eigen::Matrix2d F;
+  F << 1, -T, 0, 1;
+  const Eigen::Matrix2d Q = Eigen::Vector2d(N * N * T, K * K * T).asDiagonal();
+  Eigen::Vector2d k(0, 0);
+  for (int it = 0; it < 1000000; ++it) {
+    P = F * P * F.transpose() + Q;
+    const Eigen::Vector2d kn = P.col(0) / (P(0, 0) + sigma * sigma);
+    P = P - kn * P.row(0);
+    P = 0.5 * (P + P.transpose()).eval();
+    const bool done = (kn - k).cwiseAbs().maxCoeff() <= 1e-13 * std::max(kn.cwiseAbs().maxCoeff(), 1e-300);
+    k = kn;
+    if (done && it > 10) break;
+  }
+  return {k(0), k(1)};
 }
 
 std::string mode_name(const Eigen::VectorXcd& v, const cd& s) {
@@ -156,13 +197,16 @@ std::vector<ModeRow> continuous_modes(const Scenario& sc, const LinearModel& lm,
 namespace {
 
 /// Where each part of the sampled loop's state sits, and the step counts on the base step:
-/// [plant 15 | filter states | holds (9) | delay registers | integrators (2) | u (3)].
+/// [plant 15 | filter states | holds (9) | delay registers | integrators (2) | AHRS: last gyro
+/// values (3), bias (3) | u (3)]. An AHRS channel's hold is the filter's attitude state.
 struct SampledLayout {
   double base = 0;                 ///< [s] base step
   long Nc = 0, Lp = 0;             ///< computer period and common period, in base steps
   std::vector<long> Nh, D, Ph;     ///< per channel: hold period (0: none), delay and clock phase, in base steps
   std::vector<int> f_off, r_off;   ///< per channel: first filter state (−1: none), first register
-  int nxa = 0, o_h = 0, o_i = 0, o_u = 0, N = 0;
+  int nxa = 0, o_h = 0, o_i = 0, o_w = 0, o_b = 0, o_u = 0, N = 0;
+  bool ahrs = false;               ///< some channel is the AHRS's
+  Eigen::Matrix3d E = Eigen::Matrix3d::Identity();  ///< Euler rates per body rate at trim
 };
 
 SampledLayout sampled_layout(const std::vector<ChannelDynamics>& ch, double tick, double Tc) {
@@ -203,9 +247,17 @@ SampledLayout sampled_layout(const std::vector<ChannelDynamics>& ch, double tick
   L.r_off.assign(kP, 0);
   for (int i = 0; i < kP; ++i) { L.r_off[i] = o_r + nr; nr += static_cast<int>(L.D[i]); }
   L.o_i = o_r + nr;
-  L.o_u = L.o_i + 2;
+  L.o_w = L.o_i + 2;
+  L.o_b = L.o_w + 3;
+  L.o_u = L.o_b + 3;
   L.N = L.o_u + kM;
+  L.ahrs = std::any_of(ch.begin(), ch.end(), [](const ChannelDynamics& c) { return c.ahrs.has_value(); });
   return L;
+}
+
+/// d(φ, θ, ψ)/d(p, q, r) at trim: the attitude outputs' rate through the plant's kinematics.
+Eigen::Matrix3d euler_rate_map(const LinearModel& lm) {
+  return (lm.C.middleRows(3, 3) * lm.A).middleCols(9, 3);
 }
 
 /// The continuous part (plant + filters), exact ZOH discretisation over the base step, and what
@@ -278,8 +330,9 @@ ContinuousPart continuous_part(const LinearModel& lm, const std::vector<ChannelD
 /// c) the delay lines' shift, d) the plant and filters over the base step.
 class SampledStep {
  public:
-  SampledStep(const Scenario& sc, const SampledLayout& L, const ContinuousPart& c, const controllers::LinearGains& g)
-      : Tc_(sc.computer.period_s), L_(L), c_(c), Ky_(g.Ky), Ki_(g.Ki) {}
+  SampledStep(const Scenario& sc, const SampledLayout& L, const ContinuousPart& c, const std::vector<ChannelDynamics>& ch,
+              const controllers::LinearGains& g)
+      : Tc_(sc.computer.period_s), L_(L), c_(c), ch_(ch), Ky_(g.Ky), Ki_(g.Ki) {}
 
   /// X ← step(n) · X, for X with the whole state's rows and any number of columns.
   void apply(long n, Eigen::MatrixXd& X) {
@@ -297,22 +350,20 @@ class SampledStep {
     X.topRows(nxa) = top_;
   }
 
-  /// Parts a) and b) of step n.
+  /// Parts a), a') and b) of step n.
   void sample(long n, Eigen::MatrixXd& X) {
     const int nxa = L_.nxa;
     const Eigen::Index cols = X.cols();
     // a) a chain with clock phase φ samples φ after the computer's instants of its period: its
-    //    hold takes the channel's current value.
+    //    hold takes the channel's current value (an AHRS channel's hold is its filter's state).
     for (int i = 0; i < kP; ++i)
-      if (L_.Nh[i] > 0 && ((n - L_.Ph[i]) % L_.Nh[i] + L_.Nh[i]) % L_.Nh[i] == 0)
+      if (!ch_[i].ahrs && L_.Nh[i] > 0 && ((n - L_.Ph[i]) % L_.Nh[i] + L_.Nh[i]) % L_.Nh[i] == 0)
         X.row(L_.o_h + i).noalias() = c_.Cy.row(i) * X.topRows(nxa);
+    if (L_.ahrs) ahrs(n, X);
     // b) the computer samples: u = Ky y + Ki (I + e Tc), I += e Tc (controllers/sas.cpp: ControlLaw::step)
     if (n % L_.Nc == 0) {
       Y_.resize(kP, cols);
-      for (int i = 0; i < kP; ++i) {
-        if (L_.D[i] > 0) Y_.row(i) = X.row(L_.r_off[i] + L_.D[i] - 1);
-        else pass(i, X, Y_.row(i));
-      }
+      for (int i = 0; i < kP; ++i) meas(i, X, Y_.row(i));
       auto I = X.middleRows(L_.o_i, 2);
       I.row(0) += Tc_ * Y_.row(8);
       I.row(1) += Tc_ * Y_.row(7);
@@ -367,12 +418,43 @@ class SampledStep {
     if (L_.Nh[i] > 0) out = X.row(L_.o_h + i);
     else out.noalias() = c_.Cy.row(i) * X.topRows(L_.nxa);
   }
+  /// what the computer reads of channel i: the passed value, or the end of its delay line
+  template <class Row>
+  void meas(int i, const Eigen::MatrixXd& X, Row&& out) const {
+    if (L_.D[i] > 0) out = X.row(L_.r_off[i] + L_.D[i] - 1);
+    else pass(i, X, out);
+  }
+  /// a') the AHRS channels due at this step (ChannelDynamics::Ahrs), reading the gyro channels
+  /// after a) as the computer does: x⁻ = x + T (E (ω + ω_last)/2 − b), x ← x⁻ + k_x (y − x⁻),
+  /// b ← b + k_b (y − x⁻); then the last gyro values take the current ones.
+  void ahrs(long n, Eigen::MatrixXd& X) {
+    const Eigen::Index cols = X.cols();
+    W_.resize(3, cols);
+    for (int j = 0; j < 3; ++j) meas(j, X, W_.row(j));
+    bool any = false;
+    for (int i = 3; i < 6; ++i) {
+      if (!ch_[i].ahrs || n % L_.Nh[i] != 0) continue;
+      any = true;
+      const ChannelDynamics::Ahrs& f = *ch_[i].ahrs;
+      const double T = static_cast<double>(L_.Nh[i]) * L_.base;
+      pred_ = X.row(L_.o_h + i);
+      for (int j = 0; j < 3; ++j) pred_ += 0.5 * T * L_.E(i - 3, j) * (W_.row(j) + X.row(L_.o_w + j));
+      pred_ -= T * X.row(L_.o_b + i - 3);
+      innov_.noalias() = c_.Cy.row(i) * X.topRows(L_.nxa);
+      innov_ -= pred_;
+      X.row(L_.o_h + i) = pred_ + f.k_x * innov_;
+      X.row(L_.o_b + i - 3) += f.k_b * innov_;
+    }
+    if (any) X.middleRows(L_.o_w, 3) = W_;
+  }
 
   double Tc_;
   const SampledLayout& L_;
   const ContinuousPart& c_;
+  const std::vector<ChannelDynamics>& ch_;
   Eigen::MatrixXd Ky_, Ki_;
-  Eigen::MatrixXd Y_, top_;  // workspace
+  Eigen::MatrixXd Y_, top_, W_;     // workspace
+  Eigen::RowVectorXd pred_, innov_;
 };
 
 /// The states whose value at the start of the period can reach its end: the columns of the
@@ -383,11 +465,14 @@ class SampledStep {
 /// when it is still in the line at the end (d + Lp ≤ D − 1). Not the held command u: the computer
 /// writes it at step 0 before the plant reads it, nor the hold of a channel without one.
 /// (tests/sim/analysis/stability_test.cpp checks this against the whole matrix's zero columns.)
-std::vector<int> live_states(const SampledLayout& L) {
+std::vector<int> live_states(const SampledLayout& L, const std::vector<ChannelDynamics>& ch) {
+  std::vector<char> ahrs_channel(kP, 0);
+  for (int i = 0; i < kP; ++i) ahrs_channel[i] = ch[static_cast<std::size_t>(i)].ahrs.has_value();
   std::vector<int> live;
   for (int j = 0; j < L.nxa; ++j) live.push_back(j);
+  // (an AHRS channel's hold, its filter's state, is read by its own update: always)
   for (int i = 0; i < kP; ++i)
-    if (L.Nh[i] > 0 && L.Ph[i] != 0) live.push_back(L.o_h + i);
+    if (L.Nh[i] > 0 && (L.Ph[i] != 0 || ahrs_channel[i])) live.push_back(L.o_h + i);
   for (int i = 0; i < kP; ++i)
     for (long d = 0; d < L.D[i]; ++d) {
       const long k = L.D[i] - 1 - d;
@@ -395,8 +480,35 @@ std::vector<int> live_states(const SampledLayout& L) {
     }
   live.push_back(L.o_i);
   live.push_back(L.o_i + 1);
+  if (L.ahrs)  // the AHRS's first update (phase 0: step 0) reads its last gyro values and biases
+    for (int j = 0; j < 3; ++j) {
+      live.push_back(L.o_w + j);
+      live.push_back(L.o_b + j);
+    }
   std::sort(live.begin(), live.end());
   return live;
+}
+
+/// Whether a sampled-loop mode s with eigenvector v is the AHRS filter's own: within a decade of
+/// its gains' rates (k_x/T, the blend's 1/τ) and with its estimate's error (the AHRS channels'
+/// state against the plant attitude they estimate) or its bias state larger than the plant
+/// attitude's motion.
+bool ahrs_mode(const cd& s, const Eigen::VectorXcd& v, const SampledLayout& L, const ContinuousPart& c,
+               const std::vector<ChannelDynamics>& ch) {
+  if (!L.ahrs) return false;
+  double rate = 0;
+  for (int i = 3; i < 6; ++i)
+    if (const auto& a = ch[static_cast<std::size_t>(i)].ahrs)
+      rate = std::max(rate, a->k_x / (L.base * static_cast<double>(L.Nh[i])));
+  if (!(std::abs(s) < 10 * rate)) return false;
+  double err = 0, att = 0;
+  for (int i = 3; i < 6; ++i) {
+    if (!ch[static_cast<std::size_t>(i)].ahrs) continue;
+    const std::complex<double> y = (c.Cy.row(i).cast<cd>() * v.head(L.nxa))(0);
+    err = std::max({err, std::abs(v(L.o_h + i) - y), std::abs(v(L.o_b + i - 3)) * L.base * static_cast<double>(L.Nh[i])});
+    att = std::max(att, std::abs(y));
+  }
+  return err > att;
 }
 
 /// The eigenvalue problem of the monodromy matrix M over the common period P, as mode rows, from
@@ -411,7 +523,10 @@ std::vector<int> live_states(const SampledLayout& L) {
 /// kept part of one of M (A v = λ v); the rest follows by applying M/λ once per round.
 class Deflated {
  public:
-  Deflated(Eigen::MatrixXd X, std::vector<int> live, double P) : X_(std::move(X)), live_(std::move(live)), P_(P) {
+  /// `is_ahrs` (may be empty) names the AHRS filter's own modes, from s and the whole eigenvector.
+  using AhrsTest = std::function<bool(const cd& s, const Eigen::VectorXcd& v)>;
+  Deflated(Eigen::MatrixXd X, std::vector<int> live, double P, AhrsTest is_ahrs)
+      : X_(std::move(X)), live_(std::move(live)), P_(P), is_ahrs_(std::move(is_ahrs)) {
     const int n1 = static_cast<int>(live_.size());
     std::vector<char> kept(n1, 1);  // over the live columns
     for (bool removed = true; removed;) {
@@ -502,6 +617,7 @@ class Deflated {
     const cd s = std::log(z) / P_;
     ModeRow r = make_row("on", "sampled", imu, s, v.head(kN));
     if (v.head(kN).norm() < 1e-6 * v.norm()) r.mode = "controller/sensor state";
+    else if (is_ahrs_ && is_ahrs_(s, v)) r.mode = "AHRS filter";
     r.z = z;
     r.period_s = P_;
     return r;
@@ -510,6 +626,7 @@ class Deflated {
   Eigen::MatrixXd X_;
   std::vector<int> live_;
   double P_;
+  AhrsTest is_ahrs_;
   int rounds_ = 1;              // the columns outside `live`
   std::vector<int> idx_;        // positions in `live` kept
   Eigen::MatrixXd R_;           // the matrix over the kept states
@@ -545,13 +662,21 @@ double least_damping(const std::vector<ModeRow>& rows) {
   return z;
 }
 
-/// States that feed nothing back would be neutral modes: the holds of channels without a hold
-/// and zero-gain integrators. Pinned: their rows of the monodromy matrix set to zero.
-void pin_neutral_states(Eigen::MatrixXd& X, const SampledLayout& L, const controllers::LinearGains& g) {
+/// States that feed nothing back would be neutral modes: the holds of channels without a hold,
+/// zero-gain integrators, the AHRS states without an AHRS (or its bias without a bias gain).
+/// Pinned: their rows of the monodromy matrix set to zero.
+void pin_neutral_states(Eigen::MatrixXd& X, const SampledLayout& L, const controllers::LinearGains& g,
+                        const std::vector<ChannelDynamics>& ch) {
   for (int i = 0; i < kP; ++i)
     if (L.Nh[i] == 0) X.row(L.o_h + i).setZero();
   if (!g.integrates[0]) X.row(L.o_i).setZero();
   if (!g.integrates[1]) X.row(L.o_i + 1).setZero();
+  // The AHRS's last gyro values without an AHRS, and its bias states without a bias gain.
+  for (int j = 0; j < 3; ++j) {
+    const auto& a = ch[static_cast<std::size_t>(3 + j)].ahrs;
+    if (!L.ahrs) X.row(L.o_w + j).setZero();
+    if (!a || a->k_b == 0) X.row(L.o_b + j).setZero();
+  }
 }
 
 /// The continuous part over each base step a study's clock phases take (sampled_modes: the ten
@@ -572,9 +697,11 @@ class ContinuousParts {
 /// The sampled loop of these channel dynamics over its common period.
 Deflated sampled_loop(const Scenario& sc, const LinearModel& lm, const std::vector<ChannelDynamics>& ch,
                       const controllers::LinearGains& g, ContinuousParts& parts) {
-  const SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
-  SampledStep step(sc, L, parts.at(lm, ch, L), g);
-  std::vector<int> live = live_states(L);
+  SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
+  L.E = euler_rate_map(lm);
+  const ContinuousPart& c = parts.at(lm, ch, L);
+  SampledStep step(sc, L, c, ch, g);
+  std::vector<int> live = live_states(L, ch);
   Eigen::MatrixXd X = Eigen::MatrixXd::Zero(L.N, static_cast<Eigen::Index>(live.size()));
   for (std::size_t c = 0; c < live.size(); ++c) X(live[c], static_cast<Eigen::Index>(c)) = 1;
   for (long n = 0; n < L.Lp;) {
@@ -583,8 +710,15 @@ Deflated sampled_loop(const Scenario& sc, const LinearModel& lm, const std::vect
     step.advance(n, k, X);
     n += k;
   }
-  pin_neutral_states(X, L, g);
-  return Deflated(std::move(X), std::move(live), static_cast<double>(L.Lp) * L.base);
+  pin_neutral_states(X, L, g, ch);
+  Deflated::AhrsTest is_ahrs;
+  if (L.ahrs)  // copies: the loop outlives this call's layout and channels
+    is_ahrs = [L, Cy = c.Cy, ch](const cd& s, const Eigen::VectorXcd& v) {
+      ContinuousPart cp;
+      cp.Cy = Cy;
+      return ahrs_mode(s, v, L, cp, ch);
+    };
+  return Deflated(std::move(X), std::move(live), static_cast<double>(L.Lp) * L.base, std::move(is_ahrs));
 }
 
 std::vector<ModeRow> sampled_rows(const Scenario& sc, const LinearModel& lm, const std::string& imu,
@@ -606,15 +740,16 @@ std::vector<ModeRow> sampled_modes_of(const Scenario& sc, const LinearModel& lm,
 }
 
 Monodromy sampled_monodromy(const Scenario& sc, const LinearModel& lm, const std::vector<ChannelDynamics>& ch) {
-  const SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
+  SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
+  L.E = euler_rate_map(lm);
   const ContinuousPart c = continuous_part(lm, ch, L);
   const controllers::LinearGains g = sc.law->linear_gains();
-  SampledStep step(sc, L, c, g);
+  SampledStep step(sc, L, c, ch, g);
   Monodromy m;
   m.M = Eigen::MatrixXd::Identity(L.N, L.N);
   for (long n = 0; n < L.Lp; ++n) step.apply(n, m.M);
-  pin_neutral_states(m.M, L, g);
-  m.live = live_states(L);
+  pin_neutral_states(m.M, L, g, ch);
+  m.live = live_states(L, ch);
   m.period_s = static_cast<double>(L.Lp) * L.base;
   return m;
 }
@@ -698,6 +833,7 @@ std::vector<MarginRow> margins_with(const Scenario& sc, const LinearModel& lm, c
   const controllers::LinearGains g = sc.law->linear_gains();
   const Eigen::MatrixXd &Ky = g.Ky, &Ki = g.Ki;
   const auto ch = channel_dynamics(sc.imus.at(imu));
+  const Eigen::Matrix3d E = euler_rate_map(lm);
   const double Tc = sc.computer.period_s;
   const char* names[kM] = {"pitch", "roll", "yaw"};
   struct Track {  // one loop's sweep
@@ -719,14 +855,31 @@ std::vector<MarginRow> margins_with(const Scenario& sc, const LinearModel& lm, c
     const cd s(0, w);
     const Eigen::MatrixXcd G = Cc * (s * Eigen::MatrixXcd::Identity(kN, kN) - Ac).partialPivLu().solve(Bc);
     Eigen::MatrixXcd Dm = Eigen::MatrixXcd::Identity(kP, kP);
-    if (sampled)
+    if (sampled) {
+      const cd zoh = (1.0 - std::exp(-s * Tc)) / (s * Tc);
       for (int i = 0; i < kP; ++i) {
         cd d = std::exp(-s * (ch[i].latency_s + hold_age(ch[i], Tc, worst)));
         for (const auto& f : ch[i].filters)
           d *= (f.C.cast<cd>() * (s * Eigen::MatrixXcd::Identity(f.A.rows(), f.A.rows()) - f.A.cast<cd>()).inverse() * f.B.cast<cd>())(0, 0);
-        d *= (1.0 - std::exp(-s * Tc)) / (s * Tc);
         Dm(i, i) = d;
       }
+      for (int i = 3; i < 6; ++i) {
+        if (!ch[i].ahrs) continue;
+        // The AHRS recurrence (ChannelDynamics::Ahrs) in z = e^(sT), with c = T z⁻¹ k_b/(1 − z⁻¹):
+        //   X = [(1 − k_x) T E (1 + z⁻¹)/2 W + (k_x − c) Y] / [(1 − c) − (1 − k_x) z⁻¹],
+        // W the gyro channels as read (their own dynamics), Y the plant's attitude.
+        const ChannelDynamics::Ahrs& f = *ch[i].ahrs;
+        const double T = ch[i].hold_s;
+        const cd zi = std::exp(-s * T);
+        const cd c = T * zi * f.k_b / (1.0 - zi);
+        const cd den = (1.0 - c) - (1.0 - f.k_x) * zi;
+        const cd aw = (1.0 - f.k_x) * T * (1.0 + zi) / 2.0 / den, ay = (f.k_x - c) / den;
+        const cd age = Dm(i, i);
+        for (int j = 0; j < 3; ++j) Dm(i, j) = age * aw * E(i - 3, j) * Dm(j, j);
+        Dm(i, i) = age * ay;
+      }
+      Dm *= zoh;
+    }
     Eigen::MatrixXcd K = Ky.cast<cd>();
     K.col(8) += Ki.col(0).cast<cd>() / s;
     K.col(7) += Ki.col(1).cast<cd>() / s;
