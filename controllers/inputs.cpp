@@ -16,6 +16,7 @@ std::shared_ptr<const InputSignal> read_doublet(ParamReader&);
 std::shared_ptr<const InputSignal> read_s3211(ParamReader&);
 std::shared_ptr<const InputSignal> read_mseq(ParamReader&);
 std::shared_ptr<const InputSignal> read_recorded(ParamReader&);
+std::shared_ptr<const InputSignal> read_multisine(ParamReader&);
 
 const std::vector<InputType>& input_types() {
   // One line per signal.
@@ -23,7 +24,9 @@ const std::vector<InputType>& input_types() {
       {"doublet", read_doublet, nullptr},
       {"3211", read_s3211, nullptr},
       {"mseq", read_mseq, "mseq"},
-      {"file", read_recorded, nullptr, true},
+      {"file", read_recorded, nullptr, true, false,
+       "the file's columns de_deg, da_deg, dr_deg name the surfaces and their increments"},
+      {"multisine", read_multisine, nullptr, true, true, "surfaces: names them"},
   };
   return types;
 }

@@ -14,12 +14,15 @@
 //             ((2^n − 1) w in all)                                             inputs/mseq.cpp
 //   file    : a recorded command read from a CSV file (t_s on the run's clock, de/da/dr_deg
 //             increments), held or linearly interpolated between rows         inputs/recorded.cpp
+//   multisine: orthogonal phase-optimised sums of harmonics of 1/T on one or more surfaces
+//             (Morelli, AIAA 2003-5426), one period T = input_duration_s        inputs/multisine.cpp
 // A negative amplitude flips the whole signal (Table 4: "−4.0" starts with the negative pulse).
 // The register length n is not given by the seed (SEED-DIGEST sec. 6, *assumed*); the default of
 // 5 bits gives 31 bits per period.
 //
 // Config (a case's keys): amplitude_deg, pulse_width_s; mseq also mseq: {register_bits,
-// initial_state} (from the case or case_defaults).
+// initial_state} (from the case or case_defaults); multisine: surfaces, band_hz, harmonics,
+// amplitude_deg, input_duration_s (no surface, no pulse_width_s).
 #include <Eigen/Dense>
 #include <array>
 #include <cstdint>
@@ -66,9 +69,12 @@ struct InputType {
   const char* name;
   std::shared_ptr<const InputSignal> (*read)(ParamReader& case_keys);
   const char* section;
-  /// The signal names its surfaces itself (a recorded command): the case may not give `surface`,
-  /// `amplitude_deg` or `pulse_width_s`.
+  /// The signal names its surfaces itself (a recorded command, a multisine): the case may not
+  /// give `surface` or `pulse_width_s`, nor `amplitude_deg` unless takes_amplitude.
   bool own_surfaces = false;
+  bool takes_amplitude = false;
+  /// Where the surfaces come from instead, for the refusal's message.
+  const char* own_surfaces_note = "";
 };
 
 /// Every signal type, in the order the config's error messages list them.
@@ -199,6 +205,59 @@ class RecordedCommand final : public InputSignal {
   std::vector<Eigen::Vector3d> d_;
   int own_;  // the first surface the file drives, in δe, δa, δr order
   Interpolation how_;
+};
+
+// --- the orthogonal multisine (inputs/multisine.cpp) ------------------------------------------
+
+/// Morelli's orthogonal phase-optimised multisine (AIAA 2003-5426): on surface j,
+///   u_j(t) = a_j Σ_{k ∈ K_j} cos(2π k t / T + φ_k),   0 <= t < T,
+/// the K_j disjoint sets of harmonics of 1/T inside the band, interleaved across the surfaces (so
+/// that ∫_0^T u_i u_j dt = 0 for i ≠ j, and each covers the whole band), φ_k from Schroeder's
+/// formula refined by peak clipping and phase re-fit for a low peak factor, a_j such that
+/// max |u_j| = |A| (A < 0 flips the signals).
+struct MultisineDesign {
+  double period_s = 0;                       ///< [s] T
+  double amplitude_rad = 0;                  ///< [rad] A, each surface's peak (signed)
+  std::vector<int> surfaces;                 ///< 0 δe, 1 δa, 2 δr, in the config's order
+  std::vector<std::vector<int>> harmonics;   ///< per surface, the harmonic numbers k (f = k/T), ascending
+  std::vector<std::vector<double>> phases;   ///< [rad] per surface, one per harmonic
+  std::vector<double> harmonic_amplitude;    ///< [rad] a_j, per surface (signed as A)
+  std::vector<double> peak_factor;           ///< [-] max |u_j| / rms(u_j), per surface
+};
+
+/// Designs the signals. Throws std::invalid_argument naming the key: band_hz not 0 <= lo < hi,
+/// fewer than harmonics × surfaces harmonics of 1/T in [lo, hi] (k >= 1), harmonics < 1, T <= 0,
+/// A zero or not finite, no surface or a repeated one.
+MultisineDesign design_multisine(const std::vector<int>& surfaces, double band_lo_hz, double band_hi_hz,
+                                 int harmonics, double amplitude_rad, double period_s);
+
+/// How many harmonics k/T (k >= 1) lie in [lo, hi] Hz.
+long multisine_harmonics_in_band(double band_lo_hz, double band_hi_hz, double period_s);
+
+/// [rad] surface j's signal u_j(t) of the design at t [s].
+double multisine_value(const MultisineDesign& d, std::size_t j, double t_s);
+
+/// Relative peak factor (Morelli): (max u − min u) / (2 √2 rms u), 1 for a single sinusoid.
+double relative_peak_factor(const std::vector<double>& u);
+
+/// The design flown on the tick clock: from 0 to T (T a whole number of ticks), each surface's
+/// increment evaluated at the tick (between breakpoints the engine samples it at every event).
+class Multisine final : public InputSignal {
+ public:
+  Multisine(MultisineDesign d, const TickClock& clk);
+  double value(Tick t) const override { return increments(t, own_surface())(own_surface()); }
+  Eigen::Vector3d increments(Tick t, int surface) const override;
+  const std::vector<Tick>& breakpoints() const override { return edges_; }
+  double amplitude_rad() const override { return amplitude_; }
+  double pulse_width_s() const override { return 0.0; }
+  int own_surface() const override { return d_.surfaces.front(); }
+  const MultisineDesign& design() const { return d_; }
+
+ private:
+  MultisineDesign d_;
+  double tick_s_;
+  double amplitude_;
+  std::vector<Tick> edges_;  // {0, T}
 };
 
 }  // namespace wtsim::controllers

@@ -63,6 +63,12 @@ class ParamReader {
   virtual Duration duration(const std::string& key, Tick min_ticks) = 0;
   /// A string out of `allowed` (no default: the key must be there).
   virtual std::string choice(const std::string& key, const std::vector<std::string>& allowed) = 0;
+  /// A sequence of min_len..max_len numbers, each within `r`.
+  virtual std::vector<double> num_list(const std::string& key, std::size_t min_len, std::size_t max_len,
+                                       const Range& r) = 0;
+  /// A sequence of min_len..max_len distinct strings, each out of `allowed`.
+  virtual std::vector<std::string> choice_list(const std::string& key, const std::vector<std::string>& allowed,
+                                               std::size_t min_len, std::size_t max_len) = 0;
   /// The CSV file the string `key` names: a path relative to the directory of the config file that
   /// holds the key (of the working directory for a --set), or absolute. Refused with the loader's
   /// error: a missing or unreadable file, not a regular file, more than max_bytes, a control

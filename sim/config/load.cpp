@@ -189,6 +189,26 @@ class MapReader final : public controllers::ParamReader {
   std::string choice(const std::string& key, const std::vector<std::string>& allowed) override {
     return m_.choice(key, allowed);
   }
+  std::vector<double> num_list(const std::string& key, std::size_t min_len, std::size_t max_len,
+                               const controllers::Range& r) override {
+    return m_.num_list(key, min_len, max_len, bounds(r));
+  }
+  std::vector<std::string> choice_list(const std::string& key, const std::vector<std::string>& allowed,
+                                       std::size_t min_len, std::size_t max_len) override {
+    const std::vector<std::string> v = m_.str_list(key);
+    std::string names;
+    for (const auto& a : allowed) names += (names.empty() ? "" : ", ") + a;
+    const std::string count = min_len == max_len ? std::to_string(min_len) : std::to_string(min_len) + " to " + std::to_string(max_len);
+    if (v.size() < min_len || v.size() > max_len)
+      m_.fail(key, "a sequence of " + count + " of: " + names, std::to_string(v.size()) + " entries");
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (std::find(allowed.begin(), allowed.end(), v[i]) == allowed.end())
+        m_.fail(key, "entries out of: " + names, io::quote(v[i]) + " (entry " + std::to_string(i) + ")");
+      for (std::size_t j = 0; j < i; ++j)
+        if (v[j] == v[i]) m_.fail(key, "each entry once", io::quote(v[i]) + " twice");
+    }
+    return v;
+  }
   controllers::NumericTable csv_table(const std::string& key, std::size_t max_bytes) override;
   const TickClock& clock() const override { return clk_; }
   double surface_limit_rad(int surface) const override {
@@ -379,9 +399,7 @@ class KeyRecorder final : public controllers::ParamReader {
   explicit KeyRecorder(std::vector<std::string>& keys) : keys_(keys) {}
   double num(const std::string& key, const controllers::Range& r) override {
     note(key);
-    if (std::isfinite(r.hi) && !r.hi_open) return r.hi;
-    if (std::isfinite(r.lo)) return std::isfinite(r.hi) ? 0.5 * (r.lo + r.hi) : r.lo + 1;
-    return std::isfinite(r.hi) ? r.hi - 1 : 1;
+    return num_stand_in(r);
   }
   std::int64_t integer(const std::string& key, std::int64_t lo, std::int64_t) override {
     note(key);
@@ -394,6 +412,16 @@ class KeyRecorder final : public controllers::ParamReader {
   std::string choice(const std::string& key, const std::vector<std::string>& allowed) override {
     note(key);
     return allowed.empty() ? std::string() : allowed.front();
+  }
+  std::vector<double> num_list(const std::string& key, std::size_t min_len, std::size_t,
+                               const controllers::Range& r) override {
+    note(key);
+    return std::vector<double>(std::max<std::size_t>(min_len, 1), num_stand_in(r));
+  }
+  std::vector<std::string> choice_list(const std::string& key, const std::vector<std::string>& allowed,
+                                       std::size_t min_len, std::size_t) override {
+    note(key);
+    return std::vector<std::string>(std::max<std::size_t>(min_len, 1), allowed.empty() ? std::string() : allowed.front());
   }
   controllers::NumericTable csv_table(const std::string& key, std::size_t) override {
     note(key);
@@ -412,6 +440,11 @@ class KeyRecorder final : public controllers::ParamReader {
  private:
   void note(const std::string& key) {
     if (std::find(keys_.begin(), keys_.end(), key) == keys_.end()) keys_.push_back(key);
+  }
+  static double num_stand_in(const controllers::Range& r) {
+    if (std::isfinite(r.hi) && !r.hi_open) return r.hi;
+    if (std::isfinite(r.lo)) return std::isfinite(r.hi) ? 0.5 * (r.lo + r.hi) : r.lo + 1;
+    return std::isfinite(r.hi) ? r.hi - 1 : 1;
   }
   std::vector<std::string>& keys_;
   std::vector<std::string> nested_;
@@ -469,9 +502,8 @@ CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, const InitialStateP
   if (signal && signal->own_surfaces) {
     // A recorded command names its surfaces and gives its deflections in its file's columns.
     for (const char* k : {"surface", "amplitude_deg", "pulse_width_s"})
-      if (c.has(k))
-        c.fail_key(k, std::string("no ") + k + " with input: " + signal->name +
-                          " (the file's columns de_deg, da_deg, dr_deg name the surfaces and their increments)",
+      if (c.has(k) && !(signal->takes_amplitude && std::string(k) == "amplitude_deg"))
+        c.fail_key(k, std::string("no ") + k + " with input: " + signal->name + " (" + signal->own_surfaces_note + ")",
                    std::string(k) + " given");
   } else {
     const std::string surf = c.choice("surface", response ? "" : "none", {"elevator", "aileron", "rudder", "none"});
@@ -485,8 +517,8 @@ CaseSpec load_case(Map c, Map* defaults, const Scenario& sc, const InitialStateP
   s.duration_s = r.num("duration_s", Bounds::positive());
   whole_ticks(r.src("duration_s"), "duration_s", s.duration_s, clk);
   if (response) load_response(r, s, *signal, clk, ctx);
-  if (signal && signal->own_surfaces) {
-    s.surface = static_cast<models::Surface>(s.signal->own_surface());
+  if (signal && signal->own_surfaces) s.surface = static_cast<models::Surface>(s.signal->own_surface());
+  if (signal && s.signal->on_run_clock()) {
     // The command must reach past the input's start, or nothing of it is flown.
     if (s.signal->end() <= static_cast<Tick>(std::llround(s.input_start_s / clk.tick_s)))
       c.fail("file", "a command whose last row comes after input_start_s (" + show(s.input_start_s) +

@@ -449,9 +449,10 @@ TEST(InputSignal, RejectionMessageNamesTheField) {
 TEST(InputTypes, NamesInTheConfigOrder) {
   // The config's `input:` names, as the loader's error message lists them; only the m-sequence
   // has a section of its own (mseq:, which case_defaults may supply).
-  // The recorded command (file) names its own surfaces.
+  // The recorded command (file) and the multisine name their own surfaces; the multisine takes
+  // an amplitude (each surface's peak), the file does not.
   const auto& t = input_types();
-  ASSERT_EQ(t.size(), 4u);
+  ASSERT_EQ(t.size(), 5u);
   EXPECT_STREQ(t[0].name, "doublet");
   EXPECT_STREQ(t[1].name, "3211");
   EXPECT_STREQ(t[2].name, "mseq");
@@ -462,6 +463,11 @@ TEST(InputTypes, NamesInTheConfigOrder) {
   EXPECT_EQ(t[3].section, nullptr);
   EXPECT_FALSE(t[0].own_surfaces);
   EXPECT_TRUE(t[3].own_surfaces);
+  EXPECT_FALSE(t[3].takes_amplitude);
+  EXPECT_STREQ(t[4].name, "multisine");
+  EXPECT_EQ(t[4].section, nullptr);
+  EXPECT_TRUE(t[4].own_surfaces);
+  EXPECT_TRUE(t[4].takes_amplitude);
 }
 
 // The file  t_s,de_deg,dr_deg / 1.0,0,2 / 1.4,-1,0 / 2.0,0.5,-4  on 1 µs ticks.
