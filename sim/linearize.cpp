@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "models/sensors/suite.hpp"
+
 namespace wtsim::sim {
 
 namespace {
@@ -43,7 +45,58 @@ void eval(const Scenario& sc, const TrimResult& tr, const Eigen::VectorXd& dx, c
   h << x(sx::w), x(sx::w + 1), x(sx::w + 2), eu(0), eu(1), eu(2), x(0), x(1), x(2);
 }
 
+/// eval() with a gust input and the specific force at r_acc appended to the outputs.
+void eval_gust(const Scenario& sc, const TrimResult& tr, const Eigen::VectorXd& dx, const Eigen::Vector3d& du,
+               const Eigen::Vector3d& g, const Eigen::Vector3d& r_acc, Eigen::VectorXd& f, Eigen::VectorXd& h) {
+  const models::PlantState x = compose(tr.x, dx);
+  models::PlantInputs in;
+  in.wind_mps = tr.wind_mps;
+  in.surface_cmd = tr.surfaces + du;
+  in.gust_T = g;
+  double xd[sx::kSize];
+  models::PlantOutputs po;
+  models::plant_derivatives(sc.plant, 0.0, x.data(), in, xd, &po);
+  f.resize(kN);
+  for (int i = 0; i < 3; ++i) { f(i) = xd[sx::p + i]; f(3 + i) = xd[sx::v + i]; }
+  for (int i = 0; i < 3; ++i) f(6 + i) = x(sx::w + i);
+  for (int i = 0; i < 3; ++i) { f(9 + i) = xd[sx::w + i]; f(12 + i) = xd[sx::d + i]; }
+  const Eigen::Vector3d eu = models::euler_321(po.R_TB);
+  const Eigen::Vector3d w(x(sx::w), x(sx::w + 1), x(sx::w + 2));
+  const Eigen::Vector3d fa = models::specific_force_at(po.specific_force_B, w, po.w_dot_B, r_acc);
+  h.resize(kP + 3);
+  h << w, eu(0), eu(1), eu(2), x(0), x(1), x(2), fa;
+}
+
 }  // namespace
+
+GustLinearModel linearize_with_gusts(const Scenario& sc, const TrimResult& tr, const Eigen::Vector3d& r_acc) {
+  GustLinearModel m;
+  m.A.resize(kN, kN); m.B.resize(kN, kM); m.G.resize(kN, 3); m.C.resize(kP + 3, kN); m.Dg.resize(kP + 3, 3);
+  Eigen::VectorXd fp, fm, hp, hm;
+  const Eigen::Vector3d z3 = Eigen::Vector3d::Zero();
+  const double hs = 1e-3;  // as linearize(): small against the motion, large against rounding
+  for (int j = 0; j < kN; ++j) {
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(kN);
+    d(j) = hs;
+    eval_gust(sc, tr, d, z3, z3, r_acc, fp, hp);
+    d(j) = -hs;
+    eval_gust(sc, tr, d, z3, z3, r_acc, fm, hm);
+    m.A.col(j) = (fp - fm) / (2 * hs);
+    m.C.col(j) = (hp - hm) / (2 * hs);
+  }
+  for (int j = 0; j < 3; ++j) {
+    Eigen::Vector3d u = z3;
+    u(j) = hs;
+    eval_gust(sc, tr, Eigen::VectorXd::Zero(kN), u, z3, r_acc, fp, hp);
+    eval_gust(sc, tr, Eigen::VectorXd::Zero(kN), -u, z3, r_acc, fm, hm);
+    m.B.col(j) = (fp - fm) / (2 * hs);
+    eval_gust(sc, tr, Eigen::VectorXd::Zero(kN), z3, u, r_acc, fp, hp);
+    eval_gust(sc, tr, Eigen::VectorXd::Zero(kN), z3, -u, r_acc, fm, hm);
+    m.G.col(j) = (fp - fm) / (2 * hs);
+    m.Dg.col(j) = (hp - hm) / (2 * hs);
+  }
+  return m;
+}
 
 LinearModel linearize(const Scenario& sc, const TrimResult& tr) {
   LinearModel lm;

@@ -22,6 +22,15 @@ struct LinearModel {
 
 LinearModel linearize(const Scenario& sc, const TrimResult& tr);
 
+/// The same plant with the turbulence velocity gust_T as a second input, for identification
+/// planning: ẋ = A x + B u + G g, y = C x + Dg g, the outputs those of LinearModel followed by the
+/// specific force at r_acc_B from the CM (body axes), f = f_cm + ω̇ × r + ω × (ω × r). Central
+/// differences, one step size.
+struct GustLinearModel {
+  Eigen::MatrixXd A, B, G, C, Dg;
+};
+GustLinearModel linearize_with_gusts(const Scenario& sc, const TrimResult& tr, const Eigen::Vector3d& r_acc_B);
+
 /// The continuous control law (ControlLaw::linear_gains) closed around the linear model with an
 /// ideal sensor suite: states are the plant's 15 plus the law's position-loop integrators in use
 /// (∫z, ∫y).

@@ -1,4 +1,5 @@
 #include "sim/analysis/identify.hpp"
+#include "sim/analysis/identification_model.hpp"
 #include "models/common/units.hpp"
 #include "models/common/butterworth.hpp"
 
@@ -37,6 +38,8 @@ const char* to_string(IdentifyMethod m) {
     case IdentifyMethod::equation_error: return "equation_error";
     case IdentifyMethod::output_error: return "output_error";
     case IdentifyMethod::both: return "both";
+    case IdentifyMethod::filter_error: return "filter_error";
+    case IdentifyMethod::all: return "all";
   }
   return "?";
 }
@@ -199,6 +202,7 @@ struct Conditioned {
   std::vector<double> CL, CD, CY, Cl, Cm, Cn;
   std::vector<unsigned char> usable;  ///< not near a slack cable or a saturated sensor
   std::size_t ee0 = 0, ee1 = 0, oe0 = 0, oe1 = 0;  ///< windows [k0, k1)
+  std::size_t fe1 = 0;  ///< filter error's window [oe0, fe1): the filter keeps the model on the data for longer
 };
 
 }  // namespace
@@ -421,6 +425,7 @@ void set_windows(const Record& rec, const IdentifyOptions& o, Conditioned& c) {
   c.ee1 = clip(long(k_on) + std::lround(o.after_on_s / c.dt));
   c.oe0 = c.ee0;
   c.oe1 = clip(long(k_on) + std::lround(o.oe_after_on_s / c.dt));
+  c.fe1 = clip(long(k_on) + std::lround(o.fe_after_on_s / c.dt));
 }
 
 Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptions& o) {
@@ -447,28 +452,7 @@ Conditioned condition(const Scenario& sc, const Record& rec, const IdentifyOptio
 // ---------------------------------------------------------------------------------------------
 // Parameters by name.
 
-struct ParamRef { const char* name; double models::AeroDerivatives::*member; };
-const ParamRef kParams[] = {
-    {"CL0", &models::AeroDerivatives::CL0}, {"CL_alpha", &models::AeroDerivatives::CL_alpha},
-    {"CL_q", &models::AeroDerivatives::CL_q}, {"CL_alphadot", &models::AeroDerivatives::CL_alphadot},
-    {"CL_de", &models::AeroDerivatives::CL_de}, {"CD0", &models::AeroDerivatives::CD0},
-    {"CD_alpha", &models::AeroDerivatives::CD_alpha}, {"CD_alpha2", &models::AeroDerivatives::CD_alpha2},
-    {"Cm0", &models::AeroDerivatives::Cm0}, {"Cm_alpha", &models::AeroDerivatives::Cm_alpha},
-    {"Cm_q", &models::AeroDerivatives::Cm_q}, {"Cm_alphadot", &models::AeroDerivatives::Cm_alphadot},
-    {"Cm_de", &models::AeroDerivatives::Cm_de}, {"CY_beta", &models::AeroDerivatives::CY_beta},
-    {"CY_p", &models::AeroDerivatives::CY_p}, {"CY_r", &models::AeroDerivatives::CY_r},
-    {"CY_da", &models::AeroDerivatives::CY_da}, {"CY_dr", &models::AeroDerivatives::CY_dr},
-    {"Cl_beta", &models::AeroDerivatives::Cl_beta}, {"Cl_p", &models::AeroDerivatives::Cl_p},
-    {"Cl_r", &models::AeroDerivatives::Cl_r}, {"Cl_da", &models::AeroDerivatives::Cl_da},
-    {"Cl_dr", &models::AeroDerivatives::Cl_dr}, {"Cn_beta", &models::AeroDerivatives::Cn_beta},
-    {"Cn_p", &models::AeroDerivatives::Cn_p}, {"Cn_r", &models::AeroDerivatives::Cn_r},
-    {"Cn_da", &models::AeroDerivatives::Cn_da}, {"Cn_dr", &models::AeroDerivatives::Cn_dr},
-};
-double models::AeroDerivatives::*member_of(const std::string& name) {
-  for (const auto& p : kParams)
-    if (name == p.name) return p.member;
-  return nullptr;  // a bias the aerodynamic model does not have (Cl0, ...): true value 0
-}
+double models::AeroDerivatives::*member_of(const std::string& name) { return derivative_member(name); }
 double true_value(const Scenario& sc, const std::string& name) {
   const auto m = member_of(name);
   return m ? sc.plant.aero.d.*m : 0.0;
@@ -486,6 +470,7 @@ struct Fit {
   std::vector<bool> rank_ok;      ///< false: in the null space of the information matrix
   long n = 0;
   double record_s = 0, residual_rms = 0;
+  double noise_scale = 0;  ///< filter error: the estimated factor on the configured gust intensity
   std::set<std::string> cases;
 };
 
@@ -516,30 +501,7 @@ MatrixXd coloured_middle(const MatrixXd& A, const VectorXd& v, int ny, const std
   return mid;
 }
 
-/// Inverse of a symmetric positive semi-definite information matrix by eigen-decomposition after
-/// scaling to unit diagonal; directions with eigenvalues below 1e-10 of the largest are dropped
-/// (pseudo-inverse), and the parameters they involve are flagged.
-MatrixXd pinv_information(const MatrixXd& M, std::vector<bool>& rank_ok) {
-  const long p = M.rows();
-  VectorXd d(p);
-  for (long i = 0; i < p; ++i) d(i) = M(i, i) > 0 ? 1.0 / std::sqrt(M(i, i)) : 0.0;
-  const MatrixXd Ms = d.asDiagonal() * M * d.asDiagonal();
-  Eigen::SelfAdjointEigenSolver<MatrixXd> es(Ms);
-  const VectorXd ev = es.eigenvalues();
-  const double tol = 1e-10 * std::max(ev.maxCoeff(), 1e-300);
-  MatrixXd inv = MatrixXd::Zero(p, p);
-  rank_ok.assign(p, true);
-  for (long j = 0; j < p; ++j) {
-    const VectorXd u = es.eigenvectors().col(j);
-    if (ev(j) > tol) inv += u * u.transpose() / ev(j);
-    else
-      for (long i = 0; i < p; ++i)
-        if (std::fabs(u(i)) > 1e-3) rank_ok[i] = false;
-  }
-  for (long i = 0; i < p; ++i)
-    if (d(i) == 0) rank_ok[i] = false;
-  return d.asDiagonal() * inv * d.asDiagonal();
-}
+MatrixXd pinv_information(const MatrixXd& M, std::vector<bool>& rank_ok) { return information_inverse(M, rank_ok); }
 
 MatrixXd correlation(const MatrixXd& C) {
   const long p = C.rows();
@@ -728,9 +690,55 @@ class OeModel {
       y.insert(y.end(), out.begin(), out.end());
     }
   }
-  /// The measured outputs over the same window.
-  void measured(const Conditioned& c, std::vector<double>& y) const {
-    for (std::size_t k = c.oe0; k < c.oe1; ++k) {
+  /// Filter error (Maine & Iliff RP-1138 ch. 6): the state augmented by the axis's gust
+  /// components (the turbulence in T: u_g, w_g longitudinal, v_g lateral), each first-order
+  /// Gauss-Markov ġ = −g/τ between samples; at each sample the predicted outputs ŷ_k = h(x̂_k|k−1)
+  /// are appended to y, the state corrected by the steady-state gain, x̂_k|k = x̂_k|k−1 + K (z_k − ŷ_k),
+  /// and integrated by RK4 to the next sample. K = 0 is output error (simulate) with gust states at
+  /// rest.
+  int gust_states() const { return ax_.group == Group::longitudinal ? 2 : 1; }
+  int augmented_states() const { return ax_.ns + gust_states(); }
+  void filter(const Conditioned& c, const MatrixXd& K, double tau, const std::vector<double>& z, std::size_t z0,
+              std::vector<double>& y) const {
+    VectorXd s = VectorXd::Zero(augmented_states());
+    s.head(ax_.ns) = initial(c);
+    std::vector<double> out(ax_.ny);
+    VectorXd nu(ax_.ny);
+    for (std::size_t k = c.oe0; k < c.fe1; ++k) {
+      outputs(c, double(k), s, out.data());
+      y.insert(y.end(), out.begin(), out.end());
+      if (k + 1 == c.fe1) break;
+      for (int j = 0; j < ax_.ny; ++j) nu(j) = z[z0 + (k - c.oe0) * ax_.ny + j] - out[j];
+      s += K * nu;
+      step(c, double(k), tau, s);
+    }
+  }
+  /// The augmented transition over one sample from sample k and the output map, linearised at the
+  /// window's start by central differences (for the steady-state gain).
+  void linearised(const Conditioned& c, double tau, MatrixXd& Phi, MatrixXd& C) const {
+    const int n = augmented_states();
+    VectorXd s0 = VectorXd::Zero(n);
+    s0.head(ax_.ns) = initial(c);
+    Phi.resize(n, n);
+    C.resize(ax_.ny, n);
+    std::vector<double> op(ax_.ny), om(ax_.ny);
+    const double u = double(c.oe0);
+    for (int j = 0; j < n; ++j) {
+      const double h = 1e-5;
+      VectorXd sp = s0, sm = s0;
+      sp(j) += h;
+      sm(j) -= h;
+      outputs(c, u, sp, op.data());
+      outputs(c, u, sm, om.data());
+      for (int i = 0; i < ax_.ny; ++i) C(i, j) = (op[i] - om[i]) / (2 * h);
+      step(c, u, tau, sp);
+      step(c, u, tau, sm);
+      Phi.col(j) = (sp - sm) / (2 * h);
+    }
+  }
+  /// The measured outputs over the same window (filter error's: to fe1).
+  void measured(const Conditioned& c, std::vector<double>& y, bool filter_window = false) const {
+    for (std::size_t k = c.oe0; k < (filter_window ? c.fe1 : c.oe1); ++k) {
       if (ax_.group == Group::longitudinal) y.insert(y.end(), {c.q_m[k], c.theta_m[k], c.z_m[k], c.az_m[k]});
       else y.insert(y.end(), {c.p_m[k], c.r_m[k], c.phi_m[k], c.psi_m[k], c.y_m[k], c.ay_m[k]});
     }
@@ -744,7 +752,8 @@ class OeModel {
     else s << c.ys[k], c.vy[k], c.phis[k], c.psis[k], c.ps[k], c.rs[k];
     return s;
   }
-  VectorXd rhs(const Conditioned& c, double u, const VectorXd& s, double* out) const {
+  VectorXd rhs(const Conditioned& c, double u, const VectorXd& s, double* out,
+               const Vector3d& gust_T = Vector3d::Zero()) const {
     double x[models::sx::kSize], xd[models::sx::kSize];
     double pos[3] = {interp(c.xs, u), interp(c.ys, u), interp(c.zs, u)};
     double vel[3] = {interp(c.vx, u), interp(c.vy, u), interp(c.vz, u)};
@@ -767,6 +776,7 @@ class OeModel {
     x[models::sx::d + 2] = interp_lag(c.dr, u, lag_[2]);
     models::PlantInputs in;
     in.wind_mps = interp(c.wind, u);
+    in.gust_T = gust_T;
     in.surface_cmd = Vector3d(x[models::sx::d], x[models::sx::d + 1], x[models::sx::d + 2]);
     models::PlantOutputs po;
     models::plant_derivatives(P_, 0.0, x, in, xd, out ? &po : nullptr);
@@ -787,6 +797,26 @@ class OeModel {
     return ds;
   }
 
+  Vector3d gust_of(const VectorXd& s) const {
+    if (s.size() == ax_.ns) return Vector3d::Zero();
+    if (ax_.group == Group::longitudinal) return Vector3d(s(ax_.ns), 0, s(ax_.ns + 1));
+    return Vector3d(0, s(ax_.ns), 0);
+  }
+  void outputs(const Conditioned& c, double u, const VectorXd& s, double* out) const {
+    rhs(c, u, s.head(ax_.ns), out, gust_of(s));
+  }
+  /// One RK4 step of the augmented state over a sample interval from sample u.
+  void step(const Conditioned& c, double u, double tau, VectorXd& s) const {
+    const std::size_t n = static_cast<std::size_t>(s.size());
+    std::vector<double> work(5 * n);
+    const int ns = ax_.ns;
+    rk4_step(n, c.dt, s.data(), work.data(), [&](double f, const double* x, double* kx) {
+      const Eigen::Map<const VectorXd> xv(x, static_cast<long>(n));
+      Eigen::Map<VectorXd> kv(kx, static_cast<long>(n));
+      kv.head(ns) = rhs(c, u + f, xv.head(ns), nullptr, gust_of(xv));
+      kv.tail(static_cast<long>(n) - ns) = -xv.tail(static_cast<long>(n) - ns) / tau;
+    });
+  }
   /// Surface position between samples: the servo's first-order lag to a command held over the
   /// sample (the computer's commands change on the record's clock), δ(t_k + s) = δ_k +
   /// (δ_k+1 − δ_k)(1 − e^(−s/τ))/(1 − e^(−h/τ)); linear interpolation would miss the kink at each
@@ -921,6 +951,202 @@ Fit output_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
 }
 
 // ---------------------------------------------------------------------------------------------
+// Filter error.
+
+/// Steady-state Kalman filter of the linearised augmented model: P from the Riccati equation
+/// P ← Φ (P − P Cᵀ B⁻¹ C P) Φᵀ + Q iterated to convergence, B = C P Cᵀ + R, K = P Cᵀ B⁻¹
+/// (measurement update x⁺ = x⁻ + K ν). Returns C P Cᵀ in CPC.
+MatrixXd steady_state_gain(const MatrixXd& Phi, const MatrixXd& C, const MatrixXd& Q, const MatrixXd& R, MatrixXd& CPC) {
+  MatrixXd P = Q, K;
+  const long ny = C.rows();
+  for (int it = 0; it < 5000; ++it) {
+    const MatrixXd B = C * P * C.transpose() + R;
+    K = P * C.transpose() * B.ldlt().solve(MatrixXd::Identity(ny, ny));
+    MatrixXd Pn = Phi * (P - K * C * P) * Phi.transpose() + Q;
+    Pn = 0.5 * (Pn + Pn.transpose());
+    const double change = (Pn - P).cwiseAbs().maxCoeff();
+    P = Pn;
+    if (change <= 1e-12 * std::max(1e-300, P.cwiseAbs().maxCoeff())) break;
+  }
+  const MatrixXd B = C * P * C.transpose() + R;
+  K = P * C.transpose() * B.ldlt().solve(MatrixXd::Identity(ny, ny));
+  CPC = C * P * C.transpose();
+  return K;
+}
+
+/// Factors of the configured gust intensity the filter-error method tries (a grid of √10 steps).
+constexpr double kGustScales[] = {3.16, 1.0, 0.316, 0.1, 0.0316, 0.01};
+
+/// The filter-error method (Maine & Iliff, NASA RP-1138, 1985, ch. 6; Jategaonkar 2006, ch. 5):
+/// the output-error model of the axis with its gust components as states driven by process noise
+/// of the configured turbulence (σ = intensity V per component, τ = L/V: the discrete noise of
+/// each gust state σ²(1 − e^{−2h/τ})), the steady-state Kalman filter of its linearisation at the
+/// window's start, and Gauss-Newton with a Levenberg-Marquardt safeguard on the innovations'
+/// likelihood with their covariance concentrated out, J = (N/2) Σ_j ln b_j (b_j the mean squared
+/// innovation of output j). The measurement-noise covariance R is estimated alongside: after each
+/// accepted step R = diag(B̂ − C P Cᵀ) (floored at 1 % of B̂, RP-1138's relation B = C P Cᵀ + R
+/// solved for R) and the gain recomputed. Standard errors from the Fisher information of the
+/// innovations, M = Σ Sᵀ B̂⁻¹ S (S = ∂ŷ/∂θ, K held), with the coloured-residual correction.
+Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const Conditioned*>& data,
+                 const models::AeroDerivatives& start, const IdentifyOptions& o) {
+  Fit f;
+  f.axis = ax.group == Group::longitudinal ? "longitudinal" : "lateral";
+  f.names = ax.params;
+  f.reported.assign(ax.params.size(), true);
+  const long p = static_cast<long>(ax.params.size());
+  const int ny = ax.ny;
+  OeModel model(sc, ax, sc.imus.at(data.front()->rec->imu).accel.location_B, data.front()->dt);
+  model.params().aero.d = start;
+  std::vector<double> meas;
+  std::vector<std::pair<long, long>> segs;
+  std::vector<std::size_t> z0;
+  double V = 0;
+  for (const Conditioned* c : data) {
+    const long s0 = static_cast<long>(meas.size()) / ny;
+    z0.push_back(meas.size());
+    model.measured(*c, meas, true);
+    segs.emplace_back(s0, static_cast<long>(meas.size()) / ny);
+    f.cases.insert(c->rec->case_id);
+    V += c->wind[c->oe0];
+  }
+  V /= double(data.size());
+  const long N = static_cast<long>(meas.size()) / ny;
+  f.n = N;
+  const double h = data.front()->dt;
+  f.record_s = N * h;
+  const Eigen::Map<const VectorXd> z(meas.data(), N * ny);
+  const TurbulenceParams& turb = sc.tunnel.turbulence;
+  const double tau = turb.length_scale_m / std::max(V, 1e-3);
+  const int na = model.augmented_states(), ng = model.gust_states();
+  double scale = 1.0;  // of the configured gust intensity, estimated below
+  auto process_noise = [&]() {
+    const double sg = scale * turb.intensity * V;
+    MatrixXd Q = MatrixXd::Zero(na, na);
+    for (int i = 0; i < ng; ++i) Q(ax.ns + i, ax.ns + i) = sg * sg * (1 - std::exp(-2 * h / tau));
+    for (int i = 0; i < ax.ns; ++i) Q(i, i) = 1e-16;  // keeps the Riccati iteration well conditioned
+    return Q;
+  };
+
+  VectorXd theta(p);
+  for (long j = 0; j < p; ++j) theta(j) = start.*member_of(ax.params[j]);
+  MatrixXd K = MatrixXd::Zero(na, ny);
+  auto run = [&](const VectorXd& th) {
+    for (long j = 0; j < p; ++j) model.params().aero.d.*member_of(ax.params[j]) = th(j);
+    std::vector<double> y;
+    y.reserve(meas.size());
+    for (std::size_t i = 0; i < data.size(); ++i) model.filter(*data[i], K, tau, meas, z0[i], y);
+    VectorXd out = Eigen::Map<VectorXd>(y.data(), static_cast<long>(y.size()));
+    return out;
+  };
+  auto variances = [&](const VectorXd& v) {
+    VectorXd b(ny);
+    for (int j = 0; j < ny; ++j) {
+      double s = 0;
+      for (long i = 0; i < N; ++i) s += v(i * ny + j) * v(i * ny + j);
+      b(j) = std::max(s / double(N), 1e-30);
+    }
+    return b;
+  };
+  auto cost = [&](const VectorXd& v) {
+    const VectorXd b = variances(v);
+    double J = 0;
+    for (int j = 0; j < ny; ++j) J += 0.5 * double(N) * std::log(b(j));
+    return J;
+  };
+  // R and K from the innovations at θ: R = diag(B̂ − C P Cᵀ), a few fixed-point passes.
+  MatrixXd R = MatrixXd::Zero(ny, ny);
+  auto update_gain = [&](const VectorXd& th) {
+    for (long j = 0; j < p; ++j) model.params().aero.d.*member_of(ax.params[j]) = th(j);
+    MatrixXd Phi, C, CPC;
+    const MatrixXd Q = process_noise();
+    model.linearised(*data.front(), tau, Phi, C);
+    for (int pass = 0; pass < 4; ++pass) {
+      const VectorXd b = variances(z - run(th));
+      if (pass == 0 && R.isZero()) R = b.asDiagonal();
+      K = steady_state_gain(Phi, C, Q, R, CPC);
+      const VectorXd bn = variances(z - run(th));
+      for (int j = 0; j < ny; ++j) R(j, j) = std::max(bn(j) - CPC(j, j), 0.01 * bn(j));
+    }
+    MatrixXd CPC2;
+    K = steady_state_gain(Phi, C, Q, R, CPC2);
+  };
+  // The process-noise intensity by maximum likelihood at the starting estimates: the scale of the
+  // configured gust intensity, on a grid of factors of √10, whose filter gives the smallest
+  // concentrated cost (the innovations' log-determinant); R re-estimated at each.
+  {
+    double best = std::numeric_limits<double>::infinity(), best_scale = 1.0;
+    for (const double s_try : kGustScales) {
+      scale = s_try;
+      R.setZero();
+      update_gain(theta);
+      const VectorXd vt = z - run(theta);
+      const double Jt = vt.allFinite() ? cost(vt) : std::numeric_limits<double>::infinity();
+      if (Jt < best) { best = Jt; best_scale = s_try; }
+    }
+    scale = best_scale;
+    R.setZero();
+  }
+  f.noise_scale = scale;
+  update_gain(theta);
+  VectorXd y = run(theta);
+  VectorXd v = z - y;
+  if (!v.allFinite()) v = VectorXd::Constant(v.size(), 1e3);
+  VectorXd w = variances(v).cwiseInverse();
+  double J = cost(v);
+  double lambda = 1e-3;
+  MatrixXd S(N * ny, p), WS(N * ny, p);
+  auto information = [&]() -> MatrixXd {
+    for (long j = 0; j < p; ++j) {
+      VectorXd th = theta;
+      const double step = 1e-4 * std::max(std::fabs(theta(j)), 0.01);
+      th(j) += step;
+      S.col(j) = (run(th) - y) / step;
+    }
+    for (long i = 0; i < N; ++i) WS.middleRows(i * ny, ny) = w.asDiagonal() * S.middleRows(i * ny, ny);
+    return S.transpose() * WS;
+  };
+  for (int it = 0; it < o.fe_max_iterations; ++it) {
+    const MatrixXd M = information();
+    const VectorXd g = WS.transpose() * v;
+    bool accepted = false;
+    for (int tries = 0; tries < 8 && !accepted; ++tries) {
+      MatrixXd Md = M;
+      for (long j = 0; j < p; ++j) Md(j, j) *= 1 + lambda;
+      const VectorXd th = theta + Md.ldlt().solve(g);
+      const VectorXd vn = z - run(th);
+      const double Jn = vn.allFinite() ? cost(vn) : std::numeric_limits<double>::infinity();
+      if (Jn < J) {
+        const double gain = (J - Jn) / double(N * ny);
+        theta = th;
+        lambda = std::max(lambda / 10, 1e-9);
+        accepted = true;
+        update_gain(theta);  // R and K at the new estimate; the cost is re-taken with them
+        y = run(theta);
+        v = z - y;
+        w = variances(v).cwiseInverse();
+        J = cost(v);
+        if (gain < 1e-6) it = o.fe_max_iterations;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!accepted) break;
+  }
+  const MatrixXd M = information();
+  const MatrixXd Minv = pinv_information(M, f.rank_ok);
+  f.theta = theta;
+  f.cov_white = Minv;
+  const int L = std::max(0, static_cast<int>(std::lround(o.max_lag_s / h)));
+  f.cov = Minv * coloured_middle(WS, v, ny, segs, L) * Minv;
+  f.corr = correlation(Minv);
+  double ss = 0;
+  for (long i = 0; i < N; ++i)
+    for (int j = 0; j < ny; ++j) ss += w(j) * v(i * ny + j) * v(i * ny + j);
+  f.residual_rms = std::sqrt(ss / double(N * ny));
+  return f;
+}
+
+// ---------------------------------------------------------------------------------------------
 // Assembling rows.
 
 void append_rows(const Scenario& sc, const Fit& f, const std::string& imu, const std::string& method,
@@ -1001,18 +1227,38 @@ void identify_imu(const Scenario& sc, const ImuData& D, const IdentifyOptions& o
     for (const Regression& reg : regressions(set == &lon ? Group::longitudinal : Group::lateral))
       ee.push_back(equation_error(reg, *set, o));
   }
-  if (o.method != IdentifyMethod::output_error)
+  const IdentifyMethod m = o.method;
+  const bool want_ee = m == IdentifyMethod::equation_error || m == IdentifyMethod::both || m == IdentifyMethod::all;
+  const bool want_oe = m == IdentifyMethod::output_error || m == IdentifyMethod::both || m == IdentifyMethod::all;
+  const bool want_fe = m == IdentifyMethod::filter_error || m == IdentifyMethod::all;
+  if (want_ee)
     for (const Fit& f : ee) append_rows(sc, f, D.imu, "equation_error", "all", o, res.rows);
-  if (o.method != IdentifyMethod::equation_error) {
-    const models::AeroDerivatives start = derivatives_of(ee);
+  // Rows per aerodynamic axis, named as in the equation-error fits.
+  auto append_axis_rows = [&](const Fit& f, const char* method) {
+    std::vector<IdentifiedDerivative> tmp;
+    append_rows(sc, f, D.imu, method, "all", o, tmp);
+    for (auto& r : tmp) r.axis = r.derivative.substr(0, 2);
+    res.rows.insert(res.rows.end(), tmp.begin(), tmp.end());
+  };
+  const models::AeroDerivatives ee_start = derivatives_of(ee);
+  std::vector<Fit> oe;
+  if (want_oe || want_fe) {
     for (const auto* set : {&lon, &lat}) {
       if (set->empty()) continue;
-      const Fit f = output_error(sc, oe_axis(set == &lon ? Group::longitudinal : Group::lateral), *set, start, o);
-      // Rows per aerodynamic axis, named as in the equation-error fits.
-      std::vector<IdentifiedDerivative> tmp;
-      append_rows(sc, f, D.imu, "output_error", "all", o, tmp);
-      for (auto& r : tmp) r.axis = r.derivative.substr(0, 2);
-      res.rows.insert(res.rows.end(), tmp.begin(), tmp.end());
+      oe.push_back(output_error(sc, oe_axis(set == &lon ? Group::longitudinal : Group::lateral), *set, ee_start, o));
+      if (want_oe) append_axis_rows(oe.back(), "output_error");
+    }
+  }
+  if (want_fe) {
+    // From the output-error estimates (the filter's cost surface is flatter far from them).
+    models::AeroDerivatives start = ee_start;
+    for (const Fit& f : oe)
+      for (std::size_t j = 0; j < f.names.size(); ++j)
+        if (const auto mm = member_of(f.names[j]); mm && std::isfinite(f.theta(j))) start.*mm = f.theta(j);
+    for (const auto* set : {&lon, &lat}) {
+      if (set->empty()) continue;
+      append_axis_rows(filter_error(sc, oe_axis(set == &lon ? Group::longitudinal : Group::lateral), *set, start, o),
+                       "filter_error");
     }
   }
   if (!o.input_ranking) return;
@@ -1112,7 +1358,10 @@ IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
   const std::string man = (dir / run_dir::kManifest).string();
   if (fs::is_regular_file(man)) {
     const run_dir::Manifest m = run_dir::read_manifest(man);  // checked: ManifestError, a user error
-    for (const run_dir::ManifestRun& r : m.runs) status[run_dir::run_key(r.case_id, r.imu)] = r.status;
+    for (const run_dir::ManifestRun& r : m.runs) {
+      status[run_dir::run_key(r.case_id, r.imu)] = r.status;
+      status[run_dir::run_key(r.case_id, r.imu) + "__s" + std::to_string(r.global_seed)] = r.status;  // a seeded batch's
+    }
   }
   IdentifyResult res;
   std::map<std::string, ImuData> by_imu;
@@ -1126,7 +1375,12 @@ IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
     const std::string stem = path.stem().string();
     const auto key = run_dir::split_run_key(stem);
     if (!key) continue;
-    const auto& [case_id, imu] = *key;
+    const std::string case_id = key->first;
+    std::string imu = key->second;
+    // A batch flown with several global seeds: "<case>__<imu>__s<seed>", each seed a record of its own.
+    if (const auto at = imu.rfind("__s"); at != std::string::npos && at + 3 < imu.size() &&
+        std::all_of(imu.begin() + static_cast<long>(at) + 3, imu.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
+      imu = imu.substr(0, at);
     seen_imus.insert(imu);
     if (!o.imus.empty() && std::find(o.imus.begin(), o.imus.end(), imu) == o.imus.end()) continue;
     bool sel = o.case_patterns.empty();

@@ -74,8 +74,9 @@
 
 namespace wtsim::sim {
 
-enum class IdentifyMethod { equation_error, output_error, both };
-const char* to_string(IdentifyMethod m);  ///< "equation_error", "output_error", "both"
+/// both: equation and output error (the default); all: those and the filter-error method.
+enum class IdentifyMethod { equation_error, output_error, both, filter_error, all };
+const char* to_string(IdentifyMethod m);  ///< "equation_error", "output_error", "both", "filter_error", "all"
 
 struct IdentifyOptions {
   std::string run_dir;                     ///< a `wtsim run` output directory (runs/, manifest.json)
@@ -95,11 +96,13 @@ struct IdentifyOptions {
   double before_off_s = 0.2;        ///< [s] record used from this long before the SAS goes OFF
   double after_on_s = 2.0;          ///< [s] ... to this long after it is back ON (equation error)
   double oe_after_on_s = 1.0;       ///< [s] the same for output error (the model runs open loop)
+  double fe_after_on_s = 1.0;       ///< [s] the same for filter error (the filter keeps the model on the data)
   double iv_lag_s = 0.1;            ///< [s] instruments: the regressors this much earlier (0: least squares)
   double max_lag_s = 0.5;           ///< [s] residual autocorrelation lags in the colouring correction
   double max_correlation = 0.98;    ///< [-] pairwise parameter correlation limit
   double max_relative_se = 0.05;    ///< [-] σ/|θ̂| limit: beyond it the data do not determine it
   int oe_max_iterations = 20;
+  int fe_max_iterations = 15;
 };
 
 /// One parameter of one fit.

@@ -28,6 +28,10 @@ void add_options(CLI::App& cmd, Options& o) {
       "                  cable loads removed; standard errors corrected for residual autocorrelation.\n"
       "  output-error:   Gauss-Newton on the equations of motion driven by the measured surfaces, from the\n"
       "                  equation-error estimates; Fisher-information standard errors, same correction.\n"
+      "  filter-error:   maximum likelihood with the turbulence as process noise: the output-error model with\n"
+      "                  gust states, a steady-state Kalman filter for the innovations, the measurement noise\n"
+      "                  estimated alongside; Fisher information of the innovations, same correction.\n"
+      "DIR may hold a batch flown with several seeds (runs/<case>__<imu>__s<seed>.csv): each seed is a record.\n"
       "DIR must be finished (its manifest.json) and unchanged since (every file's SHA-256 as the manifest\n"
       "says, no run file it does not list).\n"
       "Exit code: 0 done, 1 a failure while identifying, 2 bad command line, directory or config, or OUT in\n"
@@ -39,8 +43,9 @@ void add_options(CLI::App& cmd, Options& o) {
       ->check(non_empty_list());
   cmd.add_option("--imu", o.imus, "comma list of sensor variants (default: every variant in DIR)")
       ->check(non_empty_list());
-  cmd.add_option("--method", o.method, "equation-error, output-error or both (default both)")
-      ->check(CLI::IsMember({"equation-error", "output-error", "both"}));
+  cmd.add_option("--method", o.method,
+                 "equation-error, output-error, both (the two, default), filter-error, or all (the three)")
+      ->check(CLI::IsMember({"equation-error", "output-error", "both", "filter-error", "all"}));
   cmd.add_option("--config", id.config,
                  "config for the true values and the rig data (default: DIR/config.resolved.yaml, the run's own;\n"
                  "in a directory without one, the config DIR/manifest.json names, with a warning)");
@@ -59,6 +64,8 @@ int run(const Options& o) {
   id.progress = sim::progress_style(o.quiet);
   id.method = o.method == "equation-error" ? sim::IdentifyMethod::equation_error
             : o.method == "output-error"   ? sim::IdentifyMethod::output_error
+            : o.method == "filter-error"   ? sim::IdentifyMethod::filter_error
+            : o.method == "all"            ? sim::IdentifyMethod::all
                                            : sim::IdentifyMethod::both;
   const sim::InterruptHandler stop_on_signal;
   const auto r = sim::identify(id);

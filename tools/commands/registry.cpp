@@ -15,6 +15,7 @@ Command sweep_command();
 Command montecarlo_command();
 Command report_command();
 Command identify_command();
+Command plan_command();
 Command compare_command();
 Command show_command();
 Command plot_command();
@@ -22,7 +23,7 @@ Command plot_command();
 std::vector<Command> commands() {
   return {run_command(),       merge_command(), trim_command(),  spec_command(),    calibrate_command(),
           stability_command(), gains_command(), sweep_command(), montecarlo_command(), report_command(), identify_command(),
-          compare_command(),   show_command(),  plot_command()};
+          plan_command(),      compare_command(), show_command(), plot_command()};
 }
 
 }  // namespace wtsim::cli
