@@ -1,5 +1,6 @@
 #include "sim/analysis/identify.hpp"
 #include "sim/analysis/identification_model.hpp"
+#include "sim/analysis/filter_error.hpp"
 #include "models/common/units.hpp"
 #include "models/common/butterworth.hpp"
 
@@ -953,40 +954,16 @@ Fit output_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
 // ---------------------------------------------------------------------------------------------
 // Filter error.
 
-/// Steady-state Kalman filter of the linearised augmented model: P from the Riccati equation
-/// P ← Φ (P − P Cᵀ B⁻¹ C P) Φᵀ + Q iterated to convergence, B = C P Cᵀ + R, K = P Cᵀ B⁻¹
-/// (measurement update x⁺ = x⁻ + K ν). Returns C P Cᵀ in CPC.
-MatrixXd steady_state_gain(const MatrixXd& Phi, const MatrixXd& C, const MatrixXd& Q, const MatrixXd& R, MatrixXd& CPC) {
-  MatrixXd P = Q, K;
-  const long ny = C.rows();
-  for (int it = 0; it < 5000; ++it) {
-    const MatrixXd B = C * P * C.transpose() + R;
-    K = P * C.transpose() * B.ldlt().solve(MatrixXd::Identity(ny, ny));
-    MatrixXd Pn = Phi * (P - K * C * P) * Phi.transpose() + Q;
-    Pn = 0.5 * (Pn + Pn.transpose());
-    const double change = (Pn - P).cwiseAbs().maxCoeff();
-    P = Pn;
-    if (change <= 1e-12 * std::max(1e-300, P.cwiseAbs().maxCoeff())) break;
-  }
-  const MatrixXd B = C * P * C.transpose() + R;
-  K = P * C.transpose() * B.ldlt().solve(MatrixXd::Identity(ny, ny));
-  CPC = C * P * C.transpose();
-  return K;
-}
+/// Factors of the configured gust intensity the filter-error method tries (a grid of √10 steps
+/// down from the configured intensity).
+constexpr double kGustScales[] = {1.0, 0.316, 0.1, 0.0316, 0.01};
 
-/// Factors of the configured gust intensity the filter-error method tries (a grid of √10 steps).
-constexpr double kGustScales[] = {3.16, 1.0, 0.316, 0.1, 0.0316, 0.01};
-
-/// The filter-error method (Maine & Iliff, NASA RP-1138, 1985, ch. 6; Jategaonkar 2006, ch. 5):
-/// the output-error model of the axis with its gust components as states driven by process noise
-/// of the configured turbulence (σ = intensity V per component, τ = L/V: the discrete noise of
-/// each gust state σ²(1 − e^{−2h/τ})), the steady-state Kalman filter of its linearisation at the
-/// window's start, and Gauss-Newton with a Levenberg-Marquardt safeguard on the innovations'
-/// likelihood with their covariance concentrated out, J = (N/2) Σ_j ln b_j (b_j the mean squared
-/// innovation of output j). The measurement-noise covariance R is estimated alongside: after each
-/// accepted step R = diag(B̂ − C P Cᵀ) (floored at 1 % of B̂, RP-1138's relation B = C P Cᵀ + R
-/// solved for R) and the gain recomputed. Standard errors from the Fisher information of the
-/// innovations, M = Σ Sᵀ B̂⁻¹ S (S = ∂ŷ/∂θ, K held), with the coloured-residual correction.
+/// The filter-error method (sim/analysis/filter_error.hpp) on the output-error model of the axis
+/// with its gust components as states (OeModel::filter), driven by process noise of the configured
+/// turbulence (σ = intensity V per component, τ = L/V: each gust state's discrete noise
+/// σ²(1 − e^{−2h/τ})), its intensity factor estimated on kGustScales, the steady-state gain from
+/// the model linearised at the first record's window start. Standard errors from the Fisher
+/// information of the innovations with the coloured-residual correction.
 Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const Conditioned*>& data,
                  const models::AeroDerivatives& start, const IdentifyOptions& o) {
   Fit f;
@@ -1018,130 +995,41 @@ Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
   const TurbulenceParams& turb = sc.tunnel.turbulence;
   const double tau = turb.length_scale_m / std::max(V, 1e-3);
   const int na = model.augmented_states(), ng = model.gust_states();
-  double scale = 1.0;  // of the configured gust intensity, estimated below
-  auto process_noise = [&]() {
-    const double sg = scale * turb.intensity * V;
-    MatrixXd Q = MatrixXd::Zero(na, na);
-    for (int i = 0; i < ng; ++i) Q(ax.ns + i, ax.ns + i) = sg * sg * (1 - std::exp(-2 * h / tau));
-    for (int i = 0; i < ax.ns; ++i) Q(i, i) = 1e-16;  // keeps the Riccati iteration well conditioned
-    return Q;
-  };
-
-  VectorXd theta(p);
-  for (long j = 0; j < p; ++j) theta(j) = start.*member_of(ax.params[j]);
-  MatrixXd K = MatrixXd::Zero(na, ny);
-  auto run = [&](const VectorXd& th) {
+  FilterErrorModel fm;
+  fm.n_outputs = ny;
+  fm.Q = MatrixXd::Zero(na, na);
+  const double sg = turb.intensity * V;
+  for (int i = 0; i < ng; ++i) fm.Q(ax.ns + i, ax.ns + i) = sg * sg * (1 - std::exp(-2 * h / tau));
+  for (int i = 0; i < ax.ns; ++i) fm.Q(i, i) = 1e-16;  // keeps the Riccati iteration well conditioned
+  auto set_theta = [&](const VectorXd& th) {
     for (long j = 0; j < p; ++j) model.params().aero.d.*member_of(ax.params[j]) = th(j);
+  };
+  fm.predict = [&](const VectorXd& th, const MatrixXd& K) {
+    set_theta(th);
     std::vector<double> y;
     y.reserve(meas.size());
     for (std::size_t i = 0; i < data.size(); ++i) model.filter(*data[i], K, tau, meas, z0[i], y);
     VectorXd out = Eigen::Map<VectorXd>(y.data(), static_cast<long>(y.size()));
     return out;
   };
-  auto variances = [&](const VectorXd& v) {
-    VectorXd b(ny);
-    for (int j = 0; j < ny; ++j) {
-      double s = 0;
-      for (long i = 0; i < N; ++i) s += v(i * ny + j) * v(i * ny + j);
-      b(j) = std::max(s / double(N), 1e-30);
-    }
-    return b;
-  };
-  auto cost = [&](const VectorXd& v) {
-    const VectorXd b = variances(v);
-    double J = 0;
-    for (int j = 0; j < ny; ++j) J += 0.5 * double(N) * std::log(b(j));
-    return J;
-  };
-  // R and K from the innovations at θ: R = diag(B̂ − C P Cᵀ), a few fixed-point passes.
-  MatrixXd R = MatrixXd::Zero(ny, ny);
-  auto update_gain = [&](const VectorXd& th) {
-    for (long j = 0; j < p; ++j) model.params().aero.d.*member_of(ax.params[j]) = th(j);
-    MatrixXd Phi, C, CPC;
-    const MatrixXd Q = process_noise();
+  fm.linearise = [&](const VectorXd& th, MatrixXd& Phi, MatrixXd& C) {
+    set_theta(th);
     model.linearised(*data.front(), tau, Phi, C);
-    for (int pass = 0; pass < 4; ++pass) {
-      const VectorXd b = variances(z - run(th));
-      if (pass == 0 && R.isZero()) R = b.asDiagonal();
-      K = steady_state_gain(Phi, C, Q, R, CPC);
-      const VectorXd bn = variances(z - run(th));
-      for (int j = 0; j < ny; ++j) R(j, j) = std::max(bn(j) - CPC(j, j), 0.01 * bn(j));
-    }
-    MatrixXd CPC2;
-    K = steady_state_gain(Phi, C, Q, R, CPC2);
   };
-  // The process-noise intensity by maximum likelihood at the starting estimates: the scale of the
-  // configured gust intensity, on a grid of factors of √10, whose filter gives the smallest
-  // concentrated cost (the innovations' log-determinant); R re-estimated at each.
-  {
-    double best = std::numeric_limits<double>::infinity(), best_scale = 1.0;
-    for (const double s_try : kGustScales) {
-      scale = s_try;
-      R.setZero();
-      update_gain(theta);
-      const VectorXd vt = z - run(theta);
-      const double Jt = vt.allFinite() ? cost(vt) : std::numeric_limits<double>::infinity();
-      if (Jt < best) { best = Jt; best_scale = s_try; }
-    }
-    scale = best_scale;
-    R.setZero();
-  }
-  f.noise_scale = scale;
-  update_gain(theta);
-  VectorXd y = run(theta);
-  VectorXd v = z - y;
-  if (!v.allFinite()) v = VectorXd::Constant(v.size(), 1e3);
-  VectorXd w = variances(v).cwiseInverse();
-  double J = cost(v);
-  double lambda = 1e-3;
-  MatrixXd S(N * ny, p), WS(N * ny, p);
-  auto information = [&]() -> MatrixXd {
-    for (long j = 0; j < p; ++j) {
-      VectorXd th = theta;
-      const double step = 1e-4 * std::max(std::fabs(theta(j)), 0.01);
-      th(j) += step;
-      S.col(j) = (run(th) - y) / step;
-    }
-    for (long i = 0; i < N; ++i) WS.middleRows(i * ny, ny) = w.asDiagonal() * S.middleRows(i * ny, ny);
-    return S.transpose() * WS;
-  };
-  for (int it = 0; it < o.fe_max_iterations; ++it) {
-    const MatrixXd M = information();
-    const VectorXd g = WS.transpose() * v;
-    bool accepted = false;
-    for (int tries = 0; tries < 8 && !accepted; ++tries) {
-      MatrixXd Md = M;
-      for (long j = 0; j < p; ++j) Md(j, j) *= 1 + lambda;
-      const VectorXd th = theta + Md.ldlt().solve(g);
-      const VectorXd vn = z - run(th);
-      const double Jn = vn.allFinite() ? cost(vn) : std::numeric_limits<double>::infinity();
-      if (Jn < J) {
-        const double gain = (J - Jn) / double(N * ny);
-        theta = th;
-        lambda = std::max(lambda / 10, 1e-9);
-        accepted = true;
-        update_gain(theta);  // R and K at the new estimate; the cost is re-taken with them
-        y = run(theta);
-        v = z - y;
-        w = variances(v).cwiseInverse();
-        J = cost(v);
-        if (gain < 1e-6) it = o.fe_max_iterations;
-      } else {
-        lambda *= 10;
-      }
-    }
-    if (!accepted) break;
-  }
-  const MatrixXd M = information();
-  const MatrixXd Minv = pinv_information(M, f.rank_ok);
-  f.theta = theta;
+  VectorXd theta(p);
+  for (long j = 0; j < p; ++j) theta(j) = start.*member_of(ax.params[j]);
+  const FilterErrorFit r = fit_filter_error(fm, z, theta, std::vector<double>(std::begin(kGustScales), std::end(kGustScales)),
+                                            o.fe_max_iterations);
+  const MatrixXd Minv = pinv_information(r.information, f.rank_ok);
+  f.theta = r.theta;
+  f.noise_scale = r.noise_scale;
   f.cov_white = Minv;
   const int L = std::max(0, static_cast<int>(std::lround(o.max_lag_s / h)));
-  f.cov = Minv * coloured_middle(WS, v, ny, segs, L) * Minv;
+  f.cov = Minv * coloured_middle(r.weighted_S, r.innovations, ny, segs, L) * Minv;
   f.corr = correlation(Minv);
   double ss = 0;
   for (long i = 0; i < N; ++i)
-    for (int j = 0; j < ny; ++j) ss += w(j) * v(i * ny + j) * v(i * ny + j);
+    for (int j = 0; j < ny; ++j) ss += r.innovations(i * ny + j) * r.innovations(i * ny + j) / r.b(j);
   f.residual_rms = std::sqrt(ss / double(N * ny));
   return f;
 }

@@ -1,0 +1,138 @@
+#include "sim/analysis/filter_error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace wtsim::sim {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+MatrixXd steady_state_gain(const MatrixXd& Phi, const MatrixXd& C, const MatrixXd& Q, const MatrixXd& R, MatrixXd& CPC) {
+  MatrixXd P = Q, K;
+  const long ny = C.rows();
+  const MatrixXd I = MatrixXd::Identity(ny, ny);
+  for (int it = 0; it < 5000; ++it) {
+    const MatrixXd B = C * P * C.transpose() + R;
+    K = P * C.transpose() * B.ldlt().solve(I);
+    MatrixXd Pn = Phi * (P - K * C * P) * Phi.transpose() + Q;
+    Pn = 0.5 * (Pn + Pn.transpose());
+    const double change = (Pn - P).cwiseAbs().maxCoeff();
+    P = Pn;
+    if (change <= 1e-12 * std::max(1e-300, P.cwiseAbs().maxCoeff())) break;
+  }
+  const MatrixXd B = C * P * C.transpose() + R;
+  K = P * C.transpose() * B.ldlt().solve(I);
+  CPC = C * P * C.transpose();
+  return K;
+}
+
+FilterErrorFit fit_filter_error(const FilterErrorModel& m, const VectorXd& z, const VectorXd& theta0,
+                                const std::vector<double>& scales, int max_iterations) {
+  const long ny = m.n_outputs, N = z.size() / ny, p = theta0.size();
+  auto variances = [&](const VectorXd& v) {
+    VectorXd b(ny);
+    for (long j = 0; j < ny; ++j) {
+      double s = 0;
+      for (long i = 0; i < N; ++i) s += v(i * ny + j) * v(i * ny + j);
+      b(j) = std::max(s / double(N), 1e-30);
+    }
+    return b;
+  };
+  auto cost = [&](const VectorXd& v) {
+    if (!v.allFinite()) return std::numeric_limits<double>::infinity();
+    const VectorXd b = variances(v);
+    double J = 0;
+    for (long j = 0; j < ny; ++j) J += 0.5 * double(N) * std::log(b(j));
+    return J;
+  };
+  FilterErrorFit f;
+  MatrixXd R = MatrixXd::Zero(ny, ny), K;
+  double scale = 1;
+  // R and K at θ: a few passes of R = diag(B̂ − C P Cᵀ) from the innovations of the current gain.
+  auto update_gain = [&](const VectorXd& th) {
+    MatrixXd Phi, C, CPC;
+    m.linearise(th, Phi, C);
+    const MatrixXd Q = scale * scale * m.Q;
+    if (R.isZero()) K = MatrixXd::Zero(Phi.rows(), ny);
+    for (int pass = 0; pass < 4; ++pass) {
+      const VectorXd b = variances(z - m.predict(th, K));
+      if (pass == 0 && R.isZero()) R = b.asDiagonal();
+      K = steady_state_gain(Phi, C, Q, R, CPC);
+      const VectorXd bn = variances(z - m.predict(th, K));
+      for (long j = 0; j < ny; ++j) R(j, j) = std::max(bn(j) - CPC(j, j), 0.01 * bn(j));
+    }
+    K = steady_state_gain(Phi, C, Q, R, CPC);
+  };
+  // The intensity by maximum likelihood at θ0 over the candidates.
+  VectorXd theta = theta0;
+  {
+    double best = std::numeric_limits<double>::infinity(), best_scale = scales.empty() ? 1.0 : scales.front();
+    for (const double s : scales) {
+      scale = s;
+      R.setZero();
+      update_gain(theta);
+      const double J = cost(z - m.predict(theta, K));
+      if (J < best) { best = J; best_scale = s; }
+    }
+    scale = best_scale;
+    R.setZero();
+  }
+  f.noise_scale = scale;
+  update_gain(theta);
+  VectorXd y = m.predict(theta, K);
+  VectorXd v = z - y;
+  if (!v.allFinite()) v = VectorXd::Constant(v.size(), 1e3);
+  VectorXd w = variances(v).cwiseInverse();
+  double J = cost(v);
+  double lambda = 1e-3;
+  MatrixXd S(N * ny, p), WS(N * ny, p);
+  auto information = [&]() -> MatrixXd {
+    for (long j = 0; j < p; ++j) {
+      VectorXd th = theta;
+      const double step = 1e-4 * std::max(std::fabs(theta(j)), 0.01);
+      th(j) += step;
+      S.col(j) = (m.predict(th, K) - y) / step;
+    }
+    for (long i = 0; i < N; ++i) WS.middleRows(i * ny, ny) = w.asDiagonal() * S.middleRows(i * ny, ny);
+    return S.transpose() * WS;
+  };
+  for (int it = 0; it < max_iterations; ++it) {
+    f.iterations = it + 1;
+    const MatrixXd M = information();
+    const VectorXd g = WS.transpose() * v;
+    bool accepted = false;
+    for (int tries = 0; tries < 8 && !accepted; ++tries) {
+      MatrixXd Md = M;
+      for (long j = 0; j < p; ++j) Md(j, j) *= 1 + lambda;
+      const VectorXd th = theta + Md.ldlt().solve(g);
+      const double Jn = cost(z - m.predict(th, K));
+      if (Jn < J) {
+        const double gain = (J - Jn) / double(N * ny);
+        theta = th;
+        lambda = std::max(lambda / 10, 1e-9);
+        accepted = true;
+        update_gain(theta);  // R and K at the new estimate; the cost is re-taken with them
+        y = m.predict(theta, K);
+        v = z - y;
+        w = variances(v).cwiseInverse();
+        J = cost(v);
+        if (gain < 1e-6) it = max_iterations;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!accepted) break;
+  }
+  f.information = information();
+  f.theta = theta;
+  f.weighted_S = WS;
+  f.innovations = v;
+  f.b = w.cwiseInverse();
+  f.R = R.diagonal();
+  f.K = K;
+  return f;
+}
+
+}  // namespace wtsim::sim

@@ -1,0 +1,54 @@
+#pragma once
+// The filter-error method's estimator (Maine & Iliff, "Formulation and implementation of a
+// practical algorithm for parameter estimation with process and measurement noise", NASA RP-1138
+// (1985) and SIAM J. Appl. Math. 41 (1981); Jategaonkar, Flight Vehicle System Identification,
+// 2006, ch. 5), apart from the model it is used with: identification's rig model (identify.cpp)
+// and the linear systems of the tests.
+//
+// The model is a filter: given θ and a gain K, its one-step predicted outputs ŷ_k on the data z,
+// x̂_k|k = x̂_k|k−1 + K (z_k − ŷ_k), x̂_k+1|k = f(x̂_k|k, u_k; θ). The gain is the steady-state
+// Kalman gain of the model's linearisation (Φ, C) with process noise Q and measurement noise R,
+// from the Riccati equation P = Φ (P − P Cᵀ B⁻¹ C P) Φᵀ + Q, B = C P Cᵀ + R, K = P Cᵀ B⁻¹.
+// Estimation: Gauss-Newton with a Levenberg-Marquardt safeguard on the innovations' negative
+// log-likelihood with their covariance concentrated out, J = (N/2) Σ_j ln b_j (b_j the mean
+// squared innovation of output j), the sensitivities ∂ŷ/∂θ by forward differences with K held;
+// R estimated alongside from B = C P Cᵀ + R, R = diag(B̂ − C P Cᵀ) (floored at 1 % of B̂), with K
+// recomputed after each accepted step. The process-noise intensity: the factor s on Q (Q s²) out
+// of the candidates whose filter at the starting θ gives the smallest J (maximum likelihood on a
+// grid). With Q = 0 the gain is 0 and the method is output error.
+#include <Eigen/Dense>
+#include <functional>
+#include <vector>
+
+namespace wtsim::sim {
+
+struct FilterErrorModel {
+  long n_outputs = 0;
+  /// ŷ stacked sample by sample (n_outputs per sample) for θ and gain K, on the data.
+  std::function<Eigen::VectorXd(const Eigen::VectorXd& theta, const Eigen::MatrixXd& K)> predict;
+  /// The one-step transition Φ and output matrix C linearised at θ.
+  std::function<void(const Eigen::VectorXd& theta, Eigen::MatrixXd& Phi, Eigen::MatrixXd& C)> linearise;
+  Eigen::MatrixXd Q;  ///< process-noise covariance at factor 1
+};
+
+struct FilterErrorFit {
+  Eigen::VectorXd theta;
+  Eigen::MatrixXd information;   ///< Σ Sᵀ B̂⁻¹ S at the estimate (B̂ diagonal)
+  Eigen::MatrixXd weighted_S;    ///< B̂⁻¹ S, sample-major rows (for a coloured-residual correction)
+  Eigen::VectorXd innovations;   ///< z − ŷ at the estimate
+  Eigen::VectorXd b;             ///< mean squared innovation per output
+  Eigen::VectorXd R;             ///< estimated measurement-noise variance per output
+  Eigen::MatrixXd K;             ///< the steady-state gain at the estimate
+  double noise_scale = 1;        ///< the factor on Q chosen
+  int iterations = 0;
+};
+
+/// Steady-state Kalman gain (measurement update x⁺ = x⁻ + K ν); C P Cᵀ into CPC.
+Eigen::MatrixXd steady_state_gain(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& C, const Eigen::MatrixXd& Q,
+                                  const Eigen::MatrixXd& R, Eigen::MatrixXd& CPC);
+
+/// The estimate from θ0 on the data z (stacked like predict's ŷ); scales: the candidate factors on Q.
+FilterErrorFit fit_filter_error(const FilterErrorModel& m, const Eigen::VectorXd& z, const Eigen::VectorXd& theta0,
+                                const std::vector<double>& scales, int max_iterations);
+
+}  // namespace wtsim::sim
