@@ -1,0 +1,132 @@
+// The filter-error estimator (sim/analysis/filter_error.hpp) on a linear system whose noise is
+// known: x_{k+1} = a x_k + b u_k + w_k, y_k = x_k + v_k, w ~ N(0, q), v ~ N(0, r), θ = (a, b).
+// Expectations that do not come from the estimator:
+//  - maximum likelihood is consistent and efficient: over many seeds the estimates centre on the
+//    truth and their spread matches the Cramér-Rao bound the Fisher information gives (the ratio of
+//    the spread to the mean reported standard error within 0.8-1.25 over 200 seeds: the sampling
+//    error of a standard deviation from 200 draws is 1/√400 = 5 %);
+//  - the steady-state filter of a scalar system: with q and r known the innovation variance is
+//    B = P + r, P the positive root of P = a² P r/(P + r) + q, so the estimated r comes back;
+//  - with q = 0 the filter has no gain and the method is output error: the same estimate as a
+//    second method, a golden-section search on a with b from linear least squares (the output is
+//    b times the unit-gain response, linear in b).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "sim/analysis/filter_error.hpp"
+
+namespace wtsim::sim {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+constexpr double kA = 0.9, kB = 0.5;
+constexpr long kN = 400;
+
+// A deterministic input with power at low and high frequencies: a ±1 pattern of period 37.
+double input(long k) { return ((k * 7) % 37) < 18 ? 1.0 : -1.0; }
+
+VectorXd record(double q, double r, std::uint64_t seed) {
+  std::mt19937_64 g(seed);
+  std::normal_distribution<double> n(0.0, 1.0);
+  VectorXd z(kN);
+  double x = 0;
+  for (long k = 0; k < kN; ++k) {
+    z(k) = x + std::sqrt(r) * n(g);
+    x = kA * x + kB * input(k) + std::sqrt(q) * n(g);
+  }
+  return z;
+}
+
+FilterErrorModel model(const VectorXd& z, double q) {
+  FilterErrorModel m;
+  m.n_outputs = 1;
+  m.Q = MatrixXd::Constant(1, 1, q);
+  m.predict = [z](const VectorXd& th, const MatrixXd& K) {
+    VectorXd y(kN);
+    double x = 0;
+    for (long k = 0; k < kN; ++k) {
+      y(k) = x;
+      x = th(0) * (x + K(0, 0) * (z(k) - y(k))) + th(1) * input(k);
+    }
+    return y;
+  };
+  m.linearise = [](const VectorXd& th, MatrixXd& Phi, MatrixXd& C) {
+    Phi = MatrixXd::Constant(1, 1, th(0));
+    C = MatrixXd::Identity(1, 1);
+  };
+  return m;
+}
+
+const VectorXd kStart = (VectorXd(2) << 0.8, 0.6).finished();
+
+TEST(FilterError, SpreadOverSeedsMatchesTheReportedStandardErrors) {
+  const double q = 0.04, r = 0.01;  // process noise dominant, as the tunnel's gusts
+  const int seeds = 200;
+  std::vector<VectorXd> est, se;
+  double r_mean = 0;
+  for (int s = 0; s < seeds; ++s) {
+    const VectorXd z = record(q, r, 1000 + s);
+    const FilterErrorFit f = fit_filter_error(model(z, q), z, kStart, {1.0}, 30);
+    est.push_back(f.theta);
+    se.push_back(f.information.inverse().diagonal().cwiseSqrt());
+    r_mean += f.R(0) / seeds;
+  }
+  for (int j = 0; j < 2; ++j) {
+    double mean = 0, mean_se = 0;
+    for (int s = 0; s < seeds; ++s) { mean += est[s](j) / seeds; mean_se += se[s](j) / seeds; }
+    double var = 0;
+    for (int s = 0; s < seeds; ++s) var += (est[s](j) - mean) * (est[s](j) - mean) / (seeds - 1);
+    const double spread = std::sqrt(var), truth = j == 0 ? kA : kB;
+    // Unbiased within 3.5 standard errors of the mean over the seeds (plus the O(1/N) bias of ML).
+    EXPECT_NEAR(mean, truth, 3.5 * spread / std::sqrt(double(seeds)) + 0.002) << "parameter " << j;
+    EXPECT_GT(spread / mean_se, 0.8) << "parameter " << j;
+    EXPECT_LT(spread / mean_se, 1.25) << "parameter " << j;
+  }
+  // R from B = P + r: within 20 % of the truth on average (r is a small part of B here).
+  EXPECT_NEAR(r_mean, r, 0.2 * r);
+}
+
+/// a on [lo, hi] by golden-section search on the output-error cost, b by least squares given a.
+VectorXd output_error_by_search(const VectorXd& z) {
+  auto fit_b = [&](double a, double& cost) {
+    VectorXd g(kN);  // unit-gain response
+    double x = 0;
+    for (long k = 0; k < kN; ++k) { g(k) = x; x = a * x + input(k); }
+    const double b = g.dot(z) / g.dot(g);
+    cost = (z - b * g).squaredNorm();
+    return b;
+  };
+  double lo = 0.5, hi = 0.99;
+  const double phi = (std::sqrt(5.0) - 1) / 2;
+  for (int it = 0; it < 200 && hi - lo > 1e-13; ++it) {
+    const double a1 = hi - phi * (hi - lo), a2 = lo + phi * (hi - lo);
+    double c1, c2;
+    fit_b(a1, c1);
+    fit_b(a2, c2);
+    if (c1 < c2) hi = a2; else lo = a1;
+  }
+  const double a = 0.5 * (lo + hi);
+  double c;
+  const double b = fit_b(a, c);
+  return (VectorXd(2) << a, b).finished();
+}
+
+TEST(FilterError, WithoutProcessNoiseItIsOutputError) {
+  const VectorXd z = record(0.0, 0.01, 7);
+  const FilterErrorFit f = fit_filter_error(model(z, 0.0), z, kStart, {1.0}, 50);
+  EXPECT_EQ(f.K(0, 0), 0.0);  // P = 0: no gain
+  const VectorXd oe = output_error_by_search(z);
+  // Gauss-Newton stops when a step gains less than 1e-6 in the per-residual log-likelihood: within
+  // 1e-5 of the optimum here, a five-hundredth of the estimates' standard error (about 5e-3).
+  EXPECT_NEAR(f.theta(0), oe(0), 1e-5);
+  EXPECT_NEAR(f.theta(1), oe(1), 1e-5);
+  EXPECT_NEAR(f.theta(0), kA, 0.02);
+  EXPECT_NEAR(f.theta(1), kB, 0.05);
+}
+
+}  // namespace
+}  // namespace wtsim::sim
