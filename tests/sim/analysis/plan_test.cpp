@@ -1,0 +1,73 @@
+// wtsim plan's Cramér-Rao bounds (sim/analysis/plan.hpp). Expectations from the bound's form, not
+// from its code: the model is linear and its noises do not depend on the input, so the
+// sensitivities ∂ŷ/∂θ scale with the input's amplitude and the bound with its inverse (exact up to
+// the central differences); more measurement noise can only lose information (the data with the
+// larger noise are the data with the smaller noise plus an independent noise), so a variant with
+// noisier instruments never has smaller bounds.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <string>
+
+#include "sim/analysis/plan.hpp"
+#include "sim/config/load.hpp"
+
+namespace wtsim::sim {
+namespace {
+
+const std::string kConfig = std::string(WTSIM_SOURCE_DIR) + "/config/table4.yaml";
+
+std::map<std::string, double> bounds(const std::vector<PlanRow>& rows, const std::string& imu) {
+  std::map<std::string, double> b;
+  for (const auto& r : rows)
+    if (r.imu == imu) b[r.derivative] = r.crb_std_error;
+  return b;
+}
+
+TEST(Plan, BoundScalesWithTheInverseOfTheInputAmplitude) {
+  // Case 20-03: a 3211 of 1.5 deg on the rudder; the same at 3.0 deg.
+  const Scenario a = load_scenario(kConfig);
+  const Scenario b = load_scenario(kConfig, {"cases[13].amplitude_deg=3.0"});
+  ASSERT_EQ(a.cases[13].id, "20-03");
+  PlanOptions o;
+  o.case_patterns = {"20-03"};
+  o.imus = {"fog_analog"};
+  const auto ba = bounds(plan(a, o), "fog_analog"), bb = bounds(plan(b, o), "fog_analog");
+  ASSERT_EQ(ba.size(), 13u);
+  for (const auto& [name, v] : ba) {
+    if (!std::isfinite(v)) continue;  // no information at any amplitude (Cl_da, Cn_da: no aileron)
+    EXPECT_NEAR(bb.at(name) / v, 0.5, 0.01) << name;
+  }
+}
+
+TEST(Plan, NoisierInstrumentsNeverGiveSmallerBounds) {
+  const Scenario sc = load_scenario(kConfig);
+  PlanOptions o;
+  o.case_patterns = {"19-03", "20-03"};
+  o.imus = {"ideal", "fog_analog"};
+  const auto rows = plan(sc, o);
+  std::map<std::string, double> ideal;
+  for (const auto& r : rows)
+    if (r.imu == "ideal") ideal[r.case_id + r.derivative] = r.crb_std_error;
+  int compared = 0;
+  for (const auto& r : rows)
+    if (r.imu == "fog_analog" && std::isfinite(r.crb_std_error)) {
+      EXPECT_GE(r.crb_std_error, ideal.at(r.case_id + r.derivative)) << r.case_id << " " << r.derivative;
+      ++compared;
+    }
+  EXPECT_GE(compared, 15);
+}
+
+TEST(Plan, UnknownVariantsAndPatternsAreInvalidArguments) {
+  const Scenario sc = load_scenario(kConfig);
+  PlanOptions o;
+  o.imus = {"nosuch"};
+  EXPECT_THROW(plan(sc, o), std::invalid_argument);
+  o.imus = {"ideal"};
+  o.case_patterns = {"99-*"};
+  EXPECT_THROW(plan(sc, o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace wtsim::sim
