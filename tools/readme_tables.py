@@ -237,6 +237,40 @@ def identify_turbulence(t):
     return out
 
 
+def identify_filter_error(t):
+    """The three methods on the ideal IMU's records in the default turbulence."""
+    rows = t.identified("ideal", None, "all")
+    out = ["| method | identifiable, mean and worst \\|error\\| | rms and max \\|z\\| = \\|estimate − true\\| / standard error |",
+           "|---|---|---|"]
+    for m in ("equation_error", "output_error", "filter_error"):
+        ok = [x for x in rows if x["imu"] == "ideal" and x["method"] == m and x["identifiable"] == "1"]
+        z = [(float(x["estimate"]) - float(x["true_value"])) / float(x["std_error"]) for x in ok]
+        zt = f"{(sum(v * v for v in z) / len(z)) ** 0.5:.2f}, {max(abs(v) for v in z):.2f}" if z else "-"
+        out.append(f"| {m.replace('_', ' ')} | {id_summary(rows, 'ideal', m)} | {zt} |")
+    fe = {x["derivative"]: x for x in rows if x["method"] == "filter_error"}
+    out_of_reach = [d for d, x in fe.items() if x["identifiable"] != "1"]
+    out += ["", "Out of the filter-error method's reach here: " + ", ".join(
+        f"{d} ({fe[d]['reason']})" for d in out_of_reach) + "."]
+    return out
+
+
+def plan_table(t):
+    """Cn_r's predicted bound: the Table 4 rudder 3211 and the proposed multisine."""
+    d = os.path.join(t.scratch, "plan")
+    t.call("plan", t.config, "--cases", "20-03", "--imu", "ideal,fog_analog", "--out", d + "/t4")
+    ms = os.path.join(os.path.dirname(t.config), "multisine.yaml")
+    t.call("plan", ms, "--cases", "ms-lat", "--imu", "ideal,fog_analog", "--out", d + "/ms")
+    out = ["| case | input | IMU | Cn_r bound (1 σ) | Cl_p bound | Cn_beta bound |", "|---|---|---|---|---|---|"]
+    for sub, case, what in (("t4", "20-03", "rudder 3211, 1.5 deg, 0.22 s"),
+                            ("ms", "ms-lat", "rudder + aileron multisine, 3.8 deg, 40 s")):
+        with open(os.path.join(d, sub, "plan.csv"), newline="") as f:
+            rows = list(csv.DictReader(f))
+        for imu in ("ideal", "fog_analog"):
+            b = {x["derivative"]: float(x["crb_relative_pct"]) for x in rows if x["imu"] == imu}
+            out.append(f"| {case} | {what} | {imu} | {b['Cn_r']:.3g} % | {b['Cl_p']:.3g} % | {b['Cn_beta']:.3g} % |")
+    return out
+
+
 def rig_alternatives(t):
     """The SAS-off modes of the cable geometries the default was chosen against (docs/defaults.md "Default
     rig"), at 35 m/s: the least stable governed mode, or why there is none to show."""
@@ -305,7 +339,8 @@ def gains_table(t):
 
 GENERATORS = {"spec": spec, "margins": margin_table, "clock_margins": clock_table, "sas_modes": sas_modes,
               "sampled_floor": sampled_floor, "pretension": pretension, "trim": trim_table,
-              "identify": identify_table, "rig_alternatives": rig_alternatives, "gains": gains_table, "identify_turbulence": identify_turbulence}
+              "identify": identify_table, "rig_alternatives": rig_alternatives, "gains": gains_table, "identify_turbulence": identify_turbulence,
+              "identify_filter_error": identify_filter_error, "plan": plan_table}
 
 
 def tree_root(path):
