@@ -70,7 +70,7 @@ def identification_section(d, figdir, figs):
     keys = ["Cm_alpha", "Cm_q", "Cm_de", "Cl_p", "Cn_beta", "Cn_r"]
     imus = sorted({r["imu"] for r in rows})
     by = {(r["imu"], r["method"], r["derivative"]): r for r in rows}
-    methods = [m for m in ("equation_error", "output_error") if any(r["method"] == m for r in rows)]
+    methods = [m for m in ("equation_error", "output_error", "filter_error") if any(r["method"] == m for r in rows)]
     md += ["Key derivatives (estimate ± standard error, error against the true value):", "",
            "| derivative | true | method | " + " | ".join(imus) + " |", "|---|---|---|" + "---|" * len(imus)]
     for k in keys:
@@ -96,6 +96,28 @@ def identification_section(d, figdir, figs):
                       "Flown without turbulence (`wtsim run --set tunnel.turbulence.intensity_pct=0`, then `wtsim identify "
                       "--set` the same), the ideal IMU's records give every derivative to better than 1 % (README).")
             md.append("")
+    # Against the memo's 1 % goal, per IMU and method (issue 20): in turbulence the filter-error
+    # method models the gusts the other two leave in the residual.
+    goal = []
+    for (imu, m), s in sorted(summ.items()):
+        goal.append(f"{imu} {m.replace('_', ' ')} {s['within_1pct']} of {s['total']}")
+    if goal:
+        md.append("Derivatives within the memo's 1 % goal (identifiable and |error| <= 1 %): " + "; ".join(goal) + ".")
+        md.append("")
+    plan_csv = next((p for p in (os.path.join(d, "plan", "plan.csv"), os.path.join(os.path.dirname(src), "plan.csv"))
+                     if os.path.isfile(p)), None)
+    if plan_csv:
+        pl = read(plan_csv)
+        md += [f"Predicted before flying (`{os.path.relpath(plan_csv, d)}`, `wtsim plan`: the Cramér-Rao bound of each "
+               "case alone) against the standard errors the pooled fits reached:", "",
+               "| case | IMU | derivative | predicted bound | filter error | output error |", "|---|---|---|---|---|---|"]
+        for r in pl:
+            cells = []
+            for m in ("filter_error", "output_error"):
+                x = by.get((r["imu"], m, r["derivative"]))
+                cells.append(f"{float(x['std_error']):.3g}" if x is not None and ident.identified(x) else "-")
+            md.append(f"| {r['case']} | {r['imu']} | {r['derivative']} | {r['crb_std_error']} | " + " | ".join(cells) + " |")
+        md.append("")
     fog, t1 = summ.get(("fog_analog", "equation_error")), summ.get(("table1", "equation_error"))
     if fog and t1:
         md.append(f"`fog_analog` against `table1` (equation error): mean error {fog['mean']:.2f} % against {t1['mean']:.2f} %, "
