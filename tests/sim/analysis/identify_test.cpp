@@ -360,3 +360,57 @@ TEST(Identify, TrueValuesAreThoseOfTheRunDirectorysResolvedConfig) {
 
 }  // namespace
 }  // namespace wtsim::sim
+
+namespace wtsim::sim {
+namespace {
+
+// A batch flown with several global seeds (runs/<case>__<imu>__s<seed>.csv): each seed is a record
+// of its own, so the fit of two seeds has the samples of both, twice the one seed's (the records of
+// a case are equally long whatever the seed), and the seed is not taken for part of the variant.
+TEST(Identify, MultiSeedDirectoriesGiveEachSeedARecord) {
+  const Scenario sc = load_scenario(kConfig);
+  BatchOptions bo;
+  bo.out_dir = temp_dir("seeds");
+  bo.case_patterns = {"19-03"};
+  bo.imus = {"ideal"};
+  bo.seed_count = 2;
+  bo.jobs = 2;
+  ASSERT_EQ(run_batch(sc, bo).exit_code, 0);
+  ASSERT_TRUE(fs::exists(bo.out_dir + "/runs/19-03__ideal__s2.csv"));
+  const std::string one = fly(sc, {"19-03"}, {"ideal"}, 1, "seed1");
+  const IdentifyResult r2 = identify_dir(sc, bo.out_dir, IdentifyMethod::equation_error);
+  const IdentifyResult r1 = identify_dir(sc, one, IdentifyMethod::equation_error);
+  const auto a = by_name(r2, "ideal", "equation_error"), b = by_name(r1, "ideal", "equation_error");
+  ASSERT_TRUE(a.count("Cm_alpha") && b.count("Cm_alpha"));
+  EXPECT_EQ(a.at("Cm_alpha")->n_samples, 2 * b.at("Cm_alpha")->n_samples);
+  for (const auto& d : r2.rows) EXPECT_EQ(d.imu, "ideal");
+  fs::remove_all(bo.out_dir);
+  fs::remove_all(one);
+}
+
+// Without turbulence the filter-error method has no process noise (σ = intensity V = 0), its
+// steady-state gain vanishes (P = 0) and it is output error: the same estimates, started from
+// output error's. The second computation is output_error itself.
+TEST(Identify, FilterErrorIsOutputErrorInStillAir) {
+  const Scenario sc = load_scenario(kConfig, {"tunnel.turbulence.intensity_pct=0"});
+  const std::string dir = fly(sc, kAllResponse, {"ideal"}, 1, "fe-still");
+  const IdentifyResult r = identify_dir(sc, dir, IdentifyMethod::all);
+  const auto oe = by_name(r, "ideal", "output_error"), fe = by_name(r, "ideal", "filter_error");
+  ASSERT_EQ(fe.size(), oe.size());
+  int compared = 0;
+  for (const auto& [name, d] : oe) {
+    if (!d->identifiable) continue;
+    ASSERT_TRUE(fe.at(name)->identifiable) << name;
+    // Within output error's own convergence: its iteration ends when a step gains less than 1e-6
+    // per residual in log-likelihood, which leaves the weakly determined ones (CL_alphadot) up to
+    // about 0.2 % of their value short of the optimum the filter-error iteration then goes on to.
+    EXPECT_NEAR(fe.at(name)->estimate, d->estimate, 3e-3 * std::fabs(d->true_value)) << name;
+    EXPECT_LE(std::fabs(fe.at(name)->error_pct), 1.0) << name;
+    ++compared;
+  }
+  EXPECT_GE(compared, 20);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace wtsim::sim
