@@ -151,13 +151,18 @@ std::vector<PlanRow> plan(const Scenario& sc, const PlanOptions& o) {
     const TurbulenceParams& turb = sc.tunnel.turbulence;
     const double tau = turb.length_scale_m / V, sg = std::max(turb.intensity * V, 1e-6);
     // The input on the record's steps, from before_input_s before it to reengage_after_s after.
-    const double t_in = cs->input_start_s, len = sc.clock.seconds(cs->signal->end());
-    const double t0 = std::max(0.0, t_in - o.before_input_s), t1 = t_in + len + cs->reengage_after_s;
+    // A recorded command's own time is the run's (inputs.hpp, on_run_clock); a pulse train's
+    // starts at the input.
+    const bool run_clock = cs->signal->on_run_clock();
+    const double t_in = cs->input_start_s;
+    const double t_end = run_clock ? sc.clock.seconds(cs->signal->end()) : t_in + sc.clock.seconds(cs->signal->end());
+    const double t0 = std::max(0.0, t_in - o.before_input_s), t1 = t_end + cs->reengage_after_s;
     const long N = static_cast<long>(std::floor((t1 - t0) / dt)) + 1;
     MatrixXd u = MatrixXd::Zero(3, N);
     for (long k = 0; k < N; ++k) {
-      const Tick tick = static_cast<Tick>(std::llround((t0 + double(k) * dt - t_in) / sc.clock.tick_s));
-      if (tick >= 0) u.col(k) = cs->signal->increments(tick, static_cast<int>(*cs->surface));
+      const double t = t0 + double(k) * dt;
+      const Tick tick = static_cast<Tick>(std::llround((run_clock ? t : t - t_in) / sc.clock.tick_s));
+      if (t >= t_in && tick >= 0) u.col(k) = cs->signal->increments(tick, static_cast<int>(*cs->surface));
     }
     for (const auto& imu : imus) {
       const models::SuiteParams& suite = sc.imus.at(imu);
