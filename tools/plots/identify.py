@@ -49,7 +49,7 @@ def summary(rows):
 
 
 def plot(rows, out_png):
-    methods = [m for m in ("equation_error", "output_error") if any(r["method"] == m for r in rows)]
+    methods = [m for m in ("equation_error", "output_error", "filter_error") if any(r["method"] == m for r in rows)]
     imus = []
     derivs = []
     for r in rows:
