@@ -3,8 +3,8 @@
 
 Each table sits between `<!-- table:NAME -->` and `<!-- /table:NAME -->` in README.md or in one of
 the files under docs/, and is rebuilt here from `wtsim spec`, `stability`, `trim`, `run`,
-`identify` and `gains` on the default config, so the documentation quotes no figure the current
-code does not print. Each table NAME is looked for in every file given; it must be found exactly
+`identify`, `plan`, `gains` and the report's AHRS section on the default config, so the
+documentation quotes no figure the current code does not print. Each table NAME is looked for in every file given; it must be found exactly
 once across them.
 
   tools/readme_tables.py WTSIM [FILE.md...]          rewrite the tables in place
@@ -337,10 +337,27 @@ def gains_table(t):
     return out
 
 
+def ahrs_answer(t):
+    """The report's AHRS section (tools/plots/ahrs.py) on Table 4 flown with seed 1: the AHRS
+    variants, their VG twins and the ideal-sensor AHRS variants that split the error."""
+    d = os.path.join(t.scratch, "ahrs")
+    t.call("run", t.config, "--imu", "fog_analog,fog_14bit_1ms,fog_ahrs,fog_ahrs_kalman,fog_ahrs_14bit_1ms,"
+           "ahrs_ideal_imu,ahrs_ideal_imu_at_cm", "--seed", "1", "--jobs", "2", "--no-history", "--quiet", "--out", d)
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "plots"))
+    import ahrs  # noqa: E402  tools/plots/ahrs.py
+    lines = ahrs.section(d)
+    # The section's own heading and introduction are the report's; the README has its own.
+    first = next(i for i, x in enumerate(lines) if x.startswith("Attitude error per variant"))
+    out = lines[first:]
+    while out and not out[-1].strip():
+        out.pop()
+    return out
+
+
 GENERATORS = {"spec": spec, "margins": margin_table, "clock_margins": clock_table, "sas_modes": sas_modes,
               "sampled_floor": sampled_floor, "pretension": pretension, "trim": trim_table,
               "identify": identify_table, "rig_alternatives": rig_alternatives, "gains": gains_table, "identify_turbulence": identify_turbulence,
-              "identify_filter_error": identify_filter_error, "plan": plan_table}
+              "identify_filter_error": identify_filter_error, "plan": plan_table, "ahrs": ahrs_answer}
 
 
 def tree_root(path):
