@@ -109,7 +109,7 @@ INSTANTIATE_TEST_SUITE_P(
         // A hold case (21-1) asked no signal keys, but the list is every key a case accepts.
         BadCase{"unknown_case_key", {"cases[21].wind_mph=3"},
                 {"cases[21].wind_mph", "unknown key (expected one of: id, table4, input, surface, wind_mps, duration_s, "
-                 "amplitude_deg, pulse_width_s, mseq, interpolation, file, input_start_s, reengage_after_s, sas_off_s, sas_on_s, "
+                 "amplitude_deg, pulse_width_s, mseq, interpolation, file, surfaces, band_hz, harmonics, input_duration_s, input_start_s, reengage_after_s, sas_off_s, sas_on_s, "
                  "wind_end_mps, ramp_start_s, ramp_duration_s, initial_state)"}},
         BadCase{"unknown_case_defaults_key", {"case_defaults.wind_mph=3"},
                 {"case_defaults.wind_mph", "unknown key (expected one of: wind_mps, duration_s, sas_off_s, input_start_s, "
