@@ -563,13 +563,12 @@ class Deflated {
     return out;
   }
 
-  /// The smallest damping ratio of the governed modes of rows() (−1 for an unstable real mode),
-  /// from the eigenvalues alone and the eigenvectors of only the modes
-  /// less damped than the least-damped governed one (by inverse iteration): the phase search of
-  /// sampled_modes() needs no more. Ties in damping are taken in the eigensolver's order, as
-  /// rows() lists them.
+  /// The smallest damping ratio of the governed modes of rows() (−1 for an unstable real mode):
+  /// the modes in order of damping, each named until the first governed one, so that only those
+  /// less damped than it are named (the phase search of sampled_modes() needs no more). Ties in
+  /// damping are taken in the eigensolver's order, as rows() lists them.
   double least_damping() const {
-    Eigen::EigenSolver<Eigen::MatrixXd> es(R_, false);
+    Eigen::EigenSolver<Eigen::MatrixXd> es(R_);
     if (es.info() != Eigen::Success) throw std::runtime_error("sampled loop: the monodromy matrix's eigenvalues did not converge");
     const Eigen::VectorXcd lambda = es.eigenvalues();
     std::vector<std::pair<double, Eigen::Index>> order;
@@ -580,16 +579,9 @@ class Deflated {
         order.emplace_back(s.real() > 0 && s.imag() == 0 ? -1.0 : zeta, i);
       }
     std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-    const Eigen::MatrixXcd Rc = R_.cast<cd>();
-    const Eigen::Index n = R_.rows();
+    const Eigen::MatrixXcd V = es.eigenvectors();
     for (const auto& [zeta, i] : order) {
-      // Inverse iteration, shifted off the eigenvalue by a rounding's width.
-      const cd z = lambda(i);
-      const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(Rc - (z + 1e-10 * std::max(1.0, std::abs(z))) *
-                                                           Eigen::MatrixXcd::Identity(n, n));
-      Eigen::VectorXcd x = Eigen::VectorXcd::Ones(n);
-      for (int k = 0; k < 3; ++k) x = lu.solve(x).normalized();
-      const ModeRow r = row("", z, x);
+      const ModeRow r = row("", lambda(i), V.col(i));
       if (governed(r.mode) && r.mode != "controller/sensor state") return zeta;
     }
     return INFINITY;
