@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string_view>
@@ -1163,6 +1164,54 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides,
   return load(path, overrides, schema);
 }
 
+namespace {
+
+/// The last tree each (root file, schema) gave before its --set texts, with what it read. A load
+/// whose files still hold the same bytes (read again and compared: the digest's material is
+/// those bytes) starts from a copy of it instead of merging the includes, resolving the derived
+/// variants and applying the files' overrides again: montecarlo loads the same files once per
+/// sample with other --set texts. The schema is told apart by its content and its resolve step's
+/// type. Thread-safe.
+class PreSetTrees {
+ public:
+  struct Tree {
+    Value root;
+    std::string digest_material;
+    std::vector<std::string> files;
+    std::vector<AppliedOverride> overrides;
+    std::size_t nodes = 0;
+  };
+  static PreSetTrees& instance() {
+    static PreSetTrees t;
+    return t;
+  }
+  static std::string key(const std::string& path, const Schema& schema) {
+    std::string k = path + '\0' + schema.sequence_root_key + '\0' +
+                    (schema.resolve ? schema.resolve.target_type().name() : "") + '\0';
+    for (const auto& m : schema.optional_mappings) k += m + '\1';
+    k += '\0';
+    for (const auto& m : schema.new_keys) k += m + '\1';
+    return k;
+  }
+  std::optional<Tree> find(const std::string& key) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = trees_.find(key);
+    if (it == trees_.end()) return std::nullopt;
+    return it->second;
+  }
+  void store(const std::string& key, Tree t) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (trees_.size() >= 16) trees_.clear();
+    trees_[key] = std::move(t);
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, Tree> trees_;
+};
+
+}  // namespace
+
 Loaded load(const std::string& path, const std::vector<std::string>& overrides, const Schema& schema) {
   // The file names of messages and of the manifest's "config" are the path as given.
   if (const std::size_t bad = io::utf8_error_at(path); bad != std::string::npos)
@@ -1172,12 +1221,39 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides, 
   Loaded out;
   Loader loader(out, schema.optional_mappings);
   loader.set_sequence_root_key(schema.sequence_root_key);
-  Value root = loader.load_file(path, Mark{path, 0, 0}, "");
-  const Editor edit(schema.optional_mappings, schema.new_keys, loader.node_count());
-  if (schema.resolve) schema.resolve(root, edit);
-  for (const Entry& o : loader.file_overrides()) {
-    edit.assign(root, "", o.key, o.value, o.key_mark);
-    out.overrides.push_back(AppliedOverride{o.key, emit_yaml(o.value, true), to_string(o.key_mark)});
+  const std::string cache_key = PreSetTrees::key(path, schema);
+  Value root;
+  std::optional<PreSetTrees::Tree> tree = PreSetTrees::instance().find(cache_key);
+  if (tree) {
+    // A file gone or changed since: loaded afresh, so that its error names the including place.
+    std::string material;
+    try {
+      for (const std::string& name : tree->files) {
+        const std::string bytes = read_bytes(name, Mark{name, 0, 0}, "");
+        material += "file " + std::to_string(name.size()) + ":" + name + " " + std::to_string(bytes.size()) + ":" +
+                    bytes + "\n";
+      }
+    } catch (const ConfigError&) {
+      material.clear();
+    }
+    if (material != tree->digest_material) tree.reset();
+  }
+  if (tree) {
+    root = std::move(tree->root);
+    out.digest_material = std::move(tree->digest_material);
+    out.files = std::move(tree->files);
+    out.overrides = std::move(tree->overrides);
+    loader.node_count() = tree->nodes;
+  } else {
+    root = loader.load_file(path, Mark{path, 0, 0}, "");
+    const Editor edit(schema.optional_mappings, schema.new_keys, loader.node_count());
+    if (schema.resolve) schema.resolve(root, edit);
+    for (const Entry& o : loader.file_overrides()) {
+      edit.assign(root, "", o.key, o.value, o.key_mark);
+      out.overrides.push_back(AppliedOverride{o.key, emit_yaml(o.value, true), to_string(o.key_mark)});
+    }
+    PreSetTrees::instance().store(cache_key, PreSetTrees::Tree{root, out.digest_material, out.files, out.overrides,
+                                                               loader.node_count()});
   }
   for (const std::string& text : overrides) {
     loader.apply_override(root, text);
