@@ -135,6 +135,27 @@ TEST_F(YamlReaderTest, ReadsEveryAccessor) {
   EXPECT_NE(cfg.digest_material.find("mass_kg: 2.5\nsteps: 3\n"), std::string::npos);
 }
 
+// A load of the same root file and schema starts from the tree the last one had before its --set
+// texts, if every file it read holds the same bytes. Expected, from the files as written: a change
+// to an included file, or its removal, is seen by the next load as by a first one (the removal's
+// error names the including line, 1:10 of "include: part.yaml"); with the same bytes, the tree and
+// the digest's material are a fresh load's, and each load's --set texts are its own.
+TEST_F(YamlReaderTest, ALoadOfTheSameFilesSeesTheirBytesOfNow) {
+  const std::string top = write("top.yaml", "include: part.yaml\na: 1\n");
+  const std::string part = write("part.yaml", "b: {c: 2}\n");
+  const Loaded first = load(top, {"b.c=5"});
+  EXPECT_EQ(first.root->find("b")->find("c")->text, "5");
+  const Loaded second = load(top, {});
+  EXPECT_EQ(second.root->find("b")->find("c")->text, "2");  // the first load's --set is not kept
+  EXPECT_EQ(second.digest_material + "set 5:b.c=5\n", first.digest_material);
+  write("part.yaml", "b: {c: 3}\n");
+  const Loaded third = load(top, {});
+  EXPECT_EQ(third.root->find("b")->find("c")->text, "3");
+  EXPECT_NE(third.digest_material, second.digest_material);
+  fs::remove(part);
+  EXPECT_TRUE(HasParts(error_of([&] { load(top, {}); }), {top + ":1:10", "part.yaml", "no such file"}));
+}
+
 TEST_F(YamlReaderTest, AcceptsPlainDecimalForms) {
   const std::string f = write("n.yaml", "a: 0.5\nb: 3\nc: -2.0e-3\nd: 30.\ne: .5\nf: +1\ng: -0\nh: 1E2\n");
   Map r = root(load(f));
