@@ -3,11 +3,41 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace wtsim::sim {
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
+
+FilterErrorModel pool_records(std::vector<FilterErrorModel> records) {
+  if (records.empty()) throw std::invalid_argument("pool_records: no record");
+  for (const FilterErrorModel& r : records)
+    if (r.n_outputs != records.front().n_outputs || r.Q.rows() != records.front().Q.rows())
+      throw std::invalid_argument("pool_records: records of different outputs or states");
+  FilterErrorModel m;
+  m.n_outputs = records.front().n_outputs;
+  m.Q = records.front().Q;
+  m.linearise = records.front().linearise;
+  // Each record's innovations from its own filter run; stacked, the sums over samples in
+  // fit_filter_error (b_j, SᵀB̂⁻¹S, the gradient) are the sums over the records.
+  m.predict = [recs = std::move(records)](const VectorXd& theta, const MatrixXd& K) {
+    std::vector<VectorXd> parts;
+    long n = 0;
+    for (const FilterErrorModel& r : recs) {
+      parts.push_back(r.predict(theta, K));
+      n += parts.back().size();
+    }
+    VectorXd y(n);
+    long at = 0;
+    for (const VectorXd& v : parts) {
+      y.segment(at, v.size()) = v;
+      at += v.size();
+    }
+    return y;
+  };
+  return m;
+}
 
 MatrixXd steady_state_gain(const MatrixXd& Phi, const MatrixXd& C, const MatrixXd& Q, const MatrixXd& R, MatrixXd& CPC) {
   MatrixXd P = Q, K;

@@ -16,6 +16,15 @@
 // recomputed after each accepted step. The process-noise intensity: the factor s on Q (Q s²) out
 // of the candidates whose filter at the starting θ gives the smallest J (maximum likelihood on a
 // grid). With Q = 0 the gain is 0 and the method is output error.
+//
+// Several records (maneuvers) of one system are pooled in one estimate (pool_records): each record
+// is its own filter run from its own initial state, the records share θ, Q, R and so the gain, and
+// with their innovations stacked the likelihood and the Fisher information are the sums over the
+// records, J = (N/2) Σ_j ln b_j with b_j over all N samples, M = Σ_records Sᵀ B̂⁻¹ S (Maine & Iliff,
+// RP-1138, on multiple time segments; Jategaonkar 2006, ch. 5, on analysing several maneuvers
+// together). Why: one maneuver excites the parameters in one pattern; records of other inputs
+// excite them in others, so the pooled information has no direction that every record leaves
+// weak, and the standard errors fall with the information of all of them.
 #include <Eigen/Dense>
 #include <functional>
 #include <vector>
@@ -42,6 +51,12 @@ struct FilterErrorFit {
   double noise_scale = 1;        ///< the factor on Q chosen
   int iterations = 0;
 };
+
+/// The records pooled as one model: predict runs each record's own filter with the shared θ and K
+/// and stacks their ŷ in record order (z stacked the same way); the linearisation and Q are the
+/// first record's (the records are of one system at one operating point). Every record has the
+/// same n_outputs and state dimension (std::invalid_argument otherwise, or when there is none).
+FilterErrorModel pool_records(std::vector<FilterErrorModel> records);
 
 /// Steady-state Kalman gain (measurement update x⁺ = x⁻ + K ν); C P Cᵀ into CPC.
 Eigen::MatrixXd steady_state_gain(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& C, const Eigen::MatrixXd& Q,

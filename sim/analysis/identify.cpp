@@ -964,6 +964,15 @@ constexpr double kGustScales[] = {1.0, 0.316, 0.1, 0.0316, 0.01};
 /// σ²(1 − e^{−2h/τ})), its intensity factor estimated on kGustScales, the steady-state gain from
 /// the model linearised at the first record's window start. Standard errors from the Fisher
 /// information of the innovations with the coloured-residual correction.
+/// All the axis's records are pooled in one estimate (sim/analysis/filter_error.hpp, pool_records;
+/// Maine & Iliff RP-1138; Jategaonkar 2006 ch. 5 on several maneuvers together): the doublets,
+/// 3211s and M-sequences on each surface of the axis excite the derivatives in different patterns,
+/// and the likelihood and information summed over them separate what one record cannot. What
+/// pooling cannot separate is what every record leaves to the unmeasured gust: a side gust moves
+/// the rolling and yawing moments together (Cl_beta β_g, Cn_beta β_g), so in the lateral fit a
+/// joint change of Cl_x and Cn_x of about that ratio is taken up by the gust state in each record
+/// alike, and those pairs stay correlated beyond the identifiability limit however many of the
+/// Table 4 records are pooled (docs/analysis.md).
 Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const Conditioned*>& data,
                  const models::AeroDerivatives& start, const IdentifyOptions& o) {
   Fit f;
@@ -995,27 +1004,35 @@ Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
   const TurbulenceParams& turb = sc.tunnel.turbulence;
   const double tau = turb.length_scale_m / std::max(V, 1e-3);
   const int na = model.augmented_states(), ng = model.gust_states();
-  FilterErrorModel fm;
-  fm.n_outputs = ny;
-  fm.Q = MatrixXd::Zero(na, na);
+  MatrixXd Q = MatrixXd::Zero(na, na);
   const double sg = turb.intensity * V;
-  for (int i = 0; i < ng; ++i) fm.Q(ax.ns + i, ax.ns + i) = sg * sg * (1 - std::exp(-2 * h / tau));
-  for (int i = 0; i < ax.ns; ++i) fm.Q(i, i) = 1e-16;  // keeps the Riccati iteration well conditioned
+  for (int i = 0; i < ng; ++i) Q(ax.ns + i, ax.ns + i) = sg * sg * (1 - std::exp(-2 * h / tau));
+  for (int i = 0; i < ax.ns; ++i) Q(i, i) = 1e-16;  // keeps the Riccati iteration well conditioned
   auto set_theta = [&](const VectorXd& th) {
     for (long j = 0; j < p; ++j) model.params().aero.d.*member_of(ax.params[j]) = th(j);
   };
-  fm.predict = [&](const VectorXd& th, const MatrixXd& K) {
-    set_theta(th);
-    std::vector<double> y;
-    y.reserve(meas.size());
-    for (std::size_t i = 0; i < data.size(); ++i) model.filter(*data[i], K, tau, meas, z0[i], y);
-    VectorXd out = Eigen::Map<VectorXd>(y.data(), static_cast<long>(y.size()));
-    return out;
-  };
-  fm.linearise = [&](const VectorXd& th, MatrixXd& Phi, MatrixXd& C) {
-    set_theta(th);
-    model.linearised(*data.front(), tau, Phi, C);
-  };
+  // Every record of the axis (each case, each seed) in one estimate (pool_records): its own filter
+  // run from its own measured initial state, θ and the noise covariances shared.
+  std::vector<FilterErrorModel> records;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    FilterErrorModel rm;
+    rm.n_outputs = ny;
+    rm.Q = Q;
+    rm.predict = [&, i](const VectorXd& th, const MatrixXd& K) {
+      set_theta(th);
+      std::vector<double> y;
+      y.reserve(static_cast<std::size_t>(segs[i].second - segs[i].first) * static_cast<std::size_t>(ny));
+      model.filter(*data[i], K, tau, meas, z0[i], y);
+      VectorXd out = Eigen::Map<VectorXd>(y.data(), static_cast<long>(y.size()));
+      return out;
+    };
+    rm.linearise = [&, i](const VectorXd& th, MatrixXd& Phi, MatrixXd& C) {
+      set_theta(th);
+      model.linearised(*data[i], tau, Phi, C);
+    };
+    records.push_back(std::move(rm));
+  }
+  const FilterErrorModel fm = pool_records(std::move(records));
   VectorXd theta(p);
   for (long j = 0; j < p; ++j) theta(j) = start.*member_of(ax.params[j]);
   const FilterErrorFit r = fit_filter_error(fm, z, theta, std::vector<double>(std::begin(kGustScales), std::end(kGustScales)),

@@ -7,6 +7,8 @@
 //    error of a standard deviation from 200 draws is 1/√400 = 5 %);
 //  - the steady-state filter of a scalar system: with q and r known the innovation variance is
 //    B = P + r, P the positive root of P = a² P r/(P + r) + q, so the estimated r comes back;
+//  - pooled records (pool_records) add their Fisher information, M = M₁ + M₂, so the pooled
+//    standard error √(M⁻¹)_jj is below either record's alone (M⁻¹ ≤ M₁⁻¹ as M ≥ M₁);
 //  - with q = 0 the filter has no gain and the method is output error: the same estimate as a
 //    second method, a golden-section search on a with b from linear least squares (the output is
 //    b times the unit-gain response, linear in b).
@@ -14,6 +16,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 #include "sim/analysis/filter_error.hpp"
 
@@ -29,28 +32,34 @@ constexpr long kN = 400;
 // A deterministic input with power at low and high frequencies: a ±1 pattern of period 37.
 double input(long k) { return ((k * 7) % 37) < 18 ? 1.0 : -1.0; }
 
-VectorXd record(double q, double r, std::uint64_t seed) {
+// A second record's input: a slow ±1 square wave of period 80 (another pattern than input's).
+double slow_input(long k) { return (k / 40) % 2 == 0 ? 1.0 : -1.0; }
+
+using Input = double (*)(long);
+
+VectorXd record(double q, double r, std::uint64_t seed, Input u = input, double x0 = 0) {
   std::mt19937_64 g(seed);
   std::normal_distribution<double> n(0.0, 1.0);
   VectorXd z(kN);
-  double x = 0;
+  double x = x0;
   for (long k = 0; k < kN; ++k) {
     z(k) = x + std::sqrt(r) * n(g);
-    x = kA * x + kB * input(k) + std::sqrt(q) * n(g);
+    x = kA * x + kB * u(k) + std::sqrt(q) * n(g);
   }
   return z;
 }
 
-FilterErrorModel model(const VectorXd& z, double q) {
+/// The record's filter from its known initial state x0.
+FilterErrorModel model(const VectorXd& z, double q, Input u = input, double x0 = 0) {
   FilterErrorModel m;
   m.n_outputs = 1;
   m.Q = MatrixXd::Constant(1, 1, q);
-  m.predict = [z](const VectorXd& th, const MatrixXd& K) {
+  m.predict = [z, u, x0](const VectorXd& th, const MatrixXd& K) {
     VectorXd y(kN);
-    double x = 0;
+    double x = x0;
     for (long k = 0; k < kN; ++k) {
       y(k) = x;
-      x = th(0) * (x + K(0, 0) * (z(k) - y(k))) + th(1) * input(k);
+      x = th(0) * (x + K(0, 0) * (z(k) - y(k))) + th(1) * u(k);
     }
     return y;
   };
@@ -88,6 +97,61 @@ TEST(FilterError, SpreadOverSeedsMatchesTheReportedStandardErrors) {
   }
   // R from B = P + r: within 20 % of the truth on average (r is a small part of B here).
   EXPECT_NEAR(r_mean, r, 0.2 * r);
+}
+
+TEST(FilterError, PooledRecordsAddTheirInformation) {
+  const double q = 0.04, r = 0.01;
+  const int seeds = 200;
+  constexpr double kX0 = 2.0;  // the second record starts away from rest: its own initial state
+  std::vector<VectorXd> est;
+  MatrixXd info1 = MatrixXd::Zero(2, 2), info2 = MatrixXd::Zero(2, 2), info_pooled = MatrixXd::Zero(2, 2);
+  VectorXd mean_se = VectorXd::Zero(2);
+  for (int s = 0; s < seeds; ++s) {
+    const VectorXd z1 = record(q, r, 5000 + s), z2 = record(q, r, 9000 + s, slow_input, kX0);
+    const FilterErrorFit f1 = fit_filter_error(model(z1, q), z1, kStart, {1.0}, 30);
+    const FilterErrorFit f2 = fit_filter_error(model(z2, q, slow_input, kX0), z2, kStart, {1.0}, 30);
+    VectorXd z(2 * kN);
+    z << z1, z2;
+    const FilterErrorFit f = fit_filter_error(pool_records({model(z1, q), model(z2, q, slow_input, kX0)}), z, kStart,
+                                              {1.0}, 30);
+    const VectorXd v1 = f1.information.inverse().diagonal(), v2 = f2.information.inverse().diagonal();
+    const VectorXd v = f.information.inverse().diagonal();
+    for (int j = 0; j < 2; ++j) {
+      // Smaller than either record's alone, seed by seed.
+      EXPECT_LT(v(j), v1(j)) << "seed " << s << ", parameter " << j;
+      EXPECT_LT(v(j), v2(j)) << "seed " << s << ", parameter " << j;
+    }
+    info1 += f1.information / seeds;
+    info2 += f2.information / seeds;
+    info_pooled += f.information / seeds;
+    mean_se += v.cwiseSqrt() / seeds;
+    est.push_back(f.theta);
+  }
+  // The pooled information against the sum of the records' on average over the seeds: it adds
+  // exactly at a common θ and innovation variance; the three fits' estimates and variances differ
+  // by a few standard errors, 10 % of the scale √(M_ii M_jj) covers that.
+  const MatrixXd sum = info1 + info2;
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j)
+      EXPECT_NEAR(info_pooled(i, j), sum(i, j), 0.1 * std::sqrt(sum(i, i) * sum(j, j))) << "element " << i << j;
+  for (int j = 0; j < 2; ++j) {
+    double mean = 0;
+    for (const VectorXd& e : est) mean += e(j) / seeds;
+    double var = 0;
+    for (const VectorXd& e : est) var += (e(j) - mean) * (e(j) - mean) / (seeds - 1);
+    const double spread = std::sqrt(var), truth = j == 0 ? kA : kB;
+    EXPECT_NEAR(mean, truth, 3.5 * spread / std::sqrt(double(seeds)) + 0.002) << "parameter " << j;
+    // The spread over 200 seeds against the reported standard error, as for one record.
+    EXPECT_GT(spread / mean_se(j), 0.8) << "parameter " << j;
+    EXPECT_LT(spread / mean_se(j), 1.25) << "parameter " << j;
+  }
+}
+
+TEST(FilterError, PoolingRefusesRecordsOfDifferentShape) {
+  FilterErrorModel a = model(record(0.04, 0.01, 1), 0.04), b = a;
+  b.n_outputs = 2;
+  EXPECT_THROW(pool_records({}), std::invalid_argument);
+  EXPECT_THROW(pool_records({a, b}), std::invalid_argument);
 }
 
 /// a on [lo, hi] by golden-section search on the output-error cost, b by least squares given a.
