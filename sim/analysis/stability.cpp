@@ -553,10 +553,7 @@ class Deflated {
 
   /// Every mode, each eigenvector from the eigensolver.
   std::vector<ModeRow> rows(const std::string& imu) const {
-    Eigen::EigenSolver<Eigen::MatrixXd> es(R_);
-    if (es.info() != Eigen::Success) throw std::runtime_error("sampled loop: the monodromy matrix's eigenvalues did not converge");
-    const Eigen::VectorXcd lambda = es.eigenvalues();
-    const Eigen::MatrixXcd V = es.eigenvectors();  // complex vectors built from the real Schur form once
+    const auto& [lambda, V] = eigen();
     std::vector<ModeRow> out;
     for (Eigen::Index i = 0; i < lambda.size(); ++i)
       if (reported(lambda(i))) out.push_back(row(imu, lambda(i), V.col(i)));
@@ -568,9 +565,7 @@ class Deflated {
   /// less damped than it are named (the phase search of sampled_modes() needs no more). Ties in
   /// damping are taken in the eigensolver's order, as rows() lists them.
   double least_damping() const {
-    Eigen::EigenSolver<Eigen::MatrixXd> es(R_);
-    if (es.info() != Eigen::Success) throw std::runtime_error("sampled loop: the monodromy matrix's eigenvalues did not converge");
-    const Eigen::VectorXcd lambda = es.eigenvalues();
+    const auto& [lambda, V] = eigen();
     std::vector<std::pair<double, Eigen::Index>> order;
     for (Eigen::Index i = 0; i < lambda.size(); ++i)
       if (reported(lambda(i))) {
@@ -579,7 +574,6 @@ class Deflated {
         order.emplace_back(s.real() > 0 && s.imag() == 0 ? -1.0 : zeta, i);
       }
     std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-    const Eigen::MatrixXcd V = es.eigenvectors();
     for (const auto& [zeta, i] : order) {
       const ModeRow r = row("", lambda(i), V.col(i));
       if (governed(r.mode) && r.mode != "controller/sensor state") return zeta;
@@ -588,6 +582,18 @@ class Deflated {
   }
 
  private:
+  /// The eigenvalues and (complex) eigenvectors of R, computed once: least_damping() and rows()
+  /// of the same loop share them.
+  const std::pair<Eigen::VectorXcd, Eigen::MatrixXcd>& eigen() const {
+    if (!eig_) {
+      Eigen::EigenSolver<Eigen::MatrixXd> es(R_);
+      if (es.info() != Eigen::Success)
+        throw std::runtime_error("sampled loop: the monodromy matrix's eigenvalues did not converge");
+      eig_.emplace(es.eigenvalues(), es.eigenvectors());
+    }
+    return *eig_;
+  }
+
   static bool reported(const cd& z) {
     return std::abs(z) >= 1e-8        // delay registers: deadbeat, nothing to report
            && z.imag() >= -1e-12;     // one row per complex pair
@@ -623,6 +629,7 @@ class Deflated {
   std::vector<int> idx_;        // positions in `live` kept
   Eigen::MatrixXd R_;           // the matrix over the kept states
   std::vector<char> in_kept_;   // over the whole state
+  mutable std::optional<std::pair<Eigen::VectorXcd, Eigen::MatrixXcd>> eig_;
 };
 
 }  // namespace
