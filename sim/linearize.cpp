@@ -25,15 +25,17 @@ models::PlantState compose(const models::PlantState& x0, const Eigen::VectorXd& 
   return x;
 }
 
-/// Minimal-state derivative f(dx, du) and outputs h(dx).
-void eval(const Scenario& sc, const TrimResult& tr, const Eigen::VectorXd& dx, const Eigen::Vector3d& du,
-          Eigen::VectorXd& f, Eigen::VectorXd& h) {
-  const models::PlantState x = compose(tr.x, dx);
+/// Minimal-state derivative f(dx, du, g) with a gust velocity g [m/s, T] and the nine outputs
+/// h(dx) (p, q, r, φ, θ, ψ, x, y, z); the full state and the plant's outputs for what a caller adds.
+void eval_core(const Scenario& sc, const TrimResult& tr, const Eigen::VectorXd& dx, const Eigen::Vector3d& du,
+               const Eigen::Vector3d& g, Eigen::VectorXd& f, Eigen::VectorXd& h, models::PlantState& x,
+               models::PlantOutputs& po) {
+  x = compose(tr.x, dx);
   models::PlantInputs in;
   in.wind_mps = tr.wind_mps;
   in.surface_cmd = tr.surfaces + du;
+  in.gust_T = g;
   double xd[sx::kSize];
-  models::PlantOutputs po;
   models::plant_derivatives(sc.plant, 0.0, x.data(), in, xd, &po);
   f.resize(kN);
   for (int i = 0; i < 3; ++i) { f(i) = xd[sx::p + i]; f(3 + i) = xd[sx::v + i]; }
@@ -45,26 +47,24 @@ void eval(const Scenario& sc, const TrimResult& tr, const Eigen::VectorXd& dx, c
   h << x(sx::w), x(sx::w + 1), x(sx::w + 2), eu(0), eu(1), eu(2), x(0), x(1), x(2);
 }
 
+/// Minimal-state derivative f(dx, du) and outputs h(dx), in still air.
+void eval(const Scenario& sc, const TrimResult& tr, const Eigen::VectorXd& dx, const Eigen::Vector3d& du,
+          Eigen::VectorXd& f, Eigen::VectorXd& h) {
+  models::PlantState x;
+  models::PlantOutputs po;
+  eval_core(sc, tr, dx, du, Eigen::Vector3d::Zero(), f, h, x, po);
+}
+
 /// eval() with a gust input and the specific force at r_acc appended to the outputs.
 void eval_gust(const Scenario& sc, const TrimResult& tr, const Eigen::VectorXd& dx, const Eigen::Vector3d& du,
                const Eigen::Vector3d& g, const Eigen::Vector3d& r_acc, Eigen::VectorXd& f, Eigen::VectorXd& h) {
-  const models::PlantState x = compose(tr.x, dx);
-  models::PlantInputs in;
-  in.wind_mps = tr.wind_mps;
-  in.surface_cmd = tr.surfaces + du;
-  in.gust_T = g;
-  double xd[sx::kSize];
+  models::PlantState x;
   models::PlantOutputs po;
-  models::plant_derivatives(sc.plant, 0.0, x.data(), in, xd, &po);
-  f.resize(kN);
-  for (int i = 0; i < 3; ++i) { f(i) = xd[sx::p + i]; f(3 + i) = xd[sx::v + i]; }
-  for (int i = 0; i < 3; ++i) f(6 + i) = x(sx::w + i);
-  for (int i = 0; i < 3; ++i) { f(9 + i) = xd[sx::w + i]; f(12 + i) = xd[sx::d + i]; }
-  const Eigen::Vector3d eu = models::euler_321(po.R_TB);
+  Eigen::VectorXd h9;
+  eval_core(sc, tr, dx, du, g, f, h9, x, po);
   const Eigen::Vector3d w(x(sx::w), x(sx::w + 1), x(sx::w + 2));
-  const Eigen::Vector3d fa = models::specific_force_at(po.specific_force_B, w, po.w_dot_B, r_acc);
   h.resize(kP + 3);
-  h << w, eu(0), eu(1), eu(2), x(0), x(1), x(2), fa;
+  h << h9, models::specific_force_at(po.specific_force_B, w, po.w_dot_B, r_acc);
 }
 
 }  // namespace
