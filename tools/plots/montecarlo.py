@@ -14,7 +14,6 @@ METRIC or the stability probabilities, and the five largest rank correlations), 
 quoted from this directory's files.
 """
 import csv
-import math
 import json
 import os
 import sys
@@ -24,13 +23,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from findings import _num  # noqa: E402  tools/plots/findings.py
 
-def num(s):
-    try:
-        v = float(s)
-        return v if math.isfinite(v) else None
-    except (TypeError, ValueError):
-        return None
+
+num = _num  # findings.py: a finite float, else None
 
 
 def read(path):

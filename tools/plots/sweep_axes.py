@@ -10,6 +10,7 @@ second across, each cell annotated. A metric sweep.csv does not have is an error
 """
 import csv
 import math
+import os
 import sys
 
 import matplotlib
@@ -17,13 +18,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from findings import _num  # noqa: E402  tools/plots/findings.py
 
-def num(s):
-    try:
-        v = float(s)
-        return v if math.isfinite(v) else None
-    except (TypeError, ValueError):
-        return None
+
+num = _num  # findings.py: a finite float, else None
 
 
 def main(argv):
