@@ -58,6 +58,20 @@ MatrixXd steady_state_gain(const MatrixXd& Phi, const MatrixXd& C, const MatrixX
   return K;
 }
 
+MatrixXd forward_difference_information(const std::function<VectorXd(const VectorXd&)>& predict,
+                                        const VectorXd& theta, const VectorXd& y, const VectorXd& w, int ny,
+                                        MatrixXd& S, MatrixXd& WS) {
+  for (Eigen::Index j = 0; j < theta.size(); ++j) {
+    VectorXd th = theta;
+    const double step = 1e-4 * std::max(std::fabs(theta(j)), 0.01);
+    th(j) += step;
+    S.col(j) = (predict(th) - y) / step;
+  }
+  for (Eigen::Index i = 0; i < y.size() / ny; ++i)
+    WS.middleRows(i * ny, ny) = w.asDiagonal() * S.middleRows(i * ny, ny);
+  return S.transpose() * WS;
+}
+
 FilterErrorFit fit_filter_error(const FilterErrorModel& m, const VectorXd& z, const VectorXd& theta0,
                                 const std::vector<double>& scales, int max_iterations) {
   const long ny = m.n_outputs, N = z.size() / ny, p = theta0.size();
@@ -119,14 +133,8 @@ FilterErrorFit fit_filter_error(const FilterErrorModel& m, const VectorXd& z, co
   double lambda = 1e-3;
   MatrixXd S(N * ny, p), WS(N * ny, p);
   auto information = [&]() -> MatrixXd {
-    for (long j = 0; j < p; ++j) {
-      VectorXd th = theta;
-      const double step = 1e-4 * std::max(std::fabs(theta(j)), 0.01);
-      th(j) += step;
-      S.col(j) = (m.predict(th, K) - y) / step;
-    }
-    for (long i = 0; i < N; ++i) WS.middleRows(i * ny, ny) = w.asDiagonal() * S.middleRows(i * ny, ny);
-    return S.transpose() * WS;
+    return forward_difference_information([&](const VectorXd& th) { return m.predict(th, K); }, theta, y, w,
+                                          static_cast<int>(ny), S, WS);
   };
   for (int it = 0; it < max_iterations; ++it) {
     f.iterations = it + 1;

@@ -62,6 +62,15 @@ FilterErrorModel pool_records(std::vector<FilterErrorModel> records);
 Eigen::MatrixXd steady_state_gain(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& C, const Eigen::MatrixXd& Q,
                                   const Eigen::MatrixXd& R, Eigen::MatrixXd& CPC);
 
+/// The Gauss-Newton information SᵀWS of a weighted output fit at θ: S = ∂ŷ/∂θ by forward
+/// differences (step 1e-4 of |θ_j|, at least 1e-6), ŷ = predict(θ) given as y, W the inverse
+/// variance per output w (ny outputs a sample, ŷ stacked sample by sample). S and WS = W S are
+/// left in the given matrices (N ny × p) for the caller's step. Output error and filter error share it.
+Eigen::MatrixXd forward_difference_information(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& predict,
+                                               const Eigen::VectorXd& theta, const Eigen::VectorXd& y,
+                                               const Eigen::VectorXd& w, int ny, Eigen::MatrixXd& S,
+                                               Eigen::MatrixXd& WS);
+
 /// The estimate from θ0 on the data z (stacked like predict's ŷ); scales: the candidate factors on Q.
 FilterErrorFit fit_filter_error(const FilterErrorModel& m, const Eigen::VectorXd& z, const Eigen::VectorXd& theta0,
                                 const std::vector<double>& scales, int max_iterations);

@@ -900,16 +900,7 @@ Fit output_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
   MatrixXd S(N * ny, p), WS(N * ny, p);
   // Sensitivities S = ∂y/∂θ by forward differences at θ, their weighted copy WS = W S (W the
   // inverse output variances per sample), and the information matrix SᵀWS.
-  auto information = [&]() -> MatrixXd {
-    for (long j = 0; j < p; ++j) {
-      VectorXd th = theta;
-      const double step = 1e-4 * std::max(std::fabs(theta(j)), 0.01);
-      th(j) += step;
-      S.col(j) = (sim(th) - y) / step;
-    }
-    for (long i = 0; i < N; ++i) WS.middleRows(i * ny, ny) = w.asDiagonal() * S.middleRows(i * ny, ny);
-    return S.transpose() * WS;
-  };
+  auto information = [&]() -> MatrixXd { return forward_difference_information(sim, theta, y, w, ny, S, WS); };
   for (int it = 0; it < o.oe_max_iterations; ++it) {
     const MatrixXd M = information();
     const VectorXd g = WS.transpose() * v;
