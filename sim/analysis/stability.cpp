@@ -260,6 +260,13 @@ Eigen::Matrix3d euler_rate_map(const LinearModel& lm) {
   return (lm.C.middleRows(3, 3) * lm.A).middleCols(9, 3);
 }
 
+/// The sampled loop's layout for these channels, with the trim's Euler-rate map the AHRS needs.
+SampledLayout loop_layout(const Scenario& sc, const LinearModel& lm, const std::vector<ChannelDynamics>& ch) {
+  SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
+  L.E = euler_rate_map(lm);
+  return L;
+}
+
 /// The continuous part (plant + filters), exact ZOH discretisation over the base step, and what
 /// each channel's sampler sees of it.
 struct ContinuousPart {
@@ -696,8 +703,7 @@ class ContinuousParts {
 /// The sampled loop of these channel dynamics over its common period.
 Deflated sampled_loop(const Scenario& sc, const LinearModel& lm, const std::vector<ChannelDynamics>& ch,
                       const controllers::LinearGains& g, ContinuousParts& parts) {
-  SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
-  L.E = euler_rate_map(lm);
+  const SampledLayout L = loop_layout(sc, lm, ch);
   const ContinuousPart& c = parts.at(lm, ch, L);
   SampledStep step(sc, L, c, ch, g);
   std::vector<int> live = live_states(L, ch);
@@ -739,8 +745,7 @@ std::vector<ModeRow> sampled_modes_of(const Scenario& sc, const LinearModel& lm,
 }
 
 Monodromy sampled_monodromy(const Scenario& sc, const LinearModel& lm, const std::vector<ChannelDynamics>& ch) {
-  SampledLayout L = sampled_layout(ch, sc.clock.tick_s, sc.computer.period_s);
-  L.E = euler_rate_map(lm);
+  const SampledLayout L = loop_layout(sc, lm, ch);
   const ContinuousPart c = continuous_part(lm, ch, L);
   const controllers::LinearGains g = sc.law->linear_gains();
   SampledStep step(sc, L, c, ch, g);
