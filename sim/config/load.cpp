@@ -777,7 +777,9 @@ const yamlcfg::Schema& schema() {
     yamlcfg::Schema out;
     out.optional_mappings = optional_mappings();
     out.new_keys = chain_parameter_keys();
-    out.resolve = [](yamlcfg::Value& root, const yamlcfg::Editor& edit) { resolve_derived_variants(root, edit); };
+    out.resolve = [](yamlcfg::Value& root, const yamlcfg::Editor& edit, std::vector<yamlcfg::CopiedSubtree>& copies) {
+      resolve_derived_variants(root, edit, copies);
+    };
     return out;
   }();
   return s;

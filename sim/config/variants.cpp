@@ -38,7 +38,8 @@ std::string shown_name(const std::string& name) {
 
 class Resolver {
  public:
-  Resolver(Value& imus, const yamlcfg::Editor& edit) : imus_(imus), edit_(edit) {}
+  Resolver(Value& imus, const yamlcfg::Editor& edit, std::vector<yamlcfg::CopiedSubtree>& copies)
+      : imus_(imus), edit_(edit), copies_(copies) {}
 
   void run() {
     for (Entry& e : imus_.entries) resolve(e);
@@ -85,8 +86,13 @@ class Resolver {
     chain_.push_back(variant.key);
     resolve(*base);
     chain_.pop_back();
+    yamlcfg::CopiedSubtree copy{"imus." + shown_name(base->key), path, {}};
+    if (const Value* set = variant.value.find("set"); set != nullptr && set->kind == Value::Kind::mapping)
+      for (const Entry& e : set->entries) copy.edits.push_back(e.key);
     variant.value = derived(variant, *base, path);
     state_[variant.key] = State::done;
+    // Names that are not safe fail their own check later; an override is not carried to them.
+    if (safe_name_problem(variant.key).empty() && safe_name_problem(base->key).empty()) copies_.push_back(std::move(copy));
   }
 
   /// The base's resolved copy with the derived variant's description and `set:` entries.
@@ -126,16 +132,17 @@ class Resolver {
 
   Value& imus_;
   const yamlcfg::Editor& edit_;
+  std::vector<yamlcfg::CopiedSubtree>& copies_;
   std::unordered_map<std::string, State> state_;
   std::vector<std::string> chain_;  // the variants being resolved, outermost first
 };
 
 }  // namespace
 
-void resolve_derived_variants(Value& root, const yamlcfg::Editor& edit) {
+void resolve_derived_variants(Value& root, const yamlcfg::Editor& edit, std::vector<yamlcfg::CopiedSubtree>& copies) {
   Value* imus = find(root, "imus");
   if (imus == nullptr || imus->kind != Value::Kind::mapping) return;  // the loader's own checks report it
-  Resolver(*imus, edit).run();
+  Resolver(*imus, edit, copies).run();
 }
 
 const std::vector<std::string>& chain_parameter_keys() {

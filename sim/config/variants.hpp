@@ -25,8 +25,12 @@
 
 namespace wtsim::sim {
 
-/// Replaces every derived variant under `imus:` by its resolved copy.
-void resolve_derived_variants(yamlcfg::Value& root, const yamlcfg::Editor& edit);
+/// Replaces every derived variant under `imus:` by its resolved copy, and lists each copy in
+/// `copies` (base, variant, the key paths of its `set:`): an override of a base's key, from a
+/// file's `overrides:` or --set (a Monte Carlo draw), reaches the variants derived from it, but
+/// for what their own `set:` names, inside or around the key (yamlcfg::Editor::propagate).
+void resolve_derived_variants(yamlcfg::Value& root, const yamlcfg::Editor& edit,
+                              std::vector<yamlcfg::CopiedSubtree>& copies);
 
 /// The key paths an override or a derived variant's `set:` may create: imus.*.<chain>.update_s, .bits.
 const std::vector<std::string>& chain_parameter_keys();

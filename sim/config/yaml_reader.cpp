@@ -751,14 +751,18 @@ class ParsedFiles {
 
 class Loader {
  public:
-  Loader(Loaded& out, const std::vector<std::string>& optional_mappings)
-      : out_(out), optional_(optional_mappings) {}
+  Loader(Loaded& out, const std::vector<std::string>& optional_mappings, const std::vector<std::string>& new_keys)
+      : out_(out), optional_(optional_mappings), new_keys_(new_keys) {}
 
   Value load_file(const std::string& name, const Mark& site, const std::string& site_path);
   void apply_override(Value& root, const std::string& text);
   /// Every file's `overrides:` entries, in the order they apply (an included file's first).
   const std::vector<Entry>& file_overrides() const { return file_overrides_; }
   std::size_t& node_count() { return node_count_; }
+  /// The resolve step's copies, which an override reaches too (Editor::propagate), and the key
+  /// paths edited explicitly so far (the files' overrides, then each --set), which it leaves.
+  std::vector<CopiedSubtree>& copies() { return copies_; }
+  std::vector<std::string>& kept() { return kept_; }
   /// Schema::sequence_root_key: the root file may be a sequence, read as {key: sequence}.
   void set_sequence_root_key(std::string key) { sequence_root_key_ = std::move(key); }
 
@@ -773,7 +777,10 @@ class Loader {
 
   Loaded& out_;
   const std::vector<std::string>& optional_;
+  const std::vector<std::string>& new_keys_;
   std::size_t node_count_ = 0;
+  std::vector<CopiedSubtree> copies_;
+  std::vector<std::string> kept_;
   std::vector<Entry> file_overrides_;
   std::vector<std::pair<std::string, std::string>> open_files_;  // (identity, name), include chain
   std::unordered_map<std::string, std::string> done_files_;      // identity -> name
@@ -1076,6 +1083,9 @@ void Loader::apply_override(Value& root, const std::string& text) {
     value = Converter(source, node_count_, leaf_path, static_cast<int>(steps.size()) + 1).run(y);
   }
 
+  // The copies of a subtree holding the key take the same edit (a derived variant of the variant
+  // set), but for what they, or an earlier explicit edit, say themselves.
+  const Value edit = copies_.empty() ? Value{} : value;
   if (is_relative(value)) {
     Value* target = leaf.is_index ? nullptr : const_cast<Value*>(parent->find(leaf.key));
     if (leaf.is_index) {
@@ -1085,20 +1095,18 @@ void Loader::apply_override(Value& root, const std::string& text) {
     if (target == nullptr)
       throw ConfigError(at, leaf_path, "expected a key that exists for a relative change, found none");
     apply_relative(*target, value, leaf_path, at);
-    return;
-  }
-  if (leaf.is_index) {
+  } else if (leaf.is_index) {
     std::string ignored = shown;
     step_into(*parent, leaf, ignored, at) = std::move(value);
-    return;
+  } else {
+    Value* existing = nullptr;
+    for (Entry& e : parent->entries)
+      if (e.key == leaf.key) existing = &e.value;
+    if (existing != nullptr) *existing = std::move(value);
+    else parent->entries.push_back(Entry{leaf.key, at, std::move(value)});
   }
-  for (Entry& e : parent->entries) {
-    if (e.key == leaf.key) {
-      e.value = std::move(value);
-      return;
-    }
-  }
-  parent->entries.push_back(Entry{leaf.key, at, std::move(value)});
+  if (!copies_.empty()) Editor(optional_, new_keys_, node_count_).propagate(root, copies_, leaf_path, edit, kept_, at);
+  kept_.push_back(leaf_path);
 }
 
 }  // namespace
@@ -1180,6 +1188,8 @@ class PreSetTrees {
     std::vector<std::string> files;
     std::vector<AppliedOverride> overrides;
     std::size_t nodes = 0;
+    std::vector<CopiedSubtree> copies;
+    std::vector<std::string> kept;
   };
   static PreSetTrees& instance() {
     static PreSetTrees t;
@@ -1219,7 +1229,7 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides, 
                       "expected a config file path in UTF-8 (it is recorded in JSON), found a path that is "
                       "not UTF-8 from byte " + std::to_string(bad + 1) + " on");
   Loaded out;
-  Loader loader(out, schema.optional_mappings);
+  Loader loader(out, schema.optional_mappings, schema.new_keys);
   loader.set_sequence_root_key(schema.sequence_root_key);
   const std::string cache_key = PreSetTrees::key(path, schema);
   Value root;
@@ -1244,16 +1254,20 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides, 
     out.files = std::move(tree->files);
     out.overrides = std::move(tree->overrides);
     loader.node_count() = tree->nodes;
+    loader.copies() = std::move(tree->copies);
+    loader.kept() = std::move(tree->kept);
   } else {
     root = loader.load_file(path, Mark{path, 0, 0}, "");
     const Editor edit(schema.optional_mappings, schema.new_keys, loader.node_count());
-    if (schema.resolve) schema.resolve(root, edit);
+    if (schema.resolve) schema.resolve(root, edit, loader.copies());
     for (const Entry& o : loader.file_overrides()) {
       edit.assign(root, "", o.key, o.value, o.key_mark);
+      edit.propagate(root, loader.copies(), o.key, o.value, loader.kept(), o.key_mark);
+      loader.kept().push_back(o.key);
       out.overrides.push_back(AppliedOverride{o.key, emit_yaml(o.value, true), to_string(o.key_mark)});
     }
     PreSetTrees::instance().store(cache_key, PreSetTrees::Tree{root, out.digest_material, out.files, out.overrides,
-                                                               loader.node_count()});
+                                                               loader.node_count(), loader.copies(), loader.kept()});
   }
   for (const std::string& text : overrides) {
     loader.apply_override(root, text);
@@ -1310,6 +1324,51 @@ void Editor::assign(Value& base, const std::string& base_path, const std::string
   }
   charge(value, at, leaf_path);
   *target = value;
+}
+
+namespace {
+
+/// Whether key paths a and b name one node, or one lies inside the other (on a step's boundary:
+/// gyro.stages holds gyro.stages[1], not gyro.stages_x).
+bool nested_paths(const std::string& a, const std::string& b) {
+  const std::string& s = a.size() <= b.size() ? a : b;
+  const std::string& l = a.size() <= b.size() ? b : a;
+  return l.compare(0, s.size(), s) == 0 && (l.size() == s.size() || l[s.size()] == '.' || l[s.size()] == '[');
+}
+
+/// Whether the tree has a node at key_path (nothing is created).
+bool has_path(const Value& root, const std::string& key_path, const Mark& at) {
+  const Value* v = &root;
+  for (const Step& step : parse_key_path(key_path, at, false)) {
+    if (step.is_index) {
+      if (v->kind != Value::Kind::sequence || step.index >= v->items.size()) return false;
+      v = &v->items[step.index];
+    } else {
+      v = v->kind == Value::Kind::mapping ? v->find(step.key) : nullptr;
+      if (v == nullptr) return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+void Editor::propagate(Value& root, const std::vector<CopiedSubtree>& copies, const std::string& key_path,
+                       const Value& value, const std::vector<std::string>& kept, const Mark& at) const {
+  for (const CopiedSubtree& c : copies) {
+    // Only a key below the copied subtree: replacing the whole base is not an edit of its copies.
+    if (key_path.size() <= c.from.size() + 1 || key_path.compare(0, c.from.size(), c.from) != 0 ||
+        key_path[c.from.size()] != '.')
+      continue;
+    const std::string rel = key_path.substr(c.from.size() + 1), target = c.to + "." + rel;
+    if (std::any_of(c.edits.begin(), c.edits.end(), [&](const std::string& e) { return nested_paths(e, rel); }) ||
+        std::any_of(kept.begin(), kept.end(), [&](const std::string& k) { return nested_paths(k, target); }))
+      continue;
+    // A key the base did not have (a misspelt one, which the loading reports there) is not copied.
+    if (!has_path(root, target, at) && !matches_any(new_keys_, target)) continue;
+    assign(root, "", target, value, at);
+    propagate(root, copies, target, value, kept, at);  // the copies' own copies (acyclic: variants.cpp)
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

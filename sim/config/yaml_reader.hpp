@@ -129,6 +129,16 @@ struct Loaded {
   std::vector<std::string> sets;           ///< the --set texts, in order
 };
 
+/// A subtree that Schema::resolve made as a copy of another (a derived variant, a copy of its base
+/// with its `set:` edits): an override below `from` is the same override below `to`, so that
+/// `--set imus.fog_analog.x=…` (a Monte Carlo draw of it) reaches the variants derived from
+/// fog_analog as if the file had said it, except where the copy's own `edits` (key paths relative
+/// to `to`) say otherwise.
+struct CopiedSubtree {
+  std::string from, to;              ///< key paths from the root: imus.fog_analog, imus.fog_ahrs
+  std::vector<std::string> edits;    ///< relative to `to`: vertical_gyro
+};
+
 /// Edits of a merged tree by key path, under the rules of `overrides:` (load() below): the path's
 /// parents must exist (an optional mapping the files leave out is created), and so must its leaf,
 /// unless the leaf's key path matches one of `new_keys` or its parent is an optional mapping.
@@ -148,6 +158,12 @@ class Editor {
   void charge(const Value& v, const Mark& at, const std::string& path) const;
   /// Whether `key_path` (concrete, such as imus.a.gyro.clock) is one of the optional mappings.
   bool optional_mapping(const std::string& key_path) const;
+  /// After an edit of `key_path` (from the root) to `value`: the same edit of every copy made of a
+  /// subtree holding it (CopiedSubtree), and of the copies' copies, where the copy has the key
+  /// (or it is one of `new_keys`) and neither the copy's own edits nor a path in `kept` (edits the
+  /// user made explicitly, before this one) name it, a path inside it or one around it.
+  void propagate(Value& root, const std::vector<CopiedSubtree>& copies, const std::string& key_path,
+                 const Value& value, const std::vector<std::string>& kept, const Mark& at) const;
 
  private:
   const std::vector<std::string>& optional_;
@@ -157,11 +173,11 @@ class Editor {
 
 /// What a schema adds to load(): the patterns of optional mappings (as above) and of the keys an
 /// override may create (`imus.*.gyro.update_s`), and a step on the merged tree before the
-/// overrides (derived variants).
+/// overrides (derived variants), which lists the copies it made.
 struct Schema {
   std::vector<std::string> optional_mappings;
   std::vector<std::string> new_keys;
-  std::function<void(Value& root, const Editor& edit)> resolve;
+  std::function<void(Value& root, const Editor& edit, std::vector<CopiedSubtree>& copies)> resolve;
   /// Non-empty: the root file may hold a sequence at its root instead of a mapping, read as the
   /// mapping {sequence_root_key: that sequence} (a dispersions file's short form).
   std::string sequence_root_key;
@@ -186,7 +202,9 @@ std::string emit_yaml(const Value& v, bool flow = false);
 /// leave out is created, empty, when its key path matches one of `optional_mappings`: patterns of
 /// the mappings the schema makes optional, keys joined by '.', `*` for any one key, `[*]` for any
 /// index (`imus.*.gyro.clock`, `cases[*].initial_state`). Any other missing parent is an error,
-/// so a misspelt variant or cable name is not taken for a new one.
+/// so a misspelt variant or cable name is not taken for a new one. An override of a key below a
+/// subtree the schema's resolve step copied (CopiedSubtree) is applied to the copies as well
+/// (Editor::propagate), so a file's `overrides:` and --set behave as an edit of the file would.
 /// Each file is read once: the bytes hashed into digest_material are the bytes parsed.
 /// Rejected, as ConfigError: unreadable files, anything but a regular file, a file over 4 MiB
 /// (checked before it is read), YAML syntax errors, more than one document, a

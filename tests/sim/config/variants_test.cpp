@@ -139,6 +139,50 @@ TEST_F(VariantsTest, AChainParameterBySetOnTheCommandLine) {
   EXPECT_EQ(std::get<ss::ErrorModelParams>(sc.imus.at("fog_digital").vertical_gyro.stages[0]).period_s, 0.005);
 }
 
+// A derived variant is a copy of its base with its set: edits, so an edit of the base made later
+// (a file's overrides:, --set, a Monte Carlo draw) is an edit of the copy too, as if the file had
+// said it: d1 and d2 (two deep) follow the base's new nonlinearity, but d1 keeps the full scale it
+// sets (and d2, a copy of d1, with it), d3 the nonlinearity it sets, d4 the vertical gyro it
+// replaces whole, and d2 the value an explicit --set gave it before the base's.
+TEST_F(VariantsTest, AnEditOfTheBaseReachesItsDerivedVariantsButNotWhatTheySet) {
+  const std::string path = overlay(
+      "imus:\n"
+      "  d2: {extends: d1}\n"
+      "  d1:\n    extends: fog_analog\n    set:\n      gyro.stages[1].full_scale_deg_s: 200.0\n"
+      "  d3:\n    extends: fog_analog\n    set:\n      gyro.stages[1].nonlinearity_pct_fs: 2.0\n"
+      "  d4: {extends: fog_analog, set: {vertical_gyro: {type: ideal}}}\n"
+      "overrides:\n  imus.fog_analog.accel.stages[0].period_s: 0.002\n");
+  const std::string nl = "imus.fog_analog.gyro.stages[1].nonlinearity_pct_fs=3.5";
+  const std::string fs = "imus.fog_analog.gyro.stages[1].full_scale_deg_s=150";
+  const std::string vg = "imus.fog_analog.vertical_gyro.update_s=0.01";
+  const Scenario sc = load_scenario(path, {nl, fs, vg});
+  const auto em = [&](const Scenario& s, const char* imu) { return std::get<ss::ErrorModelParams>(s.imus.at(imu).gyro.stages[1]); };
+  // The loader's SI: the nonlinearity a fraction of full scale, the full scale in rad/s.
+  constexpr double kDeg = 3.14159265358979323846 / 180;
+  EXPECT_DOUBLE_EQ(em(sc, "fog_analog").nonlinearity, 3.5 / 100);
+  EXPECT_DOUBLE_EQ(em(sc, "d1").nonlinearity, 3.5 / 100);
+  EXPECT_DOUBLE_EQ(em(sc, "d2").nonlinearity, 3.5 / 100);
+  EXPECT_DOUBLE_EQ(em(sc, "d3").nonlinearity, 2.0 / 100);
+  EXPECT_DOUBLE_EQ(em(sc, "fog_analog").full_scale, 150.0 * kDeg);
+  EXPECT_DOUBLE_EQ(em(sc, "d1").full_scale, 200.0 * kDeg);
+  EXPECT_DOUBLE_EQ(em(sc, "d2").full_scale, 200.0 * kDeg);
+  EXPECT_DOUBLE_EQ(em(sc, "d3").full_scale, 150.0 * kDeg);
+  // The file's overrides: reach the copies the same way (accelerometer period 5 ms -> 2 ms).
+  for (const char* imu : {"fog_analog", "d1", "d2", "d3", "d4"})
+    EXPECT_EQ(std::get<ss::ErrorModelParams>(sc.imus.at(imu).accel.stages[0]).period_s, 0.002) << imu;
+  EXPECT_EQ(std::get<ss::ErrorModelParams>(sc.imus.at("d1").vertical_gyro.stages[0]).period_s, 0.01);
+  EXPECT_TRUE(sc.imus.at("d4").vertical_gyro.stages.empty());  // type: ideal, a chain without stages
+  // Variants not derived from fog_analog keep their own copies.
+  EXPECT_DOUBLE_EQ(std::get<ss::ErrorModelParams>(sc.imus.at("fog_digital").gyro.stages[1]).nonlinearity, 0.01);
+  // An explicit edit of a copy, made before the base's, stays.
+  const Scenario kept = load_scenario(path, {"imus.d2.gyro.stages[1].nonlinearity_pct_fs=4", nl});
+  EXPECT_DOUBLE_EQ(em(kept, "d2").nonlinearity, 4.0 / 100);
+  EXPECT_DOUBLE_EQ(em(kept, "d1").nonlinearity, 3.5 / 100);
+  // A misspelt key of the base is reported at the base, not copied into a variant.
+  EXPECT_THAT(error_of([&] { load_scenario(path, {"imus.fog_analog.gyro.stages[1].nonlinaerity_pct_fs=3"}); }),
+              HasSubstr("imus.fog_analog.gyro.stages[1].nonlinaerity_pct_fs: unknown key"));
+}
+
 TEST_F(VariantsTest, ALatencyOfPartOfAnUpdateIsRefused) {
   const std::string path = overlay(
       "imus:\n  v:\n    extends: fog_analog\n    set:\n      gyro.stages[2].latency_s: 0.0075\n      gyro.update_s: 0.002\n");
