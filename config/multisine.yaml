@@ -1,13 +1,17 @@
 # A proposed test design for identification in turbulence (issue 20): orthogonal phase-optimised
 # multisines (Morelli, AIAA 2003-5426) in place of the Table 4 pulse trains, for the FOG-IMU.
-# `wtsim plan config/multisine.yaml --imu fog_analog` predicts the Cramer-Rao bounds before any
-# run: the lateral case reaches Cn_r within 5 % at one sigma (the 3211 of 20-03 gives about 340 %,
-# the FOG's 0.78 deg/s output step dominating its noise), flying within the rig's envelope (the
-# operator's guard at 60 % of the 0.5 rad attitude limit does not trip).
+# `wtsim plan config/multisine.yaml --imu fog_analog --records 2` predicts the Cramer-Rao bounds
+# before any run: two records of the lateral case (`wtsim run config/multisine.yaml --seeds 2`,
+# which `wtsim identify` pools) reach Cn_r within 5 % at one sigma, where the 3211 of 20-03 gives
+# hundreds of percent (the FOG's 0.78 deg/s output step dominating its noise); each flies within
+# the rig's envelope (the operator's guard at 60 % of the 0.5 rad attitude limit does not trip).
+# One record does not reach it: the gust within each step is the floor of the bound, for the ideal
+# IMU too, and a record long enough alone (over 80 s with the SAS off) lets the turbulence walk
+# the model into the guard on most seeds.
 # Why these numbers: the amplitude is shared by the surfaces of a case, and the aileron's roll sets
 # it (phi stays below about 16 deg at 3.8 deg); below 0.4 Hz the roll attitude grows without
 # adding to the yaw information; four harmonics per surface keep each one's power high at the
-# given peak; 40 s of record is the information the bound needs at that amplitude.
+# given peak; 40 s of record, twice, is the information the bound needs at that amplitude.
 include: [airframe.yaml, aero.yaml, rig.yaml, actuators.yaml, control.yaml, sensors.yaml, run.yaml]
 
 case_defaults:

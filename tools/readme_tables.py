@@ -255,19 +255,23 @@ def identify_filter_error(t):
 
 
 def plan_table(t):
-    """Cn_r's predicted bound: the Table 4 rudder 3211 and the proposed multisine."""
+    """Cn_r's predicted bound: the Table 4 rudder 3211 and the proposed multisine, once and twice pooled."""
     d = os.path.join(t.scratch, "plan")
     t.call("plan", t.config, "--cases", "20-03", "--imu", "ideal,fog_analog", "--out", d + "/t4")
     ms = os.path.join(os.path.dirname(t.config), "multisine.yaml")
     t.call("plan", ms, "--cases", "ms-lat", "--imu", "ideal,fog_analog", "--out", d + "/ms")
-    out = ["| case | input | IMU | Cn_r bound (1 σ) | Cl_p bound | Cn_beta bound |", "|---|---|---|---|---|---|"]
+    t.call("plan", ms, "--cases", "ms-lat", "--imu", "ideal,fog_analog", "--records", "2", "--out", d + "/ms2")
+    out = ["| case | input | records | IMU | Cn_r bound (1 σ) | Cl_p bound | Cn_beta bound |",
+           "|---|---|---|---|---|---|---|"]
     for sub, case, what in (("t4", "20-03", "rudder 3211, 1.5 deg, 0.22 s"),
-                            ("ms", "ms-lat", "rudder + aileron multisine, 3.8 deg, 40 s")):
+                            ("ms", "ms-lat", "rudder + aileron multisine, 3.8 deg, 40 s"),
+                            ("ms2", "ms-lat", "rudder + aileron multisine, 3.8 deg, 40 s")):
         with open(os.path.join(d, sub, "plan.csv"), newline="") as f:
             rows = list(csv.DictReader(f))
         for imu in ("ideal", "fog_analog"):
             b = {x["derivative"]: float(x["crb_relative_pct"]) for x in rows if x["imu"] == imu}
-            out.append(f"| {case} | {what} | {imu} | {b['Cn_r']:.3g} % | {b['Cl_p']:.3g} % | {b['Cn_beta']:.3g} % |")
+            n = next(x["records"] for x in rows if x["imu"] == imu)
+            out.append(f"| {case} | {what} | {n} | {imu} | {b['Cn_r']:.3g} % | {b['Cl_p']:.3g} % | {b['Cn_beta']:.3g} % |")
     return out
 
 

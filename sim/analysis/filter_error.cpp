@@ -1,5 +1,7 @@
 #include "sim/analysis/filter_error.hpp"
 
+#include <unsupported/Eigen/MatrixFunctions>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -37,6 +39,17 @@ FilterErrorModel pool_records(std::vector<FilterErrorModel> records) {
     return y;
   };
   return m;
+}
+
+MatrixXd discrete_process_noise(const MatrixXd& A, const MatrixXd& W, double h) {
+  const long n = A.rows();
+  MatrixXd M = MatrixXd::Zero(2 * n, 2 * n);
+  M.topLeftCorner(n, n) = -A * h;
+  M.topRightCorner(n, n) = W * h;
+  M.bottomRightCorner(n, n) = A.transpose() * h;
+  const MatrixXd F = M.exp();
+  const MatrixXd Q = F.bottomRightCorner(n, n).transpose() * F.topRightCorner(n, n);
+  return 0.5 * (Q + Q.transpose());
 }
 
 MatrixXd steady_state_gain(const MatrixXd& Phi, const MatrixXd& C, const MatrixXd& Q, const MatrixXd& R, MatrixXd& CPC) {

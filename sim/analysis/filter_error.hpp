@@ -58,6 +58,14 @@ struct FilterErrorFit {
 /// same n_outputs and state dimension (std::invalid_argument otherwise, or when there is none).
 FilterErrorModel pool_records(std::vector<FilterErrorModel> records);
 
+/// The covariance of the noise one sample interval h collects, Q_d = ∫₀ʰ e^{As} W e^{Aᵀs} ds, for
+/// ẋ = A x + w with w white of spectral density W (Van Loan, "Computing integrals involving the
+/// matrix exponential", IEEE Trans. Autom. Control 23 (1978)): e^{[−A W; 0 Aᵀ] h} = [· F12; 0 F22],
+/// Q_d = F22ᵀ F12. Noise on the driven states alone (a gust's own σ²(1 − e^{−2h/τ})) is its
+/// diagonal block; the rest is what the gust's change during the interval does to the states it
+/// drives, which makes their one-step prediction uncertain even when the gust at the sample is known.
+Eigen::MatrixXd discrete_process_noise(const Eigen::MatrixXd& A, const Eigen::MatrixXd& W, double h);
+
 /// Steady-state Kalman gain (measurement update x⁺ = x⁻ + K ν); C P Cᵀ into CPC.
 Eigen::MatrixXd steady_state_gain(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& C, const Eigen::MatrixXd& Q,
                                   const Eigen::MatrixXd& R, Eigen::MatrixXd& CPC);

@@ -10,6 +10,7 @@
 #include "models/aero.hpp"
 #include "models/sensors/stages.hpp"
 #include "models/sensors/suite.hpp"
+#include "sim/analysis/filter_error.hpp"
 #include "sim/analysis/identification_model.hpp"
 #include "sim/batch.hpp"
 #include "sim/io/csv.hpp"
@@ -73,9 +74,10 @@ int delay_steps(const models::ChainParams& ch, double dt) {
 /// Discrete augmented model: state (x, g), input the surface command increments.
 struct Discrete {
   MatrixXd Phi, Gam, C;  // C: the selected outputs
+  MatrixXd Qd;           // the gusts' noise one step collects, through the plant too
 };
 
-Discrete discretise(const GustLinearModel& m, const std::vector<Channel>& ch, double tau, double dt) {
+Discrete discretise(const GustLinearModel& m, const std::vector<Channel>& ch, double tau, double sg, double dt) {
   MatrixXd E = MatrixXd::Zero(kNa + 3, kNa + 3);
   E.topLeftCorner(kNx, kNx) = m.A;
   E.block(0, kNx, kNx, kNg) = m.G;
@@ -85,6 +87,11 @@ Discrete discretise(const GustLinearModel& m, const std::vector<Channel>& ch, do
   Discrete d;
   d.Phi = Ed.topLeftCorner(kNa, kNa);
   d.Gam = Ed.block(0, kNa, kNa, 3);
+  // Each gust component a Gauss-Markov process ġ = −g/τ + w of variance σ², w's density 2σ²/τ;
+  // the plant states take what the gust does within each step (discrete_process_noise).
+  MatrixXd W = MatrixXd::Zero(kNa, kNa);
+  for (int i = 0; i < kNg; ++i) W(kNx + i, kNx + i) = 2 * sg * sg / tau;
+  d.Qd = discrete_process_noise(E.topLeftCorner(kNa, kNa), W, dt);
   d.C.resize(static_cast<long>(ch.size()), kNa);
   for (std::size_t i = 0; i < ch.size(); ++i) {
     d.C.block(static_cast<long>(i), 0, 1, kNx) = m.C.row(ch[i].row);
@@ -141,6 +148,8 @@ std::vector<PlanRow> plan(const Scenario& sc, const PlanOptions& o) {
   }
   for (const auto& p : o.case_patterns)
     if (!matched.count(p)) throw std::invalid_argument("--cases: \"" + p + "\" matches no response case in the config");
+  if (o.records < 1) throw std::invalid_argument("--records: expected a whole number of records >= 1, found " +
+                                                  std::to_string(o.records));
   const double dt = o.dt_s;
   std::vector<PlanRow> rows;
   for (const CaseSpec* cs : cases) {
@@ -171,7 +180,7 @@ std::vector<PlanRow> plan(const Scenario& sc, const PlanOptions& o) {
       auto model_at = [&](const models::AeroDerivatives& d) {
         Scenario s2 = sc;
         s2.plant.aero.d = d;
-        return discretise(linearize_with_gusts(s2, tr, suite.accel.location_B), ch, tau, dt);
+        return discretise(linearize_with_gusts(s2, tr, suite.accel.location_B), ch, tau, sg, dt);
       };
       const Discrete d0 = model_at(sc.plant.aero.d);
       MatrixXd R = MatrixXd::Zero(ny, ny);
@@ -180,10 +189,12 @@ std::vector<PlanRow> plan(const Scenario& sc, const PlanOptions& o) {
         R(long(i), long(i)) = noise_variance(*ch[i].chain, ch[i].index, dt);
         delay[i] = delay_steps(*ch[i].chain, dt);
       }
-      // Process noise: the gusts' discrete driving noise, σ²(1 − e^{−2 dt/τ}); a tiny floor on
-      // the plant states keeps the Riccati iteration well conditioned.
-      MatrixXd Q = MatrixXd::Identity(kNa, kNa) * 1e-16;
-      for (int i = 0; i < kNg; ++i) Q(kNx + i, kNx + i) = sg * sg * (1 - std::exp(-2 * dt / tau));
+      // Process noise: what the gusts' driving noise does over a step, to the gusts (their own
+      // σ²(1 − e^{−2 dt/τ})) and to the plant within the step; a tiny floor on the plant states
+      // keeps the Riccati iteration well conditioned. With the gusts' noise on the gusts alone,
+      // an ideal IMU's rates would be predicted exactly a step ahead once the accelerometers have
+      // shown the gust, and the bound would count them as measured without error.
+      MatrixXd Q = d0.Qd + MatrixXd::Identity(kNa, kNa) * 1e-16;
       MatrixXd K, B;
       steady_state_filter(d0, Q, R, K, B);
       // Noise-free data of the true model.
@@ -216,7 +227,7 @@ std::vector<PlanRow> plan(const Scenario& sc, const PlanOptions& o) {
         for (long b = a; b < p; ++b) {
           double s = 0;
           for (long k = 0; k < N; ++k) s += S[a].col(k).dot(Binv * S[b].col(k));
-          M(a, b) = M(b, a) = s;
+          M(a, b) = M(b, a) = s * o.records;  // independent records: their information adds
         }
       std::vector<bool> ok;
       const MatrixXd C = information_inverse(M, ok);
@@ -226,6 +237,7 @@ std::vector<PlanRow> plan(const Scenario& sc, const PlanOptions& o) {
         r.imu = imu;
         r.derivative = names[j];
         r.true_value = true_derivative(sc, names[j]);
+        r.records = o.records;
         r.crb_std_error = ok[j] ? std::sqrt(std::max(C(j, j), 0.0)) : std::numeric_limits<double>::infinity();
         r.crb_relative_pct = r.true_value != 0 ? 100 * r.crb_std_error / std::fabs(r.true_value)
                                                : std::numeric_limits<double>::infinity();
@@ -239,12 +251,12 @@ std::vector<PlanRow> plan(const Scenario& sc, const PlanOptions& o) {
 std::string plan_csv(const std::vector<PlanRow>& rows) {
   std::string s;
   io::CsvWriter w(s, 6);
-  w.header({"case", "imu", "derivative", "crb_std_error", "crb_relative_pct", "true_value"});
+  w.header({"case", "imu", "derivative", "crb_std_error", "crb_relative_pct", "true_value", "records"});
   for (const auto& r : rows) {
     w.cell(r.case_id).cell(r.imu).cell(r.derivative);
     if (std::isfinite(r.crb_std_error)) w.cell(r.crb_std_error); else w.cell("inf");
     if (std::isfinite(r.crb_relative_pct)) w.cell(r.crb_relative_pct); else w.cell("inf");
-    w.cell(r.true_value).end_row();
+    w.cell(r.true_value).cell(r.records).end_row();
   }
   return s;
 }

@@ -11,7 +11,10 @@
 //    standard error √(M⁻¹)_jj is below either record's alone (M⁻¹ ≤ M₁⁻¹ as M ≥ M₁);
 //  - with q = 0 the filter has no gain and the method is output error: the same estimate as a
 //    second method, a golden-section search on a with b from linear least squares (the output is
-//    b times the unit-gain response, linear in b).
+//    b times the unit-gain response, linear in b);
+//  - the noise a step collects (discrete_process_noise) against its integral in closed form: a
+//    Gauss-Markov state ġ = −g/τ + w of variance σ² (density 2σ²/τ) collects σ²(1 − e^{−2h/τ}); a
+//    double integrator ẍ = w of density q collects q [h³/3, h²/2; h²/2, h].
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -190,6 +193,27 @@ TEST(FilterError, WithoutProcessNoiseItIsOutputError) {
   EXPECT_NEAR(f.theta(1), oe(1), 1e-5);
   EXPECT_NEAR(f.theta(0), kA, 0.02);
   EXPECT_NEAR(f.theta(1), kB, 0.05);
+}
+
+TEST(DiscreteProcessNoise, AGaussMarkovStateCollectsItsOwnStepVariance) {
+  const double sigma = 0.105, tau = 0.0143, h = 0.005;  // [m/s], [s], [s]: the default gust at 35 m/s
+  const MatrixXd A = MatrixXd::Constant(1, 1, -1 / tau), W = MatrixXd::Constant(1, 1, 2 * sigma * sigma / tau);
+  const double expected = sigma * sigma * (1 - std::exp(-2 * h / tau));
+  EXPECT_NEAR(discrete_process_noise(A, W, h)(0, 0), expected, 1e-12 * expected);
+}
+
+TEST(DiscreteProcessNoise, ADoubleIntegratorCollectsTheClosedFormIntegral) {
+  const double q = 0.3, h = 0.01;
+  MatrixXd A = MatrixXd::Zero(2, 2), W = MatrixXd::Zero(2, 2);
+  A(0, 1) = 1;
+  W(1, 1) = q;
+  const MatrixXd Q = discrete_process_noise(A, W, h);
+  // ∫₀ʰ [s; 1] q [s 1] ds: the position, which the noise reaches only through the velocity, gets
+  // q h³/3; without the integral through the dynamics it would get nothing.
+  EXPECT_NEAR(Q(0, 0), q * h * h * h / 3, 1e-12 * q * h * h * h);
+  EXPECT_NEAR(Q(0, 1), q * h * h / 2, 1e-12 * q * h * h);
+  EXPECT_NEAR(Q(1, 0), q * h * h / 2, 1e-12 * q * h * h);
+  EXPECT_NEAR(Q(1, 1), q * h, 1e-12 * q * h);
 }
 
 }  // namespace

@@ -3,7 +3,8 @@
 // sensitivities ∂ŷ/∂θ scale with the input's amplitude and the bound with its inverse (exact up to
 // the central differences); more measurement noise can only lose information (the data with the
 // larger noise are the data with the smaller noise plus an independent noise), so a variant with
-// noisier instruments never has smaller bounds.
+// noisier instruments never has smaller bounds; N independent records of one case carry N times
+// its information (the log-likelihoods of independent data add), so their bound is 1/√N of one's.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -39,6 +40,24 @@ TEST(Plan, BoundScalesWithTheInverseOfTheInputAmplitude) {
     if (!std::isfinite(v)) continue;  // no information at any amplitude (Cl_da, Cn_da: no aileron)
     EXPECT_NEAR(bb.at(name) / v, 0.5, 0.01) << name;
   }
+}
+
+TEST(Plan, RepeatedRecordsDivideTheBoundByTheSquareRootOfTheirNumber) {
+  const Scenario sc = load_scenario(kConfig);
+  PlanOptions o;
+  o.case_patterns = {"20-03"};
+  o.imus = {"fog_analog"};
+  const auto one = plan(sc, o);
+  o.records = 4;
+  const auto four = plan(sc, o);
+  ASSERT_EQ(one.size(), four.size());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(four[i].records, 4);
+    if (!std::isfinite(one[i].crb_std_error)) continue;
+    EXPECT_NEAR(four[i].crb_std_error / one[i].crb_std_error, 0.5, 1e-9) << one[i].derivative;
+  }
+  o.records = 0;
+  EXPECT_THROW(plan(sc, o), std::invalid_argument);
 }
 
 TEST(Plan, NoisierInstrumentsNeverGiveSmallerBounds) {
