@@ -1328,7 +1328,7 @@ IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
     const std::string out = o.out_dir.empty() ? (dir / "identify").string() : o.out_dir;
     throw_if_interrupted("nothing written into " + out);
     io::ensure_directory(out);
-    io::write_file_atomic(out + "/identify.csv", identify_csv(res));
+    io::write_file_atomic(out + "/identify.csv", identify_csv(res, o.all_estimates));
     res.files.push_back(out + "/identify.csv");
     if (!res.ranking.empty()) {
       io::write_file_atomic(out + "/input_ranking.csv", input_ranking_csv(res));
@@ -1338,7 +1338,7 @@ IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o) {
   return res;
 }
 
-std::string identify_csv(const IdentifyResult& r) {
+std::string identify_csv(const IdentifyResult& r, bool all_estimates) {
   std::string s;
   io::CsvWriter w(s, 6);
   w.header({"imu", "method", "derivative", "estimate", "std_error", "true_value", "error_pct", "identifiable",
@@ -1351,8 +1351,8 @@ std::string identify_csv(const IdentifyResult& r) {
   for (const auto& d : r.rows) {
     if (d.subset != "all") continue;
     w.cell(d.imu).cell(d.method).cell(d.derivative);
-    num_or_empty(d.identifiable, d.estimate);
-    num_or_empty(d.identifiable, d.std_error);
+    num_or_empty(d.identifiable || all_estimates, d.estimate);  // NaN and ∞ without information
+    num_or_empty(d.identifiable || all_estimates, d.std_error);
     w.cell(d.true_value);
     const bool has_error = d.identifiable && std::isfinite(d.error_pct);
     num_or_empty(has_error, d.error_pct);

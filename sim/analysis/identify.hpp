@@ -87,6 +87,7 @@ struct IdentifyOptions {
   std::string config;                      ///< config file; empty: DIR/config.resolved.yaml, else the one the manifest names
   std::vector<std::string> overrides;      ///< --set texts applied to that config (the resolved one holds the run's own)
   bool input_ranking = true;               ///< also fit per input type (input_ranking.csv)
+  bool all_estimates = false;              ///< identify.csv: estimate and std_error also where not identifiable
   int jobs = 0;                            ///< variants identified in parallel (0: one per core)
   ProgressStyle progress = ProgressStyle::none;  ///< variants done, on stderr (sim/progress.hpp)
 
@@ -157,9 +158,12 @@ IdentifyResult identify(const Scenario& sc, const IdentifyOptions& o);
 /// [% of |true|], identifiable (1/0), meets_1pct, reason, axis, relative_std_error, std_error_ls,
 /// max_correlation, correlated_with, n_samples, record_s, residual_rms, cases; estimate, std_error,
 /// error_pct and meets_1pct are empty where the derivative is not identifiable (no number).
+/// With all_estimates, estimate and std_error are written for every derivative the data carry
+/// information on (identifiable 0 and error_pct empty as before; empty only with no information),
+/// for studies of the estimator itself such as the spread over seeds (tools/identify_spread).
 /// input_ranking.csv: imu, derivative, input, identifiable, std_error, std_error_per_sqrt_s,
 /// error_pct, record_s, max_correlation, best (1 on the best input's row).
-std::string identify_csv(const IdentifyResult& r);
+std::string identify_csv(const IdentifyResult& r, bool all_estimates = false);
 std::string input_ranking_csv(const IdentifyResult& r);
 
 /// A recorded channel on the record's own time base t: each value put back at the instant its

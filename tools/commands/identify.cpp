@@ -22,8 +22,8 @@ void add_options(CLI::App& cmd, Options& o) {
       "from what each variant measured (rates, specific force, attitude, position, surface positions, cable\n"
       "tensions; never the truth columns), and compare them with the config's true values. Writes\n"
       "OUT/identify.csv (imu, method, derivative, estimate, std_error, true_value, error_pct [%], identifiable,\n"
-      "meets_1pct, reason, ...; no estimate where the data cannot identify a derivative), OUT/input_ranking.csv\n"
-      "(which input identifies which derivative best) and OUT/identify_errors.png.\n"
+      "meets_1pct, reason, ...; no estimate where the data cannot identify a derivative unless --all-estimates),\n"
+      "OUT/input_ranking.csv (which input identifies which derivative best) and OUT/identify_errors.png.\n"
       "  equation-error: least squares (instrumental variables) on the force and moment coefficients with the\n"
       "                  cable loads removed; standard errors corrected for residual autocorrelation.\n"
       "  output-error:   Gauss-Newton on the equations of motion driven by the measured surfaces, from the\n"
@@ -53,6 +53,9 @@ void add_options(CLI::App& cmd, Options& o) {
                  "override a config value: key.path=value (repeatable); config.resolved.yaml already holds the run's")
       ->take_all();
   cmd.add_flag("--no-ranking", o.no_ranking, "skip the per-input fits (input_ranking.csv)");
+  cmd.add_flag("--all-estimates", o.identify.all_estimates,
+               "write estimate and std_error also for derivatives that are not identifiable (identifiable stays\n"
+               "0; empty only where the data carry no information): for studies of the estimator itself");
   add_quiet_option(cmd, o.quiet);
 }
 

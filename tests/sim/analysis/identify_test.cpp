@@ -21,6 +21,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -266,6 +267,54 @@ TEST(Identify, AileronDerivativesWithoutAileronMotionAreReportedNotIdentifiable)
   }
   EXPECT_EQ(seen, 2);
   fs::remove_all(dir);
+}
+
+// all_estimates (`wtsim identify --all-estimates`): three rows written by hand, one identifiable,
+// one with information but correlated beyond the limit, one with no information (NaN estimate,
+// infinite standard error, as append_rows leaves it). By default only the first has numbers;
+// with all_estimates the second has its estimate and standard error too, still identifiable 0 and
+// without an error, and the third stays empty.
+TEST(Identify, AllEstimatesWritesTheNumbersOfDerivativesThatAreNotIdentifiable) {
+  IdentifyResult r;
+  auto row = [](const char* name, bool identifiable, double estimate, double se) {
+    IdentifiedDerivative d;
+    d.imu = "ideal"; d.method = "filter_error"; d.subset = "all"; d.axis = "Cl";
+    d.derivative = name; d.identifiable = identifiable; d.estimate = estimate; d.std_error = se;
+    d.true_value = -0.5; d.error_pct = identifiable ? 100.0 * (estimate + 0.5) / 0.5 : std::nan("");
+    d.reason = identifiable ? "ok" : "not identifiable";
+    return d;
+  };
+  r.rows = {row("Cl_p", true, -0.5, 0.01), row("Cl_r", false, 0.25, 0.125),
+            row("Cl_da", false, std::nan(""), std::numeric_limits<double>::infinity())};
+  auto cells_of = [](const std::string& csv) {
+    std::vector<std::vector<std::string>> rows;
+    std::stringstream in(csv);
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      std::vector<std::string> cells;
+      std::stringstream ls(line);
+      for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+      rows.push_back(cells);
+    }
+    return rows;
+  };
+  const auto plain = cells_of(identify_csv(r));
+  const auto all = cells_of(identify_csv(r, true));
+  ASSERT_EQ(plain.size(), 3u);
+  ASSERT_EQ(all.size(), 3u);
+  // Columns: 3 estimate, 4 std_error, 6 error_pct, 7 identifiable.
+  EXPECT_EQ(plain[0][3], "-0.5");
+  EXPECT_EQ(all[0], plain[0]);
+  EXPECT_EQ(plain[1][3], "");
+  EXPECT_EQ(plain[1][4], "");
+  EXPECT_EQ(all[1][3], "0.25");
+  EXPECT_EQ(all[1][4], "0.125");
+  EXPECT_EQ(all[1][6], "");
+  EXPECT_EQ(all[1][7], "0");
+  EXPECT_EQ(all[2][3], "");
+  EXPECT_EQ(all[2][4], "");
+  EXPECT_EQ(all[2], plain[2]);
 }
 
 // ---------------------------------------------------------------------------------------------
