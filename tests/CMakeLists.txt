@@ -17,4 +17,10 @@ foreach(src ${WTSIM_TEST_SOURCES})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS "${labels}")
 endforeach()
+# tools/identify_spread's statistics and its handling of seeds on synthetic data, no flying
+# (tests/tools/identify_spread_test.py); the interpreter the plot scripts use, which has numpy.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME tools_identify_spread COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/identify_spread_test.py)
+  set_tests_properties(tools_identify_spread PROPERTIES TIMEOUT 300 ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+endif()
 add_subdirectory(fuzz)
