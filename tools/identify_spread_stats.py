@@ -9,6 +9,8 @@ standard errors s_1..s_n:
   ratio    = spread / mean_se          (1 for an honest standard error, 2 for one half too small)
   bias_z   = (mean x - true) / mean_se (the bias in units of one estimate's standard error)
   bias_t   = (mean x - true) / (spread / sqrt(n))  (the bias's own t statistic)
+  rms_error_z = sqrt(mean (x - true)^2) / mean_se  (the error an estimate actually has, in its
+             reported standard errors: 1 for honest and unbiased; about sqrt(ratio^2 + bias_z^2))
 
 A method's pooled ratio is the RMS over its derivatives of their ratios, sqrt(mean_j ratio_j^2);
 its interval is a percentile bootstrap over seeds: the seeds drawn with replacement (the same
@@ -31,7 +33,7 @@ ACCEPT_LOW, ACCEPT_HIGH = 0.8, 1.25  # the accepted band of the pooled ratio
 
 def derivative_stats(estimates, std_errors, true_value):
     """Per-derivative figures of one method over n >= 2 seeds: a dict with n_seeds,
-    mean_estimate, spread, mean_std_error, ratio, bias_z, bias_t."""
+    mean_estimate, spread, mean_std_error, ratio, bias_z, bias_t, rms_error_z."""
     x = np.asarray(estimates, dtype=float)
     s = np.asarray(std_errors, dtype=float)
     n = x.size
@@ -49,6 +51,7 @@ def derivative_stats(estimates, std_errors, true_value):
         "ratio": spread / mean_se if mean_se > 0 else math.inf,
         "bias_z": bias / mean_se if mean_se > 0 else math.inf,
         "bias_t": bias / (spread / math.sqrt(n)) if spread > 0 else (0.0 if bias == 0 else math.inf),
+        "rms_error_z": float(np.sqrt(np.mean((x - true_value) ** 2))) / mean_se if mean_se > 0 else math.inf,
     }
 
 

@@ -34,6 +34,8 @@ class Statistics(unittest.TestCase):
         self.assertAlmostEqual(s["ratio"], math.sqrt(5 / 3), places=14)
         self.assertAlmostEqual(s["bias_z"], 0.5, places=14)
         self.assertAlmostEqual(s["bias_t"], 0.5 / (math.sqrt(5 / 3) / 2), places=14)
+        # Errors -1, 0, 1, 2: mean square 6 / 4.
+        self.assertAlmostEqual(s["rms_error_z"], math.sqrt(1.5), places=14)
 
     # J independent derivatives over n seeds, each estimate normal with standard deviation sigma_j
     # and reported standard error c sigma_j: ratio_j^2 = s_j^2 / (c sigma_j)^2, so pooled^2 =
@@ -83,6 +85,9 @@ class Statistics(unittest.TestCase):
         s = st.derivative_stats(x, np.full(400, sigma), true)
         self.assertLess(abs(s["bias_z"] - 0.5), 4 * 0.05)
         self.assertLess(abs(s["bias_t"] - 0.5 * math.sqrt(400)), 4.0)  # t's standard deviation is about 1
+        # Mean square error sigma^2 (1 + 0.5^2): rms_error_z = sqrt(1.25), its own standard
+        # deviation about sqrt(2 (1 + 2 x 0.25) / 400) / (2 sqrt(1.25)) = 0.0387; four of those.
+        self.assertLess(abs(s["rms_error_z"] - math.sqrt(1.25)), 4 * 0.0387)
 
     def test_chi_square_quantiles_match_the_tables(self):
         # Abramowitz & Stegun table 26.8 / any chi-square table: 49 degrees of freedom 31.555 and
