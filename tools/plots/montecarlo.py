@@ -94,16 +94,21 @@ def flown(d, metric):
 
 
 def stability(d):
-    rows = [r for r in read(os.path.join(d, "samples.csv")) if r["status"] == "ok"]
-    blocks = []
-    for r in rows:
-        b = (r["wind_mps"], r["sas"], r["model"], r["imu"], r["clock"])
-        if b not in blocks:
-            blocks.append(b)
+    # One pass over the rows, each block's values in row order (a dict keeps first-seen order):
+    # a pass per block over a 10,000-sample study's 70,000 rows took longer than drawing.
+    blocks = {}
+    with open(os.path.join(d, "samples.csv"), newline="") as f:
+        rd = csv.reader(f)
+        head = next(rd, [])
+        if head:
+            key = [head.index(c) for c in ("wind_mps", "sas", "model", "imu", "clock")]
+            status, zeta = head.index("status"), head.index("min_damping")
+            for r in rd:
+                if len(r) == len(head) and r[status] == "ok":
+                    blocks.setdefault(tuple(r[k] for k in key), []).append(r[zeta])
     fig, ax = plt.subplots(figsize=(8, 5))
-    for i, b in enumerate(blocks[:10]):
-        v = [x for x in (num(r["min_damping"]) for r in rows if (r["wind_mps"], r["sas"], r["model"], r["imu"], r["clock"]) == b)
-             if x is not None]
+    for i, (b, texts) in enumerate(list(blocks.items())[:10]):
+        v = [x for x in (num(t) for t in texts) if x is not None]
         label = f"{b[0]} m/s, SAS {b[1]}, {b[2]}" + (f" {b[3]} ({b[4]})" if b[3] else "")
         ax.hist(v, bins=40, histtype="step", lw=1.2, color=f"C{i}", label=label)
     ax.axvline(0.2, color="k", ls="--", lw=1, label="design floor ζ = 0.2")
