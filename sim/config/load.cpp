@@ -837,7 +837,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   Map r = yamlcfg::root(loaded);
   Scenario sc;
   sc.source = path;
-  sc.config_sha256 = io::sha256_hex(loaded.digest_material);
+  if (options.digest) sc.config_sha256 = io::sha256_hex(loaded.digest_material);
   // Sections in the order they are read: a later one may check against an earlier one.
   load_clock(r.map("clock"), sc.clock);
   sc.plant.airframe = load_airframe(r.map("airframe"));
@@ -857,10 +857,15 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   sc.run = load_run(r.map("run"), sc, variants);
   if (r.has("sweep")) sc.sweep = load_sweep(r.map("sweep"), sc, variants);
   // The recorded commands' bytes enter the digest too: config_sha256 covers every byte a run read.
-  std::string data_digest;
-  load_cases(r, sc, data_digest);
-  if (!data_digest.empty()) sc.config_sha256 = io::sha256_hex(loaded.digest_material + data_digest);
-  if (r.has("faults")) sc.faults = load_faults(r, sc.cases);
+  if (options.cases) {
+    std::string data_digest;
+    load_cases(r, sc, data_digest);
+    if (options.digest && !data_digest.empty()) sc.config_sha256 = io::sha256_hex(loaded.digest_material + data_digest);
+    if (r.has("faults")) sc.faults = load_faults(r, sc.cases);
+  } else {
+    for (const char* k : {"case_defaults", "initial_state", "cases", "faults"})
+      if (r.has(k)) r.consume(k);
+  }
   r.done();
   for (const auto& o : loaded.overrides) sc.overrides.push_back({o.key, o.value, o.place});
   sc.sets = loaded.sets;

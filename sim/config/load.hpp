@@ -11,7 +11,8 @@
 namespace wtsim::sim {
 
 /// What load_scenario may leave out. A Monte Carlo sample of a scenario already read whole needs
-/// neither: its drawn values are in samples.csv, and it flies only the selected variants.
+/// none of it: its drawn values are in samples.csv, it flies only the selected variants, and a
+/// stability-only sample flies no case at all.
 struct LoadOptions {
   /// Write Scenario::resolved_yaml (the configuration as flown, a run directory's
   /// config.resolved.yaml): a tenth of the time of loading.
@@ -19,6 +20,13 @@ struct LoadOptions {
   /// Non-empty: only these sensor variants are read into Scenario::imus; the others' keys are
   /// taken as read, unchecked, and their names still name variants (run.imus, sweep.base).
   std::vector<std::string> only_imus;
+  /// Read the cases (Scenario::cases, faults): false leaves both empty and takes case_defaults,
+  /// initial_state, cases and faults as read, unchecked (the nominal load has checked them).
+  bool cases = true;
+  /// Compute Scenario::config_sha256 (the digest of every byte read; a batch's manifest records
+  /// it). false leaves it empty: the digest of the configuration's files costs a load as much as
+  /// a tenth of the sample's other reading.
+  bool digest = true;
 };
 
 /// overrides: the command line's --set "key.path=value" texts, applied before validation.

@@ -143,6 +143,29 @@ TEST(DefaultConfig, NoTimeoutSetSoTheDefaultApplies) {
   EXPECT_EQ(sc.run.max_output_bytes, std::uint64_t{2147483648});
 }
 
+TEST(LoadOptions, WithoutCasesNorDigestTheRestIsTheWholeLoads) {
+  // A stability-only Monte Carlo sample reads neither: the plant, the law and the variants must
+  // come out as the whole load gives them, the cases and faults empty, the digest unset.
+  const Scenario whole = load_scenario(kDefault, {"aero.derivatives.Cm_q=-9.5"});
+  LoadOptions o;
+  o.cases = false;
+  o.digest = false;
+  o.resolved_text = false;
+  const Scenario part = load_scenario(kDefault, {"aero.derivatives.Cm_q=-9.5"}, o);
+  EXPECT_TRUE(part.cases.empty());
+  EXPECT_TRUE(part.faults.empty());
+  EXPECT_TRUE(part.config_sha256.empty());
+  EXPECT_FALSE(whole.cases.empty());
+  EXPECT_FALSE(whole.config_sha256.empty());
+  EXPECT_EQ(part.plant.aero.d.Cm_q, -9.5);
+  EXPECT_EQ(part.plant.aero.d.Cm_q, whole.plant.aero.d.Cm_q);
+  EXPECT_EQ(part.plant.cables.size(), whole.plant.cables.size());
+  EXPECT_EQ(part.computer.period_s, whole.computer.period_s);
+  EXPECT_EQ(part.imus.size(), whole.imus.size());
+  // A key the cases would read is taken as read, unchecked: a misspelt one elsewhere still fails.
+  EXPECT_THROW(load_scenario(kDefault, {"aero.derivatives.Cm_qq=1"}, o), yamlcfg::ConfigError);
+}
+
 TEST(ControlLaw, TypeDefaultsToTheSas) {
   // An explicit `type: sas` builds the same law as the default: equal gain matrices.
   const Scenario a = load_scenario(kDefault), b = load_scenario(kDefault, {"sas.type=sas"});
