@@ -171,6 +171,31 @@ std::pair<double, double> wilson(std::size_t k, std::size_t n) {
   return {k == 0 ? 0.0 : std::max(0.0, centre - half), k == n ? 1.0 : std::min(1.0, centre + half)};
 }
 
+/// Rows as BlockSummary, one per block (SAS state, model, IMU, clock) in the order the blocks
+/// come: stable when no row is unstable(), the least damped governed() row the first of its
+/// damping. (The sampled loops' come from sampled_summaries(), which names fewer modes.)
+std::vector<BlockSummary> summaries(const std::vector<ModeRow>& rows) {
+  std::vector<BlockSummary> out;
+  for (const auto& r : rows) {
+    auto it = std::find_if(out.begin(), out.end(), [&](const BlockSummary& b) {
+      return b.sas == r.sas && b.model == r.model && b.imu == r.imu && b.clock == r.clock;
+    });
+    if (it == out.end()) {
+      BlockSummary b;
+      b.sas = r.sas;
+      b.model = r.model;
+      b.imu = r.imu;
+      b.clock = r.clock;
+      out.push_back(std::move(b));
+      it = out.end() - 1;
+    }
+    ++it->modes;
+    if (unstable(r)) it->stable = false;
+    if (governed(r.mode) && (!it->least || r.damping < it->least->damping)) it->least = r;
+  }
+  return out;
+}
+
 /// One sample's stability rows (samples.csv in stability mode), for every wind.
 void stability_rows(io::CsvWriter& csv, const Scenario& sc, std::uint64_t k, const SampleDraw& d,
                     const std::vector<double>& winds, const std::vector<std::string>& imus, bool with_margins,
@@ -184,15 +209,18 @@ void stability_rows(io::CsvWriter& csv, const Scenario& sc, std::uint64_t k, con
     for (int i = 0; i < n; ++i) csv.cell(std::string_view(""));
   };
   for (const double wind : winds) {
-    std::vector<ModeRow> rows;
+    std::vector<BlockSummary> blocks;
     std::vector<MarginRow> margin_rows;
     std::string error;
     try {
       const LinearModel lm = linearize(sc, trim(sc, wind));
-      rows = continuous_modes(sc, lm, false);
-      for (const auto& r : continuous_modes(sc, lm, true)) rows.push_back(r);
+      for (const bool sas_on : {false, true}) {
+        const auto b = summaries(continuous_modes(sc, lm, sas_on));
+        blocks.insert(blocks.end(), b.begin(), b.end());
+      }
       for (const auto& n : imus) {
-        for (const auto& r : sampled_modes(sc, lm, n)) rows.push_back(r);
+        for (auto& b : sampled_summaries(sc, lm, n))
+          if (b.modes > 0) blocks.push_back(std::move(b));  // a block is its rows: none, no block
         if (with_margins)
           for (const auto& r : margins(sc, lm, n, true)) margin_rows.push_back(r);
       }
@@ -210,32 +238,17 @@ void stability_rows(io::CsvWriter& csv, const Scenario& sc, std::uint64_t k, con
       csv.end_row();
       continue;
     }
-    std::vector<std::string> blocks;
-    for (const auto& r : rows) {
-      const std::string b = r.sas + "|" + r.model + "|" + r.imu + "|" + r.clock;
-      if (std::find(blocks.begin(), blocks.end(), b) == blocks.end()) blocks.push_back(b);
-    }
     for (const auto& b : blocks) {
-      bool stable = true;
-      const ModeRow* least = nullptr;
-      for (const auto& r : rows) {
-        if (r.sas + "|" + r.model + "|" + r.imu + "|" + r.clock != b) continue;
-        if (unstable(r)) stable = false;
-        if (governed(r.mode) && (!least || r.damping < least->damping)) least = &r;
-      }
-      const ModeRow& first = *std::find_if(rows.begin(), rows.end(), [&](const ModeRow& r) {
-        return r.sas + "|" + r.model + "|" + r.imu + "|" + r.clock == b;
-      });
       lead();
-      csv.cell(wind).cell(first.sas).cell(first.model).cell(first.imu).cell(first.clock).cell(std::string_view("ok"));
-      csv.cell(stable ? 1L : 0L);
-      if (least) csv.cell(least->damping).cell(least->mode).cell(least->freq_hz);
+      csv.cell(wind).cell(b.sas).cell(b.model).cell(b.imu).cell(b.clock).cell(std::string_view("ok"));
+      csv.cell(b.stable ? 1L : 0L);
+      if (b.least) csv.cell(b.least->damping).cell(b.least->mode).cell(b.least->freq_hz);
       else blank(3);
       if (with_margins) {
         double pm = INFINITY, gm = INFINITY;
         bool any = false;
         for (const auto& m : margin_rows)
-          if (first.sas == "on" && first.model == "sampled" && m.imu == first.imu && m.clock == first.clock) {
+          if (b.sas == "on" && b.model == "sampled" && m.imu == b.imu && m.clock == b.clock) {
             pm = std::min(pm, m.phase_margin_deg);
             gm = std::min(gm, m.gain_margin_db);
             any = true;

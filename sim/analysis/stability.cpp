@@ -567,6 +567,46 @@ class Deflated {
     return out;
   }
 
+  /// rows() reduced to a BlockSummary (labelled sampled, SAS on): the modes in order of damping,
+  /// as make_row() computes it, each named until the first governed one. Ties in damping keep the
+  /// eigensolver's order, as rows() lists them.
+  BlockSummary summary(const std::string& imu, const char* clock, double fraction) const {
+    const auto& [lambda, V] = eigen();
+    BlockSummary b;
+    b.sas = "on";
+    b.model = "sampled";
+    b.imu = imu;
+    b.clock = clock;
+    std::vector<std::pair<double, Eigen::Index>> order;
+    bool finite = true;
+    for (Eigen::Index i = 0; i < lambda.size(); ++i)
+      if (reported(lambda(i))) {
+        const cd s = std::log(lambda(i)) / P_;
+        const double wn = std::abs(s), damping = wn > 0 ? -s.real() / wn : 1.0;
+        if (s.real() > 0) b.stable = false;
+        finite = finite && std::isfinite(damping);
+        order.emplace_back(damping, i);
+      }
+    b.modes = order.size();
+    if (!finite) {  // no order to sort by: every mode named, the first least damped kept
+      for (const auto& r : rows(imu))
+        if (governed(r.mode) && (!b.least || r.damping < b.least->damping)) b.least = r;
+    } else {
+      std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+      for (const auto& [damping, i] : order) {
+        ModeRow r = row(imu, lambda(i), V.col(i));
+        if (!governed(r.mode)) continue;
+        b.least = std::move(r);
+        break;
+      }
+    }
+    if (b.least) {
+      b.least->clock = clock;
+      b.least->phase_fraction = fraction;
+    }
+    return b;
+  }
+
   /// The smallest damping ratio of the governed modes of rows() (−1 for an unstable real mode):
   /// the modes in order of damping, each named until the first governed one, so that only those
   /// less damped than it are named (the phase search of sampled_modes() needs no more). Ties in
@@ -656,16 +696,6 @@ std::vector<ChannelDynamics> resolve_phases(std::vector<ChannelDynamics> ch, dou
       c.phase_s = std::fmod(std::round(fraction * steps_in_hold), std::max(steps_in_hold, 1.0)) * grid;
     }
   return ch;
-}
-
-/// The smallest damping ratio of the governed modes among SAS-on rows (−1 for an unstable real
-/// mode), as Deflated::least_damping() finds it from the eigenvalues.
-double least_damping(const std::vector<ModeRow>& rows) {
-  double z = INFINITY;
-  for (const auto& r : rows)
-    if (governed(r.mode) && r.mode != "controller/sensor state")
-      z = std::min(z, r.s.real() > 0 && r.s.imag() == 0 ? -1.0 : r.damping);
-  return z;
 }
 
 /// States that feed nothing back would be neutral modes: the holds of channels without a hold,
@@ -762,34 +792,63 @@ std::vector<ModeRow> sampled_modes_at(const Scenario& sc, const LinearModel& lm,
   return sampled_rows(sc, lm, imu, resolve_phases(channel_dynamics(sc.imus.at(imu)), fraction));
 }
 
-std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, const std::string& imu) {
-  const auto ch = channel_dynamics(sc.imus.at(imu));
-  if (!has_random_phase(ch)) return labelled(sampled_rows(sc, lm, imu, ch), "given", 0);
-  // Ten fractions of the period: on the 0.5 ms grid a 5 ms hold takes each of its phases once.
-  // The mean clock (u = 0.5) is the sixth of them: kept, not computed again.
-  // The search takes each phase's least damping from its eigenvalues (Deflated::least_damping);
-  // the rows are written for the mean and the worst phase only.
+namespace {
+
+/// The loops of the clock-phase search: the mean clock's and the worst phase's.
+struct PhaseSearch {
+  std::optional<Deflated> mean;
+  std::optional<Deflated> worst;  ///< empty: the mean clock is the worst
+  double worst_u = 0.5;
+};
+
+/// Ten fractions of the period: on the 0.5 ms grid a 5 ms hold takes each of its phases once.
+/// The mean clock (u = 0.5) is the sixth of them, kept. Each phase's least damping comes from its
+/// eigenvalues (Deflated::least_damping()): strictly less damped by more than rounding makes a
+/// phase `worst`, so of phases that tie (a mode the clocks do not move) the first is, whatever
+/// the last digits say.
+PhaseSearch search_phases(const Scenario& sc, const LinearModel& lm, const std::vector<ChannelDynamics>& ch) {
   const controllers::LinearGains g = sc.law->linear_gains();
   ContinuousParts parts;
-  std::optional<Deflated> worst_loop;
-  double worst_z = INFINITY, worst_u = 0;
-  std::vector<ModeRow> mean;
+  PhaseSearch p;
+  double worst_z = INFINITY;
   for (int j = 0; j < 10; ++j) {
     const double u = j / 10.0;
     Deflated loop = sampled_loop(sc, lm, resolve_phases(ch, u), g, parts);
-    // The mean clock's rows are written whatever the search finds: its least damping from them.
-    if (j == 5) mean = loop.rows(imu);
-    const double z = j == 5 ? least_damping(mean) : loop.least_damping();
-    // Strictly less damped by more than rounding: of phases that tie (a mode the clocks do not
-    // move), the first is `worst`, whatever the last digits say.
+    const double z = loop.least_damping();
     const bool is_worst = z < worst_z - 1e-9;
-    if (is_worst) { worst_z = z; worst_u = u; }
-    if (is_worst) worst_loop = std::move(loop);
+    if (is_worst) { worst_z = z; p.worst_u = u; }
+    if (j == 5) {
+      p.mean = std::move(loop);
+      if (is_worst) p.worst.reset();
+    } else if (is_worst) {
+      p.worst = std::move(loop);
+    }
   }
-  std::vector<ModeRow> worst = worst_u == 0.5 ? mean : worst_loop->rows(imu);
+  return p;
+}
+
+}  // namespace
+
+std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, const std::string& imu) {
+  const auto ch = channel_dynamics(sc.imus.at(imu));
+  if (!has_random_phase(ch)) return labelled(sampled_rows(sc, lm, imu, ch), "given", 0);
+  // The rows are written for the mean and the worst phase only.
+  const PhaseSearch p = search_phases(sc, lm, ch);
+  std::vector<ModeRow> mean = p.mean->rows(imu);
+  std::vector<ModeRow> worst = p.worst ? p.worst->rows(imu) : mean;
   std::vector<ModeRow> out = labelled(std::move(mean), "mean", 0.5);
-  for (auto& r : labelled(std::move(worst), "worst", worst_u)) out.push_back(std::move(r));
+  for (auto& r : labelled(std::move(worst), "worst", p.worst_u)) out.push_back(std::move(r));
   return out;
+}
+
+std::vector<BlockSummary> sampled_summaries(const Scenario& sc, const LinearModel& lm, const std::string& imu) {
+  const auto ch = channel_dynamics(sc.imus.at(imu));
+  if (!has_random_phase(ch)) {
+    ContinuousParts parts;
+    return {sampled_loop(sc, lm, ch, sc.law->linear_gains(), parts).summary(imu, "given", 0)};
+  }
+  const PhaseSearch p = search_phases(sc, lm, ch);
+  return {p.mean->summary(imu, "mean", 0.5), (p.worst ? *p.worst : *p.mean).summary(imu, "worst", p.worst_u)};
 }
 
 namespace {

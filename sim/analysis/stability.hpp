@@ -84,6 +84,19 @@ std::vector<ModeRow> continuous_modes(const Scenario& sc, const LinearModel& lm,
 /// least damped, the first of those that tie within 1e-9). Phases on the base step's grid: a
 /// configured one is rounded to it.
 std::vector<ModeRow> sampled_modes(const Scenario& sc, const LinearModel& lm, const std::string& imu);
+/// One block of modes (SAS state, model, IMU, clock) as a Monte Carlo sample records it: whether
+/// every mode is stable (unstable()), and the least damped governed() mode, the first of equal
+/// damping in the block's order: what reducing the block's rows gives, with only the modes less
+/// damped than that one named (naming every mode of the mean and worst loops was a tenth of a
+/// stability-only sample).
+struct BlockSummary {
+  std::string sas, model, imu, clock;
+  std::size_t modes = 0;  ///< rows the block would have
+  bool stable = true;
+  std::optional<ModeRow> least;
+};
+/// sampled_modes() as BlockSummary: "given", or "mean" then "worst" (the same search).
+std::vector<BlockSummary> sampled_summaries(const Scenario& sc, const LinearModel& lm, const std::string& imu);
 /// The sampled modes of given channel dynamics (phases as given; a `random` one taken as 0).
 std::vector<ModeRow> sampled_modes_of(const Scenario& sc, const LinearModel& lm, const std::string& imu,
                                       const std::vector<ChannelDynamics>& channels);

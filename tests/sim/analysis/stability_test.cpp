@@ -429,6 +429,45 @@ TEST(ClockPhase, TheWorstPhaseIsTheLeastDampedOfTheTenByTheirWholeRows) {
     }
 }
 
+TEST(ClockPhase, TheSummariesAreTheRowsReduced) {
+  // sampled_summaries() names only the modes less damped than the least damped governed one; it
+  // must give what reducing sampled_modes()'s rows gives, to the bit: every block, its stability,
+  // and the first row of least damping among the governed ones.
+  for (double V : {30.0, 40.0})
+    for (const auto& imu : kImus) {
+      const auto rows = sampled_modes(config(), point(V).lm, imu);
+      const auto blocks = sampled_summaries(config(), point(V).lm, imu);
+      std::vector<std::string> clocks;
+      for (const auto& r : rows)
+        if (std::find(clocks.begin(), clocks.end(), r.clock) == clocks.end()) clocks.push_back(r.clock);
+      ASSERT_EQ(blocks.size(), clocks.size()) << imu << " V=" << V;
+      for (std::size_t k = 0; k < blocks.size(); ++k) {
+        const BlockSummary& b = blocks[k];
+        EXPECT_EQ(b.clock, clocks[k]) << imu;
+        EXPECT_EQ(b.sas, "on");
+        EXPECT_EQ(b.model, "sampled");
+        EXPECT_EQ(b.imu, imu);
+        std::size_t n = 0;
+        bool stable = true;
+        const ModeRow* least = nullptr;
+        for (const auto& r : rows) {
+          if (r.clock != b.clock) continue;
+          ++n;
+          stable = stable && !unstable(r);
+          if (governed(r.mode) && (!least || r.damping < least->damping)) least = &r;
+        }
+        EXPECT_EQ(b.modes, n) << imu << " " << b.clock;
+        EXPECT_EQ(b.stable, stable) << imu << " " << b.clock;
+        ASSERT_EQ(b.least.has_value(), least != nullptr) << imu << " " << b.clock;
+        if (!least) continue;
+        EXPECT_EQ(b.least->mode, least->mode) << imu << " " << b.clock;
+        EXPECT_EQ(b.least->damping, least->damping) << imu << " " << b.clock;
+        EXPECT_EQ(b.least->freq_hz, least->freq_hz) << imu << " " << b.clock;
+        EXPECT_EQ(b.least->phase_fraction, least->phase_fraction) << imu << " " << b.clock;
+      }
+    }
+}
+
 TEST(Linearize, IsAboutAnEquilibrium) {
   // The trim's own residual, and a second evaluation of the plant at the state linearize()
   // differentiates about: every derivative vanishes (Newton tolerance 1e-10 on these terms).
