@@ -4,7 +4,11 @@
 // the central differences); more measurement noise can only lose information (the data with the
 // larger noise are the data with the smaller noise plus an independent noise), so a variant with
 // noisier instruments never has smaller bounds; N independent records of one case carry N times
-// its information (the log-likelihoods of independent data add), so their bound is 1/√N of one's.
+// its information (the log-likelihoods of independent data add), so their bound is 1/√N of one's;
+// with an ideal IMU the measurement noise is negligible beside the gusts' noise wherever the gusts
+// reach an output within a step, so there the innovation covariance B ∝ σ², the gain (set by the
+// ratio of the noises) and the sensitivities do not change, and a bound is ∝ σ: twice the
+// intensity, twice the bound (the β derivatives and Cn_r of the rudder 3211).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -58,6 +62,16 @@ TEST(Plan, RepeatedRecordsDivideTheBoundByTheSquareRootOfTheirNumber) {
   }
   o.records = 0;
   EXPECT_THROW(plan(sc, o), std::invalid_argument);
+}
+
+TEST(Plan, AnIdealImusBoundIsSetByTheTurbulence) {
+  const Scenario a = load_scenario(kConfig, {"tunnel.turbulence.intensity_pct=0.3"});
+  const Scenario b = load_scenario(kConfig, {"tunnel.turbulence.intensity_pct=0.6"});
+  PlanOptions o;
+  o.case_patterns = {"20-03"};
+  o.imus = {"ideal"};
+  const auto ba = bounds(plan(a, o), "ideal"), bb = bounds(plan(b, o), "ideal");
+  for (const char* d : {"CY_beta", "Cl_beta", "Cn_beta", "Cn_r"}) EXPECT_NEAR(bb.at(d) / ba.at(d), 2.0, 0.01) << d;
 }
 
 TEST(Plan, NoisierInstrumentsNeverGiveSmallerBounds) {
