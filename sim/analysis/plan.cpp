@@ -74,10 +74,10 @@ int delay_steps(const models::ChainParams& ch, double dt) {
 /// Discrete augmented model: state (x, g), input the surface command increments.
 struct Discrete {
   MatrixXd Phi, Gam, C;  // C: the selected outputs
-  MatrixXd Qd;           // the gusts' noise one step collects, through the plant too
+  MatrixXd A;            // the continuous augmented dynamics (x, g) the step was taken from
 };
 
-Discrete discretise(const GustLinearModel& m, const std::vector<Channel>& ch, double tau, double sg, double dt) {
+Discrete discretise(const GustLinearModel& m, const std::vector<Channel>& ch, double tau, double dt) {
   MatrixXd E = MatrixXd::Zero(kNa + 3, kNa + 3);
   E.topLeftCorner(kNx, kNx) = m.A;
   E.block(0, kNx, kNx, kNg) = m.G;
@@ -87,11 +87,7 @@ Discrete discretise(const GustLinearModel& m, const std::vector<Channel>& ch, do
   Discrete d;
   d.Phi = Ed.topLeftCorner(kNa, kNa);
   d.Gam = Ed.block(0, kNa, kNa, 3);
-  // Each gust component a Gauss-Markov process ġ = −g/τ + w of variance σ², w's density 2σ²/τ;
-  // the plant states take what the gust does within each step (discrete_process_noise).
-  MatrixXd W = MatrixXd::Zero(kNa, kNa);
-  for (int i = 0; i < kNg; ++i) W(kNx + i, kNx + i) = 2 * sg * sg / tau;
-  d.Qd = discrete_process_noise(E.topLeftCorner(kNa, kNa), W, dt);
+  d.A = E.topLeftCorner(kNa, kNa);
   d.C.resize(static_cast<long>(ch.size()), kNa);
   for (std::size_t i = 0; i < ch.size(); ++i) {
     d.C.block(static_cast<long>(i), 0, 1, kNx) = m.C.row(ch[i].row);
@@ -180,7 +176,7 @@ std::vector<PlanRow> plan(const Scenario& sc, const PlanOptions& o) {
       auto model_at = [&](const models::AeroDerivatives& d) {
         Scenario s2 = sc;
         s2.plant.aero.d = d;
-        return discretise(linearize_with_gusts(s2, tr, suite.accel.location_B), ch, tau, sg, dt);
+        return discretise(linearize_with_gusts(s2, tr, suite.accel.location_B), ch, tau, dt);
       };
       const Discrete d0 = model_at(sc.plant.aero.d);
       MatrixXd R = MatrixXd::Zero(ny, ny);
@@ -194,7 +190,11 @@ std::vector<PlanRow> plan(const Scenario& sc, const PlanOptions& o) {
       // keeps the Riccati iteration well conditioned. With the gusts' noise on the gusts alone,
       // an ideal IMU's rates would be predicted exactly a step ahead once the accelerometers have
       // shown the gust, and the bound would count them as measured without error.
-      MatrixXd Q = d0.Qd + MatrixXd::Identity(kNa, kNa) * 1e-16;
+      // Each gust component a Gauss-Markov process ġ = −g/τ + w of variance σ², w's density 2σ²/τ;
+      // the gain is the true model's, held for the perturbed ones, so only its noise is needed.
+      MatrixXd W = MatrixXd::Zero(kNa, kNa);
+      for (int i = 0; i < kNg; ++i) W(kNx + i, kNx + i) = 2 * sg * sg / tau;
+      MatrixXd Q = discrete_process_noise(d0.A, W, dt) + MatrixXd::Identity(kNa, kNa) * 1e-16;
       MatrixXd K, B;
       steady_state_filter(d0, Q, R, K, B);
       // Noise-free data of the true model.
