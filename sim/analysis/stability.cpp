@@ -571,28 +571,19 @@ class Deflated {
   /// as make_row() computes it, each named until the first governed one. Ties in damping keep the
   /// eigensolver's order, as rows() lists them.
   BlockSummary summary(const std::string& imu, const char* clock, double fraction) const {
-    const auto& [lambda, V] = eigen();
     BlockSummary b;
     b.sas = "on";
     b.model = "sampled";
     b.imu = imu;
     b.clock = clock;
-    std::vector<std::pair<double, Eigen::Index>> order;
     bool finite = true;
-    for (Eigen::Index i = 0; i < lambda.size(); ++i)
-      if (reported(lambda(i))) {
-        const cd s = std::log(lambda(i)) / P_;
-        const double wn = std::abs(s), damping = wn > 0 ? -s.real() / wn : 1.0;
-        if (s.real() > 0) b.stable = false;
-        finite = finite && std::isfinite(damping);
-        order.emplace_back(damping, i);
-      }
+    const auto order = by_damping(false, &b.stable, &finite);
     b.modes = order.size();
     if (!finite) {  // no order to sort by: every mode named, the first least damped kept
       for (const auto& r : rows(imu))
         if (governed(r.mode) && (!b.least || r.damping < b.least->damping)) b.least = r;
     } else {
-      std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+      const auto& [lambda, V] = eigen();
       for (const auto& [damping, i] : order) {
         ModeRow r = row(imu, lambda(i), V.col(i));
         if (!governed(r.mode)) continue;
@@ -613,15 +604,7 @@ class Deflated {
   /// damping are taken in the eigensolver's order, as rows() lists them.
   double least_damping() const {
     const auto& [lambda, V] = eigen();
-    std::vector<std::pair<double, Eigen::Index>> order;
-    for (Eigen::Index i = 0; i < lambda.size(); ++i)
-      if (reported(lambda(i))) {
-        const cd s = std::log(lambda(i)) / P_;
-        const double wn = std::abs(s), zeta = wn > 0 ? -s.real() / wn : 1.0;
-        order.emplace_back(s.real() > 0 && s.imag() == 0 ? -1.0 : zeta, i);
-      }
-    std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-    for (const auto& [zeta, i] : order) {
+    for (const auto& [zeta, i] : by_damping(true)) {
       const ModeRow r = row("", lambda(i), V.col(i));
       if (governed(r.mode) && r.mode != "controller/sensor state") return zeta;
     }
@@ -639,6 +622,27 @@ class Deflated {
       eig_.emplace(es.eigenvalues(), es.eigenvectors());
     }
     return *eig_;
+  }
+
+  /// The reported modes as (damping ratio, eigenvalue index), least damped first, ties in the
+  /// eigensolver's order (stable sort): ζ = −Re s/|s| of s = ln z / period (1 for s = 0), or −1 for
+  /// an unstable real mode when `unstable_real_first`. Into `stable` whether no mode has Re s > 0,
+  /// into `finite` whether every ζ is finite (else the order means nothing).
+  std::vector<std::pair<double, Eigen::Index>> by_damping(bool unstable_real_first, bool* stable = nullptr,
+                                                          bool* finite = nullptr) const {
+    const Eigen::VectorXcd& lambda = eigen().first;
+    std::vector<std::pair<double, Eigen::Index>> order;
+    for (Eigen::Index i = 0; i < lambda.size(); ++i)
+      if (reported(lambda(i))) {
+        const cd s = std::log(lambda(i)) / P_;
+        const double wn = std::abs(s), zeta = wn > 0 ? -s.real() / wn : 1.0;
+        if (stable && s.real() > 0) *stable = false;
+        if (finite && !std::isfinite(zeta)) *finite = false;
+        order.emplace_back(unstable_real_first && s.real() > 0 && s.imag() == 0 ? -1.0 : zeta, i);
+      }
+    if (!finite || *finite)
+      std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    return order;
   }
 
   static bool reported(const cd& z) {
