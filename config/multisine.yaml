@@ -3,11 +3,12 @@
 # `wtsim plan config/multisine.yaml --imu fog_analog --records 2` predicts the Cramer-Rao bounds
 # before any run: two records of the lateral case (`wtsim run config/multisine.yaml --seeds 2`,
 # which `wtsim identify` pools) reach Cn_r within 5 % at one sigma, where the 3211 of 20-03 gives
-# hundreds of percent (the FOG's 0.78 deg/s output step dominating its noise); each flies within
-# the rig's envelope (the operator's guard at 60 % of the 0.5 rad attitude limit does not trip).
-# One record does not reach it: the gust within each step is the floor of the bound, for the ideal
-# IMU too, and a record long enough alone (over 80 s with the SAS off) lets the turbulence walk
-# the model into the guard on most seeds.
+# hundreds of percent (the FOG's 0.78 deg/s output step dominating its noise). Whether each flies
+# within the rig's envelope (the operator's guard at 60 % of the 0.5 rad attitude limit) is in
+# docs/analysis.md "Test design", flown over seeds by tools/readme_tables.py. Why two records and
+# not one longer one: the gust within each step is the floor of the bound, for the ideal IMU too,
+# and a record long enough alone keeps the SAS off for well over a minute, time for the turbulence
+# to walk the model towards the guard.
 # Why these numbers: the amplitude is shared by the surfaces of a case, and the aileron's roll sets
 # it (phi stays below about 16 deg at 3.8 deg); below 0.4 Hz the roll attitude grows without
 # adding to the yaw information; four harmonics per surface keep each one's power high at the

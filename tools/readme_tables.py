@@ -261,8 +261,8 @@ def plan_table(t):
     ms = os.path.join(os.path.dirname(t.config), "multisine.yaml")
     t.call("plan", ms, "--cases", "ms-lat", "--imu", "ideal,fog_analog", "--out", d + "/ms")
     t.call("plan", ms, "--cases", "ms-lat", "--imu", "ideal,fog_analog", "--records", "2", "--out", d + "/ms2")
-    out = ["| case | input | records | IMU | Cn_r bound (1 σ) | Cl_p bound | Cn_beta bound |",
-           "|---|---|---|---|---|---|---|"]
+    out = ["| case | input | records | IMU | Cn_r bound (1 σ) | Cl_p bound | CY_beta bound | Cl_beta bound | Cn_beta bound |",
+           "|---|---|---|---|---|---|---|---|---|"]
     for sub, case, what in (("t4", "20-03", "rudder 3211, 1.5 deg, 0.22 s"),
                             ("ms", "ms-lat", "rudder + aileron multisine, 3.8 deg, 40 s"),
                             ("ms2", "ms-lat", "rudder + aileron multisine, 3.8 deg, 40 s")):
@@ -271,8 +271,27 @@ def plan_table(t):
         for imu in ("ideal", "fog_analog"):
             b = {x["derivative"]: float(x["crb_relative_pct"]) for x in rows if x["imu"] == imu}
             n = next(x["records"] for x in rows if x["imu"] == imu)
-            out.append(f"| {case} | {what} | {n} | {imu} | {b['Cn_r']:.3g} % | {b['Cl_p']:.3g} % | {b['Cn_beta']:.3g} % |")
+            out.append(f"| {case} | {what} | {n} | {imu} | {b['Cn_r']:.3g} % | {b['Cl_p']:.3g} % | {b['CY_beta']:.3g} % "
+                       f"| {b['Cl_beta']:.3g} % | {b['Cn_beta']:.3g} % |")
     return out
+
+
+def multisine_flown(t):
+    """The proposed lateral multisine flown with the FOG-IMU over seeds 1-6: does each record stay in
+    the envelope (no guard re-engagement), and how far does the attitude go."""
+    d = os.path.join(t.scratch, "multisine")
+    ms = os.path.join(os.path.dirname(t.config), "multisine.yaml")
+    t.call("run", ms, "--cases", "ms-lat", "--imu", "fog_analog", "--seeds", "6", "--out", d)
+    with open(os.path.join(d, "summary.csv"), newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["case"] == "ms-lat"]
+    seeds = sorted(int(r["seed"]) for r in rows)
+    ok = sum(r["status"] == "ok" for r in rows)
+    trips = sum(r["guard_reengaged"] == "1" for r in rows)
+    att = [float(r["max_attitude_deg"]) for r in rows]
+    return ["| case | IMU | seeds | runs ok | guard re-engaged | largest attitude from trim |",
+            "|---|---|---|---|---|---|",
+            f"| ms-lat | fog_analog | {seeds[0]}-{seeds[-1]} | {ok} of {len(rows)} | {trips} of {len(rows)} "
+            f"| {min(att):.1f} to {max(att):.1f} deg |"]
 
 
 def rig_alternatives(t):
@@ -361,7 +380,7 @@ def ahrs_answer(t):
 GENERATORS = {"spec": spec, "margins": margin_table, "clock_margins": clock_table, "sas_modes": sas_modes,
               "sampled_floor": sampled_floor, "pretension": pretension, "trim": trim_table,
               "identify": identify_table, "rig_alternatives": rig_alternatives, "gains": gains_table, "identify_turbulence": identify_turbulence,
-              "identify_filter_error": identify_filter_error, "plan": plan_table, "ahrs": ahrs_answer}
+              "identify_filter_error": identify_filter_error, "plan": plan_table, "multisine_flown": multisine_flown, "ahrs": ahrs_answer}
 
 
 def tree_root(path):
