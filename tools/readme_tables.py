@@ -251,6 +251,12 @@ def identify_filter_error(t):
     out_of_reach = [d for d, x in fe.items() if x["identifiable"] != "1"]
     out += ["", "Out of the filter-error method's reach here: " + ", ".join(
         f"{d} ({fe[d]['reason']})" for d in out_of_reach) + "."]
+    noise = {}
+    for x in fe.values():
+        noise.setdefault(x["axis"] in ("CL", "Cm") and "longitudinal" or "lateral", (x["gust_scale"], x["rate_noise_rad_s_rts"]))
+    out += ["", "Process noise the likelihood chose: " + "; ".join(
+        f"{ax}, gusts at {float(g):.3g} of the configured intensity and {float(r):.3g} (rad/s)/√s on the rate equations"
+        for ax, (g, r) in sorted(noise.items())) + "."]
     return out
 
 

@@ -15,11 +15,13 @@ using Eigen::VectorXd;
 FilterErrorModel pool_records(std::vector<FilterErrorModel> records) {
   if (records.empty()) throw std::invalid_argument("pool_records: no record");
   for (const FilterErrorModel& r : records)
-    if (r.n_outputs != records.front().n_outputs || r.Q.rows() != records.front().Q.rows())
+    if (r.n_outputs != records.front().n_outputs || r.Q.rows() != records.front().Q.rows() ||
+        r.Q_equation.rows() != records.front().Q_equation.rows())
       throw std::invalid_argument("pool_records: records of different outputs or states");
   FilterErrorModel m;
   m.n_outputs = records.front().n_outputs;
   m.Q = records.front().Q;
+  m.Q_equation = records.front().Q_equation;
   m.linearise = records.front().linearise;
   // Each record's innovations from its own filter run; stacked, the sums over samples in
   // fit_filter_error (b_j, SᵀB̂⁻¹S, the gradient) are the sums over the records.
@@ -86,7 +88,8 @@ MatrixXd forward_difference_information(const std::function<VectorXd(const Vecto
 }
 
 FilterErrorFit fit_filter_error(const FilterErrorModel& m, const VectorXd& z, const VectorXd& theta0,
-                                const std::vector<double>& scales, int max_iterations) {
+                                const std::vector<double>& scales, int max_iterations,
+                                const std::vector<double>& equation_scales) {
   const long ny = m.n_outputs, N = z.size() / ny, p = theta0.size();
   auto variances = [&](const VectorXd& v) {
     VectorXd b(ny);
@@ -106,12 +109,13 @@ FilterErrorFit fit_filter_error(const FilterErrorModel& m, const VectorXd& z, co
   };
   FilterErrorFit f;
   MatrixXd R = MatrixXd::Zero(ny, ny), K;
-  double scale = 1;
+  double scale = 1, equation = 0;
   // R and K at θ: a few passes of R = diag(B̂ − C P Cᵀ) from the innovations of the current gain.
   auto update_gain = [&](const VectorXd& th) {
     MatrixXd Phi, C, CPC;
     m.linearise(th, Phi, C);
-    const MatrixXd Q = scale * scale * m.Q;
+    MatrixXd Q = scale * scale * m.Q;
+    if (equation != 0) Q += equation * equation * m.Q_equation;
     if (R.isZero()) K = MatrixXd::Zero(Phi.rows(), ny);
     for (int pass = 0; pass < 4; ++pass) {
       const VectorXd b = variances(z - m.predict(th, K));
@@ -122,60 +126,83 @@ FilterErrorFit fit_filter_error(const FilterErrorModel& m, const VectorXd& z, co
     }
     K = steady_state_gain(Phi, C, Q, R, CPC);
   };
-  // The intensity by maximum likelihood at θ0 over the candidates.
-  VectorXd theta = theta0;
-  {
+  // The intensities by maximum likelihood over the candidate pairs at θ (R and K re-estimated
+  // for each); the pair of the largest likelihood at θ0 starts the fit, and after each fit the
+  // pairs are compared again at its estimate: a start far from the truth leaves model error in the
+  // innovations, which more process noise would track, so a pair chosen there alone is too noisy.
+  // The fit is repeated from its own estimate until the pair stays (at most kRounds fits).
+  const std::vector<double> es = equation_scales.empty() || m.Q_equation.size() == 0 ? std::vector<double>{0.0}
+                                                                                     : equation_scales;
+  auto select = [&](const VectorXd& th) {
     double best = std::numeric_limits<double>::infinity(), best_scale = scales.empty() ? 1.0 : scales.front();
-    for (const double s : scales) {
-      scale = s;
-      R.setZero();
-      update_gain(theta);
-      const double J = cost(z - m.predict(theta, K));
-      if (J < best) { best = J; best_scale = s; }
-    }
+    double best_equation = es.front();
+    for (const double sc : scales)
+      for (const double e : es) {
+        scale = sc;
+        equation = e;
+        R.setZero();
+        update_gain(th);
+        const double Jc = cost(z - m.predict(th, K));
+        if (Jc < best) { best = Jc; best_scale = sc; best_equation = e; }
+      }
     scale = best_scale;
+    equation = best_equation;
     R.setZero();
-  }
-  f.noise_scale = scale;
-  update_gain(theta);
+    update_gain(th);
+  };
+  VectorXd theta = theta0;
+  select(theta);
   VectorXd y = m.predict(theta, K);
   VectorXd v = z - y;
   if (!v.allFinite()) v = VectorXd::Constant(v.size(), 1e3);
   VectorXd w = variances(v).cwiseInverse();
   double J = cost(v);
-  double lambda = 1e-3;
   MatrixXd S(N * ny, p), WS(N * ny, p);
   auto information = [&]() -> MatrixXd {
     return forward_difference_information([&](const VectorXd& th) { return m.predict(th, K); }, theta, y, w,
                                           static_cast<int>(ny), S, WS);
   };
-  for (int it = 0; it < max_iterations; ++it) {
-    f.iterations = it + 1;
-    const MatrixXd M = information();
-    const VectorXd g = WS.transpose() * v;
-    bool accepted = false;
-    for (int tries = 0; tries < 8 && !accepted; ++tries) {
-      MatrixXd Md = M;
-      for (long j = 0; j < p; ++j) Md(j, j) *= 1 + lambda;
-      const VectorXd th = theta + Md.ldlt().solve(g);
-      const double Jn = cost(z - m.predict(th, K));
-      if (Jn < J) {
-        const double gain = (J - Jn) / double(N * ny);
-        theta = th;
-        lambda = std::max(lambda / 10, 1e-9);
-        accepted = true;
-        update_gain(theta);  // R and K at the new estimate; the cost is re-taken with them
-        y = m.predict(theta, K);
-        v = z - y;
-        w = variances(v).cwiseInverse();
-        J = cost(v);
-        if (gain < 1e-6) it = max_iterations;
-      } else {
-        lambda *= 10;
+  constexpr int kRounds = 4;
+  for (int round = 0; round < kRounds; ++round) {
+    double lambda = 1e-3;
+    for (int it = 0; it < max_iterations; ++it) {
+      ++f.iterations;
+      const MatrixXd M = information();
+      const VectorXd g = WS.transpose() * v;
+      bool accepted = false;
+      for (int tries = 0; tries < 8 && !accepted; ++tries) {
+        MatrixXd Md = M;
+        for (long j = 0; j < p; ++j) Md(j, j) *= 1 + lambda;
+        const VectorXd th = theta + Md.ldlt().solve(g);
+        const double Jn = cost(z - m.predict(th, K));
+        if (Jn < J) {
+          const double gain = (J - Jn) / double(N * ny);
+          theta = th;
+          lambda = std::max(lambda / 10, 1e-9);
+          accepted = true;
+          update_gain(theta);  // R and K at the new estimate; the cost is re-taken with them
+          y = m.predict(theta, K);
+          v = z - y;
+          w = variances(v).cwiseInverse();
+          J = cost(v);
+          if (gain < 1e-6) it = max_iterations;
+        } else {
+          lambda *= 10;
+        }
       }
+      if (!accepted) break;
     }
-    if (!accepted) break;
+    if (scales.size() * es.size() <= 1) break;
+    const double was_scale = scale, was_equation = equation;
+    select(theta);
+    y = m.predict(theta, K);
+    v = z - y;
+    w = variances(v).cwiseInverse();
+    J = cost(v);
+    if (scale == was_scale && equation == was_equation) break;
   }
+  f.noise_scale = scale;
+  f.equation_scale = equation;
   f.information = information();
   f.theta = theta;
   f.weighted_S = WS;

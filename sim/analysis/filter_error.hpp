@@ -13,9 +13,11 @@
 // log-likelihood with their covariance concentrated out, J = (N/2) Σ_j ln b_j (b_j the mean
 // squared innovation of output j), the sensitivities ∂ŷ/∂θ by forward differences with K held;
 // R estimated alongside from B = C P Cᵀ + R, R = diag(B̂ − C P Cᵀ) (floored at 1 % of B̂), with K
-// recomputed after each accepted step. The process-noise intensity: the factor s on Q (Q s²) out
-// of the candidates whose filter at the starting θ gives the smallest J (maximum likelihood on a
-// grid). With Q = 0 the gain is 0 and the method is output error.
+// recomputed after each accepted step. The process-noise intensities: the factors s on Q and e on
+// Q_equation (s² Q + e² Q_equation) out of the candidate pairs whose filter gives the smallest J
+// (maximum likelihood on a grid), chosen at the starting θ and again at each fit's estimate, the fit
+// repeated from there until the pair stays. With no process noise the gain is 0 and the method is
+// output error.
 //
 // Several records (maneuvers) of one system are pooled in one estimate (pool_records): each record
 // is its own filter run from its own initial state, the records share θ, Q, R and so the gain, and
@@ -38,6 +40,9 @@ struct FilterErrorModel {
   /// The one-step transition Φ and output matrix C linearised at θ.
   std::function<void(const Eigen::VectorXd& theta, Eigen::MatrixXd& Phi, Eigen::MatrixXd& C)> linearise;
   Eigen::MatrixXd Q;  ///< process-noise covariance at factor 1
+  /// Process noise on the model's own equations at factor 1 (empty: none): what the gusts do to
+  /// the states within a step and what the model leaves out, which no gust state carries.
+  Eigen::MatrixXd Q_equation;
 };
 
 struct FilterErrorFit {
@@ -49,6 +54,7 @@ struct FilterErrorFit {
   Eigen::VectorXd R;             ///< estimated measurement-noise variance per output
   Eigen::MatrixXd K;             ///< the steady-state gain at the estimate
   double noise_scale = 1;        ///< the factor on Q chosen
+  double equation_scale = 0;     ///< the factor on Q_equation chosen (0: none)
   int iterations = 0;
 };
 
@@ -79,8 +85,11 @@ Eigen::MatrixXd forward_difference_information(const std::function<Eigen::Vector
                                                const Eigen::VectorXd& w, int ny, Eigen::MatrixXd& S,
                                                Eigen::MatrixXd& WS);
 
-/// The estimate from θ0 on the data z (stacked like predict's ŷ); scales: the candidate factors on Q.
+/// The estimate from θ0 on the data z (stacked like predict's ŷ); scales: the candidate factors s on
+/// Q, equation_scales the candidate factors e on Q_equation (none: e = 0); the process noise is
+/// s² Q + e² Q_equation with the pair of the largest likelihood at θ0.
 FilterErrorFit fit_filter_error(const FilterErrorModel& m, const Eigen::VectorXd& z, const Eigen::VectorXd& theta0,
-                                const std::vector<double>& scales, int max_iterations);
+                                const std::vector<double>& scales, int max_iterations,
+                                const std::vector<double>& equation_scales = {});
 
 }  // namespace wtsim::sim

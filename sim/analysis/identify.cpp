@@ -471,7 +471,8 @@ struct Fit {
   std::vector<bool> rank_ok;      ///< false: in the null space of the information matrix
   long n = 0;
   double record_s = 0, residual_rms = 0;
-  double noise_scale = 0;  ///< filter error: the estimated factor on the configured gust intensity
+  double noise_scale = std::numeric_limits<double>::quiet_NaN();  ///< filter error: the estimated factor on the configured gust intensity
+  double rate_noise = std::numeric_limits<double>::quiet_NaN();   ///< filter error: [(rad/s)/√s] on the rate equations
   std::set<std::string> cases;
 };
 
@@ -698,6 +699,8 @@ class OeModel {
   /// and integrated by RK4 to the next sample. K = 0 is output error (simulate) with gust states at
   /// rest.
   int gust_states() const { return ax_.group == Group::longitudinal ? 2 : 1; }
+  /// The angular-rate states (q; p and r) in s.
+  std::vector<int> rate_states() const { return ax_.group == Group::longitudinal ? std::vector<int>{3} : std::vector<int>{4, 5}; }
   int augmented_states() const { return ax_.ns + gust_states(); }
   void filter(const Conditioned& c, const MatrixXd& K, double tau, const std::vector<double>& z, std::size_t z0,
               std::vector<double>& y) const {
@@ -949,21 +952,32 @@ Fit output_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
 /// down from the configured intensity).
 constexpr double kGustScales[] = {1.0, 0.316, 0.1, 0.0316, 0.01};
 
+/// Densities [(rad/s)/√s] of the process noise on the angular-rate equations the filter-error
+/// method tries alongside (0, then half-decade steps). Why the rates need noise of their own: the
+/// gust states carry a gust from sample to sample, but what the gust does within a step (its change
+/// over the step acting on the moments, and through α̇ of the air a kick of the pitch rate) reaches
+/// the rates with no gust state to show it; with none, the filter cannot correct a rate that drifts
+/// from the data, calls the drift measurement noise (R most of the innovation variance of p, r and
+/// q on the default turbulence with an ideal IMU) and trusts the rate gyros too little to keep the
+/// rolling and yawing moments apart from the gust. Maine & Iliff RP-1138 and Jategaonkar 2006
+/// ch. 5 put process noise on the state equations for the same reason.
+constexpr double kRateNoiseDensities[] = {0.0, 5e-4, 1.5e-3, 5e-3, 1.5e-2, 5e-2};
+
 /// The filter-error method (sim/analysis/filter_error.hpp) on the output-error model of the axis
 /// with its gust components as states (OeModel::filter), driven by process noise of the configured
 /// turbulence (σ = intensity V per component, τ = L/V: each gust state's discrete noise
-/// σ²(1 − e^{−2h/τ})), its intensity factor estimated on kGustScales, the steady-state gain from
+/// σ²(1 − e^{−2h/τ})) and by white noise on its angular-rate equations (kRateNoiseDensities), the
+/// pair of intensities estimated on kGustScales × kRateNoiseDensities, the steady-state gain from
 /// the model linearised at the first record's window start. Standard errors from the Fisher
 /// information of the innovations with the coloured-residual correction.
 /// All the axis's records are pooled in one estimate (sim/analysis/filter_error.hpp, pool_records;
 /// Maine & Iliff RP-1138; Jategaonkar 2006 ch. 5 on several maneuvers together): the doublets,
 /// 3211s and M-sequences on each surface of the axis excite the derivatives in different patterns,
-/// and the likelihood and information summed over them separate what one record cannot. What
-/// pooling cannot separate is what every record leaves to the unmeasured gust: a side gust moves
-/// the rolling and yawing moments together (Cl_beta β_g, Cn_beta β_g), so in the lateral fit a
-/// joint change of Cl_x and Cn_x of about that ratio is taken up by the gust state in each record
-/// alike, and those pairs stay correlated beyond the identifiability limit however many of the
-/// Table 4 records are pooled (docs/analysis.md).
+/// and the likelihood and information summed over them separate what one record cannot. A side
+/// gust moves the rolling and yawing moments together (Cl_beta β_g, Cn_beta β_g); with no noise on
+/// the rate equations the filter followed p and r too loosely to tell such a pair from the gust,
+/// and Cl_x, Cn_x of every regressor came out correlated beyond the identifiability limit
+/// (docs/analysis.md).
 Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const Conditioned*>& data,
                  const models::AeroDerivatives& start, const IdentifyOptions& o) {
   Fit f;
@@ -999,6 +1013,10 @@ Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
   const double sg = turb.intensity * V;
   for (int i = 0; i < ng; ++i) Q(ax.ns + i, ax.ns + i) = sg * sg * (1 - std::exp(-2 * h / tau));
   for (int i = 0; i < ax.ns; ++i) Q(i, i) = 1e-16;  // keeps the Riccati iteration well conditioned
+  // Noise on the angular-rate equations at a density of 1 (rad/s)/√s: a variance h a sample; the
+  // candidates' densities are its factors (kRateNoiseDensities).
+  MatrixXd Q_rates = MatrixXd::Zero(na, na);
+  for (const int i : model.rate_states()) Q_rates(i, i) = h;
   auto set_theta = [&](const VectorXd& th) {
     for (long j = 0; j < p; ++j) model.params().aero.d.*member_of(ax.params[j]) = th(j);
   };
@@ -1009,6 +1027,7 @@ Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
     FilterErrorModel rm;
     rm.n_outputs = ny;
     rm.Q = Q;
+    rm.Q_equation = Q_rates;
     rm.predict = [&, i](const VectorXd& th, const MatrixXd& K) {
       set_theta(th);
       std::vector<double> y;
@@ -1027,10 +1046,12 @@ Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
   VectorXd theta(p);
   for (long j = 0; j < p; ++j) theta(j) = start.*member_of(ax.params[j]);
   const FilterErrorFit r = fit_filter_error(fm, z, theta, std::vector<double>(std::begin(kGustScales), std::end(kGustScales)),
-                                            o.fe_max_iterations);
+                                            o.fe_max_iterations,
+                                            std::vector<double>(std::begin(kRateNoiseDensities), std::end(kRateNoiseDensities)));
   const MatrixXd Minv = pinv_information(r.information, f.rank_ok);
   f.theta = r.theta;
   f.noise_scale = r.noise_scale;
+  f.rate_noise = r.equation_scale;
   f.cov_white = Minv;
   const int L = std::max(0, static_cast<int>(std::lround(o.max_lag_s / h)));
   f.cov = Minv * coloured_middle(r.weighted_S, r.innovations, ny, segs, L) * Minv;
@@ -1095,6 +1116,8 @@ void append_rows(const Scenario& sc, const Fit& f, const std::string& imu, const
     r.record_s = f.record_s;
     r.cases = cases;
     r.residual_rms = f.residual_rms;
+    r.gust_scale = f.noise_scale;
+    r.rate_noise_rad_s_rts = f.rate_noise;
     rows.push_back(r);
   }
 }
@@ -1343,7 +1366,7 @@ std::string identify_csv(const IdentifyResult& r, bool all_estimates) {
   io::CsvWriter w(s, 6);
   w.header({"imu", "method", "derivative", "estimate", "std_error", "true_value", "error_pct", "identifiable",
             "meets_1pct", "reason", "axis", "relative_std_error", "std_error_ls", "max_correlation", "correlated_with",
-            "n_samples", "record_s", "residual_rms", "cases"});
+            "n_samples", "record_s", "residual_rms", "cases", "gust_scale", "rate_noise_rad_s_rts"});
   auto num_or_empty = [&](bool show, double v) {
     if (show && std::isfinite(v)) w.cell(v);
     else w.cell("");
@@ -1363,7 +1386,10 @@ std::string identify_csv(const IdentifyResult& r, bool all_estimates) {
     num_or_empty(true, d.relative_std_error);
     num_or_empty(true, d.std_error_ls);
     w.cell(d.max_correlation).cell(d.correlated_with).cell(d.n_samples).cell(d.record_s).cell(d.residual_rms)
-        .cell(d.cases).end_row();
+        .cell(d.cases);
+    num_or_empty(true, d.gust_scale);
+    num_or_empty(true, d.rate_noise_rad_s_rts);
+    w.end_row();
   }
   return s;
 }

@@ -65,6 +65,7 @@
 // Identifiability: a parameter is `identifiable` when its largest pairwise correlation with
 // another parameter of the same fit is at most `max_correlation` and its relative standard error
 // at most `max_relative_se`; otherwise it is reported with no estimate, standard error or error.
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -122,6 +123,10 @@ struct IdentifiedDerivative {
   double record_s = 0;               ///< [s] seconds of data in the fit
   std::string cases;                 ///< the case ids used, space separated
   double residual_rms = 0;           ///< of the fit's equation (coefficient units) or output
+  /// Filter error only (NaN otherwise): the process noise the likelihood chose, as the factor on
+  /// the configured gust intensity and the density of the noise on the angular-rate equations.
+  double gust_scale = std::numeric_limits<double>::quiet_NaN();
+  double rate_noise_rad_s_rts = std::numeric_limits<double>::quiet_NaN();  ///< [(rad/s)/√s]
 };
 
 /// Which input identifies each derivative best: the equation-error fit repeated on the records of

@@ -75,6 +75,23 @@ FilterErrorModel model(const VectorXd& z, double q, Input u = input, double x0 =
 
 const VectorXd kStart = (VectorXd(2) << 0.8, 0.6).finished();
 
+/// Estimates over seeds against the truth (a, b) and their reported standard errors: the mean
+/// within 3.5 standard errors of the mean over the seeds (plus the O(1/N) bias of ML), and the
+/// spread over the seeds over the mean reported standard error within 0.8-1.25.
+void expect_centred_and_honest(const std::vector<VectorXd>& est, const std::vector<VectorXd>& se) {
+  const double seeds = double(est.size());
+  for (int j = 0; j < 2; ++j) {
+    double mean = 0, mean_se = 0;
+    for (std::size_t s = 0; s < est.size(); ++s) { mean += est[s](j) / seeds; mean_se += se[s](j) / seeds; }
+    double var = 0;
+    for (const VectorXd& e : est) var += (e(j) - mean) * (e(j) - mean) / (seeds - 1);
+    const double spread = std::sqrt(var), truth = j == 0 ? kA : kB;
+    EXPECT_NEAR(mean, truth, 3.5 * spread / std::sqrt(seeds) + 0.002) << "parameter " << j;
+    EXPECT_GT(spread / mean_se, 0.8) << "parameter " << j;
+    EXPECT_LT(spread / mean_se, 1.25) << "parameter " << j;
+  }
+}
+
 TEST(FilterError, SpreadOverSeedsMatchesTheReportedStandardErrors) {
   const double q = 0.04, r = 0.01;  // process noise dominant, as the tunnel's gusts
   const int seeds = 200;
@@ -87,17 +104,7 @@ TEST(FilterError, SpreadOverSeedsMatchesTheReportedStandardErrors) {
     se.push_back(f.information.inverse().diagonal().cwiseSqrt());
     r_mean += f.R(0) / seeds;
   }
-  for (int j = 0; j < 2; ++j) {
-    double mean = 0, mean_se = 0;
-    for (int s = 0; s < seeds; ++s) { mean += est[s](j) / seeds; mean_se += se[s](j) / seeds; }
-    double var = 0;
-    for (int s = 0; s < seeds; ++s) var += (est[s](j) - mean) * (est[s](j) - mean) / (seeds - 1);
-    const double spread = std::sqrt(var), truth = j == 0 ? kA : kB;
-    // Unbiased within 3.5 standard errors of the mean over the seeds (plus the O(1/N) bias of ML).
-    EXPECT_NEAR(mean, truth, 3.5 * spread / std::sqrt(double(seeds)) + 0.002) << "parameter " << j;
-    EXPECT_GT(spread / mean_se, 0.8) << "parameter " << j;
-    EXPECT_LT(spread / mean_se, 1.25) << "parameter " << j;
-  }
+  expect_centred_and_honest(est, se);
   // R from B = P + r: within 20 % of the truth on average (r is a small part of B here).
   EXPECT_NEAR(r_mean, r, 0.2 * r);
 }
@@ -148,6 +155,40 @@ TEST(FilterError, PooledRecordsAddTheirInformation) {
     EXPECT_GT(spread / mean_se(j), 0.8) << "parameter " << j;
     EXPECT_LT(spread / mean_se(j), 1.25) << "parameter " << j;
   }
+}
+
+TEST(FilterError, TheEquationNoiseIsTheLikeliestOfItsCandidates) {
+  // The same system with its process noise given only as an equation-noise shape of unit variance
+  // and no Q: the factor e on that shape is estimated on a grid, and the true q = e² = 0.04 is the
+  // grid's 0.2. Its neighbours are a factor 4 off in variance (ln 4 = 1.39): a seed picks wrong only
+  // where its maximum-likelihood ln q misses by more than half of that. The innovation variance B
+  // is known from N = 400 samples to √(2/N) = 7 %; q is about two thirds of B here (B = P + r with
+  // P ≈ 0.045), so ln q is known to roughly 0.1-0.3, and a miss of 0.69 is a tail beyond 2 σ: at
+  // least 80 of 100 seeds pick 0.2, and none the noise-free 0 (a factor ∞ off). With the noise so
+  // found, the estimates' spread over the seeds matches their reported standard error as it does
+  // with the noise known (0.8-1.25; 100 seeds give the spread to ±7 %). The start θ0 = (0.8, 0.6)
+  // is far from the truth, so this also needs the pair chosen again at the estimate: chosen at θ0
+  // alone, the model error there makes the likelihood prefer too much noise (1 seed in 100 right).
+  const double q = 0.04, r = 0.01;
+  const int seeds = 100;
+  std::vector<VectorXd> est, se;
+  int picked = 0, noise_free = 0;
+  for (int s = 0; s < seeds; ++s) {
+    const VectorXd z = record(q, r, 3000 + s);
+    FilterErrorModel m = model(z, 0.0);
+    m.Q_equation = MatrixXd::Identity(1, 1);
+    const FilterErrorFit f = fit_filter_error(m, z, kStart, {1.0}, 30, {0.0, 0.1, 0.2, 0.4});
+    picked += f.equation_scale == 0.2;
+    noise_free += f.equation_scale == 0.0;
+    est.push_back(f.theta);
+    se.push_back(f.information.inverse().diagonal().cwiseSqrt());
+  }
+  EXPECT_GE(picked, 80);
+  EXPECT_EQ(noise_free, 0);
+  expect_centred_and_honest(est, se);
+  // Without a shape the candidates are not tried: the old estimator, e = 0.
+  const VectorXd z = record(q, r, 3000);
+  EXPECT_EQ(fit_filter_error(model(z, q), z, kStart, {1.0}, 30, {0.0, 0.1, 0.2, 0.4}).equation_scale, 0.0);
 }
 
 TEST(FilterError, PoolingRefusesRecordsOfDifferentShape) {
