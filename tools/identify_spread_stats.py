@@ -170,3 +170,29 @@ def accepted(pooled, low, high):
         "interval_overlaps_0.8_1.25": int(low <= ACCEPT_HIGH and high >= ACCEPT_LOW),
         "interval_within_0.8_1.25": int(ACCEPT_LOW <= low and high <= ACCEPT_HIGH),
     }
+
+
+def paired_difference(a, b, resamples=2000, rng_seed=20, level=0.95):
+    """Mean of a − b over paired seeds with its percentile bootstrap interval (the pairs resampled
+    together, so what the seeds share cancels). Returns (mean, low, high)."""
+    d = [x - y for x, y in zip(a, b)]
+    n = len(d)
+    if n < 2:
+        raise ValueError("paired_difference needs at least two seeds")
+    rng = random.Random(rng_seed)
+    values = sorted(sum(d[rng.randrange(n)] for _ in range(n)) / n for _ in range(resamples))
+    alpha = (1.0 - level) / 2.0
+    return sum(d) / n, float(_quantile_sorted(values, alpha)), float(_quantile_sorted(values, 1.0 - alpha))
+
+
+def mean_abs_error_pct(rows_a, rows_b):
+    """Per seed, the mean |estimate − true| / |true| in % of method a and of method b over the
+    derivatives both identify in that seed. rows_*: [(derivative, estimate, std_error, true,
+    identifiable)] of one seed. Returns (mean_a, mean_b, n_common); n_common 0 gives (None, None, 0)."""
+    b = {d: (e, t) for d, e, _, t, ok in rows_b if ok and e is not None and t != 0}
+    common = [(d, e, t) for d, e, _, t, ok in rows_a if ok and e is not None and t != 0 and d in b]
+    if not common:
+        return None, None, 0
+    ea = sum(abs(e - t) / abs(t) for _, e, t in common) * 100 / len(common)
+    eb = sum(abs(b[d][0] - t) / abs(t) for d, _, t in common) * 100 / len(common)
+    return ea, eb, len(common)

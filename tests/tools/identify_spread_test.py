@@ -37,6 +37,25 @@ class Statistics(unittest.TestCase):
         # Errors -1, 0, 1, 2: mean square 6 / 4.
         self.assertAlmostEqual(s["rms_error_z"], math.sqrt(1.5), places=14)
 
+    def test_the_accuracy_of_two_methods_is_compared_on_what_both_identify(self):
+        # Seed rows (derivative, estimate, se, true, identifiable): a identifies x and y, b y and z;
+        # in common only y: a's |error| 10 % (1.1 against 1), b's 30 % (1.3).
+        a = [("x", 2.0, 0.1, 1.0, True), ("y", 1.1, 0.1, 1.0, True), ("z", 5.0, 0.1, 1.0, False)]
+        b = [("x", 9.0, 0.1, 1.0, False), ("y", 1.3, 0.1, 1.0, True), ("z", 1.0, 0.1, 1.0, True)]
+        ea, eb, n = st.mean_abs_error_pct(a, b)
+        self.assertEqual(n, 1)
+        self.assertAlmostEqual(ea, 10.0, places=12)
+        self.assertAlmostEqual(eb, 30.0, places=12)
+        self.assertEqual(st.mean_abs_error_pct(a, [("q", 1.0, 0.1, 1.0, True)]), (None, None, 0))
+        # Paired differences 1, 2, 3, 4 (a = b + d, b anything): mean 2.5; every resample's mean lies
+        # in [1, 4], and with 2000 resamples of 4 the 95 % percentile interval is well inside and
+        # around 2.5 (its standard error sqrt(1.25 / 4) = 0.56: the interval about ±1.1).
+        base = [7.0, -3.0, 0.5, 100.0]
+        mean, lo, hi = st.paired_difference([x + d for x, d in zip(base, (1, 2, 3, 4))], base)
+        self.assertAlmostEqual(mean, 2.5, places=12)
+        self.assertTrue(1.0 <= lo < 2.5 < hi <= 4.0, (lo, hi))
+        self.assertLess(abs((hi - lo) / 2 - 1.96 * math.sqrt(1.25 / 4)), 0.35)
+
     # J independent derivatives over n seeds, each estimate normal with standard deviation sigma_j
     # and reported standard error c sigma_j: ratio_j^2 = s_j^2 / (c sigma_j)^2, so pooled^2 =
     # chi2(J (n - 1)) / (J (n - 1)) / c^2, mean 1 / c^2 and standard deviation sqrt(2 / (J (n - 1)))
@@ -189,10 +208,16 @@ class Script(unittest.TestCase):
         self.assertEqual(spread[("equation_error", "Cn_da")]["n_identifiable"], "0")
         self.assertEqual(spread[("equation_error", "Cn_da")]["in_estimated_set"], "1")
         self.assertEqual(spread[("equation_error", "Cn_da")]["in_identifiable_set"], "0")
+        # The same estimates, so the same errors: output error against equation error differs by 0.
+        acc = {(r["method_a"], r["method_b"]): r for r in self.read(os.path.join(a, "accuracy.csv"))}
+        oe_ee = acc[("output_error", "equation_error")]
+        self.assertEqual(oe_ee["n_seeds"], "11")
+        self.assertEqual(float(oe_ee["difference_pct"]), 0.0)
+        self.assertEqual(oe_ee["mean_abs_error_pct_a"], oe_ee["mean_abs_error_pct_b"])
         # Same inputs, same bytes, whatever --jobs.
         r = self.study(b, "--seeds", "12", "--jobs", "1")
         self.assertEqual(r.returncode, 0, r.stderr)
-        for name in ("seeds.csv", "spread.csv", "spread_summary.csv", "spread.md"):
+        for name in ("seeds.csv", "spread.csv", "spread_summary.csv", "accuracy.csv", "spread.md"):
             with open(os.path.join(a, name), "rb") as fa, open(os.path.join(b, name), "rb") as fb:
                 self.assertEqual(fa.read(), fb.read(), name)
 
