@@ -1045,7 +1045,10 @@ Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
   const FilterErrorModel fm = pool_records(std::move(records));
   VectorXd theta(p);
   for (long j = 0; j < p; ++j) theta(j) = start.*member_of(ax.params[j]);
-  const FilterErrorFit r = fit_filter_error(fm, z, theta, std::vector<double>(std::begin(kGustScales), std::end(kGustScales)),
+  // In smooth flow every factor on the (zero) gust noise is the same filter: one is enough.
+  const std::vector<double> gust_scales = turb.intensity > 0 ? std::vector<double>(std::begin(kGustScales), std::end(kGustScales))
+                                                             : std::vector<double>{1.0};
+  const FilterErrorFit r = fit_filter_error(fm, z, theta, gust_scales,
                                             o.fe_max_iterations,
                                             std::vector<double>(std::begin(kRateNoiseDensities), std::end(kRateNoiseDensities)));
   const MatrixXd Minv = pinv_information(r.information, f.rank_ok);
