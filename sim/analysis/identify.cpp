@@ -1045,12 +1045,16 @@ Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
   const FilterErrorModel fm = pool_records(std::move(records));
   VectorXd theta(p);
   for (long j = 0; j < p; ++j) theta(j) = start.*member_of(ax.params[j]);
-  // In smooth flow every factor on the (zero) gust noise is the same filter: one is enough.
-  const std::vector<double> gust_scales = turb.intensity > 0 ? std::vector<double>(std::begin(kGustScales), std::end(kGustScales))
-                                                             : std::vector<double>{1.0};
-  const FilterErrorFit r = fit_filter_error(fm, z, theta, gust_scales,
-                                            o.fe_max_iterations,
-                                            std::vector<double>(std::begin(kRateNoiseDensities), std::end(kRateNoiseDensities)));
+  // In smooth flow there is no gust to act within a step either: no process noise at all, and the
+  // method is output error (the likelihood would otherwise take the largest rate noise on offer to
+  // follow the model's small deterministic errors, as a filter with more gain always follows data
+  // better). One gust factor then, not five identical filters.
+  const bool turbulent = turb.intensity > 0;
+  const std::vector<double> gust_scales = turbulent ? std::vector<double>(std::begin(kGustScales), std::end(kGustScales))
+                                                    : std::vector<double>{1.0};
+  const std::vector<double> rate_noise = turbulent ? std::vector<double>(std::begin(kRateNoiseDensities), std::end(kRateNoiseDensities))
+                                                   : std::vector<double>{0.0};
+  const FilterErrorFit r = fit_filter_error(fm, z, theta, gust_scales, o.fe_max_iterations, rate_noise);
   const MatrixXd Minv = pinv_information(r.information, f.rank_ok);
   f.theta = r.theta;
   f.noise_scale = r.noise_scale;
