@@ -87,6 +87,24 @@ MatrixXd forward_difference_information(const std::function<VectorXd(const Vecto
   return S.transpose() * WS;
 }
 
+bool levenberg_marquardt_step(const MatrixXd& M, const VectorXd& g, VectorXd& theta, double& J, double& lambda,
+                              const std::function<double(const VectorXd&)>& cost) {
+  for (int tries = 0; tries < 8; ++tries) {
+    MatrixXd Md = M;
+    for (Eigen::Index j = 0; j < M.rows(); ++j) Md(j, j) *= 1 + lambda;
+    const VectorXd th = theta + Md.ldlt().solve(g);
+    const double Jn = cost(th);
+    if (Jn < J) {
+      theta = th;
+      J = Jn;
+      lambda = std::max(lambda / 10, 1e-9);
+      return true;
+    }
+    lambda *= 10;
+  }
+  return false;
+}
+
 FilterErrorFit fit_filter_error(const FilterErrorModel& m, const VectorXd& z, const VectorXd& theta0,
                                 const std::vector<double>& scales, int max_iterations,
                                 const std::vector<double>& equation_scales) {
@@ -169,28 +187,16 @@ FilterErrorFit fit_filter_error(const FilterErrorModel& m, const VectorXd& z, co
       ++f.iterations;
       const MatrixXd M = information();
       const VectorXd g = WS.transpose() * v;
-      bool accepted = false;
-      for (int tries = 0; tries < 8 && !accepted; ++tries) {
-        MatrixXd Md = M;
-        for (long j = 0; j < p; ++j) Md(j, j) *= 1 + lambda;
-        const VectorXd th = theta + Md.ldlt().solve(g);
-        const double Jn = cost(z - m.predict(th, K));
-        if (Jn < J) {
-          const double gain = (J - Jn) / double(N * ny);
-          theta = th;
-          lambda = std::max(lambda / 10, 1e-9);
-          accepted = true;
-          update_gain(theta);  // R and K at the new estimate; the cost is re-taken with them
-          y = m.predict(theta, K);
-          v = z - y;
-          w = variances(v).cwiseInverse();
-          J = cost(v);
-          if (gain < 1e-6) it = max_iterations;
-        } else {
-          lambda *= 10;
-        }
-      }
-      if (!accepted) break;
+      const double J0 = J;
+      if (!levenberg_marquardt_step(M, g, theta, J, lambda, [&](const VectorXd& th) { return cost(z - m.predict(th, K)); }))
+        break;
+      const double gain = (J0 - J) / double(N * ny);
+      update_gain(theta);  // R and K at the new estimate; the cost is re-taken with them
+      y = m.predict(theta, K);
+      v = z - y;
+      w = variances(v).cwiseInverse();
+      J = cost(v);
+      if (gain < 1e-6) break;
     }
     if (scales.size() * es.size() <= 1) break;
     const double was_scale = scale, was_equation = equation;

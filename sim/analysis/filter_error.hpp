@@ -85,6 +85,13 @@ Eigen::MatrixXd forward_difference_information(const std::function<Eigen::Vector
                                                const Eigen::VectorXd& w, int ny, Eigen::MatrixXd& S,
                                                Eigen::MatrixXd& WS);
 
+/// One Levenberg-Marquardt step of a Gauss-Newton fit, as output error and filter error take it:
+/// θ + (M + λ diag M)⁻¹ g tried up to 8 times, λ ×10 after each rejection; the first candidate whose
+/// cost(θ') is below J is kept (θ and J take it, λ falls tenfold, not below 1e-9). Returns whether
+/// one was kept.
+bool levenberg_marquardt_step(const Eigen::MatrixXd& M, const Eigen::VectorXd& g, Eigen::VectorXd& theta, double& J,
+                              double& lambda, const std::function<double(const Eigen::VectorXd&)>& cost);
+
 /// The estimate from θ0 on the data z (stacked like predict's ŷ); scales: the candidate factors s on
 /// Q, equation_scales the candidate factors e on Q_equation (none: e = 0); the process noise is
 /// s² Q + e² Q_equation with the pair of the largest likelihood at θ0.

@@ -907,28 +907,19 @@ Fit output_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
   for (int it = 0; it < o.oe_max_iterations; ++it) {
     const MatrixXd M = information();
     const VectorXd g = WS.transpose() * v;
-    bool accepted = false;
-    for (int tries = 0; tries < 8 && !accepted; ++tries) {
-      MatrixXd Md = M;
-      for (long j = 0; j < p; ++j) Md(j, j) *= 1 + lambda;
-      const VectorXd step = Md.ldlt().solve(g);
-      const VectorXd th = theta + step;
-      const VectorXd yn = sim(th);
-      const VectorXd vn = z - yn;
-      const double Jn = finite(vn) ? cost(vn) : std::numeric_limits<double>::infinity();
-      if (Jn < J) {
-        const double gain = (J - Jn) / double(N * ny);  // per residual: ln of the variance ratio / 2
-        theta = th; y = yn; v = vn;
-        lambda = std::max(lambda / 10, 1e-9);
-        accepted = true;
-        w = weights_of(v);  // R re-estimated from the new residuals
-        J = Jn;
-        if (gain < 1e-6) it = o.oe_max_iterations;
-      } else {
-        lambda *= 10;
-      }
-    }
-    if (!accepted) break;
+    const double J0 = J;
+    VectorXd yn, vn;  // the last candidate's outputs and residuals, kept when it is accepted
+    if (!levenberg_marquardt_step(M, g, theta, J, lambda, [&](const VectorXd& th) {
+          yn = sim(th);
+          vn = z - yn;
+          return finite(vn) ? cost(vn) : std::numeric_limits<double>::infinity();
+        }))
+      break;
+    const double gain = (J0 - J) / double(N * ny);  // per residual: ln of the variance ratio / 2
+    y = yn;
+    v = vn;
+    w = weights_of(v);  // R re-estimated from the new residuals
+    if (gain < 1e-6) break;
   }
   // The Fisher information at the estimate.
   const MatrixXd M = information();
@@ -957,9 +948,9 @@ constexpr double kGustScales[] = {1.0, 0.316, 0.1, 0.0316, 0.01};
 /// gust states carry a gust from sample to sample, but what the gust does within a step (its change
 /// over the step acting on the moments, and through α̇ of the air a kick of the pitch rate) reaches
 /// the rates with no gust state to show it; with none, the filter cannot correct a rate that drifts
-/// from the data, calls the drift measurement noise (R most of the innovation variance of p, r and
-/// q on the default turbulence with an ideal IMU) and trusts the rate gyros too little to keep the
-/// rolling and yawing moments apart from the gust. Maine & Iliff RP-1138 and Jategaonkar 2006
+/// from the data, can only call the drift measurement noise (a large R on p, r and q, even for an
+/// ideal IMU) and trusts the rate gyros too little to keep the rolling and yawing moments apart
+/// from the gust. Maine & Iliff RP-1138 and Jategaonkar 2006
 /// ch. 5 put process noise on the state equations for the same reason.
 constexpr double kRateNoiseDensities[] = {0.0, 5e-4, 1.5e-3, 5e-3, 1.5e-2, 5e-2};
 
