@@ -58,6 +58,16 @@ class Stage {
   /// Ticks from an input change to the output change it causes (a serial frame's transit).
   virtual Tick latency() const { return 0; }
 
+  // What a step does between its chain's events (ticks at which no stage of the chain is due and
+  // no frame arrives), so that the suite may leave a chain alone there (Chain::holds_between_events).
+  // Each answers for its own stage type; false, the default, is always safe.
+  /// Its output stays as it is whatever its input (a sampler between its samples).
+  virtual bool holds() const { return false; }
+  /// A step there changes nothing a later step reads but its output, whatever its input.
+  virtual bool memoryless() const { return false; }
+  /// A step there given the input of its step before leaves its output and state as they were.
+  virtual bool settled() const { return false; }
+
  protected:
   /// Whether the stage samples at its chain's local tick k: at the first evaluation, when k is a
   /// multiple of the period; after it, when a multiple has been reached since the last

@@ -101,6 +101,10 @@ Chain::Chain(const ChainParams& p, const TickClock& clock, std::uint64_t seed) :
   time_ = ChainTime(phase, p.clock.drift_ppm);
   phase_s_ = clock.seconds(phase);
   events_ = events();
+  const auto hold = std::find_if(stages_.begin(), stages_.end(), [](const auto& st) { return st->holds(); });
+  holds_between_events_ = hold != stages_.end() &&
+                          std::all_of(stages_.begin(), hold, [](const auto& st) { return st->memoryless(); }) &&
+                          std::all_of(hold + 1, stages_.end(), [](const auto& st) { return st->settled(); });
 }
 
 Tick Chain::next_event(Tick k) const {
@@ -221,7 +225,10 @@ void SensorSuite::sample(Tick k, const SensorTruth& t) {
 }
 
 void SensorSuite::update(Tick k, const SensorTruth& t) {
-  gyro_.update(k, t); accel_.update(k, t); vg_.update(k, t); pos_.update(k, t); heading_.update(k, t);
+  // A chain that holds between its events shows at k what it showed: an update there would
+  // compute the same output again (two thirds of a run's sensor cost, at every control sample).
+  for (Chain* c : {&gyro_, &accel_, &vg_, &pos_, &heading_})
+    if (!c->holds_between_events() || c->next_event(k - 1) == k) c->update(k, t);
   if (ahrs_) ahrs_->step(k, ahrs_input());
   collect();
 }

@@ -141,6 +141,11 @@ class Chain {
   /// Whether its input or a stage reads the specific force or ω̇ (an accelerometer, a
   /// g-sensitive gyro): a sample then needs the plant's forces, not only its state.
   bool needs_forces() const { return needs_forces_; }
+  /// Whether its output cannot change between its events (ticks at which none of its stages is
+  /// due): a stage holds there, every stage before it only maps its input (so leaving them out
+  /// loses nothing a later step reads) and every stage after it is settled on its unchanged
+  /// input (models/sensors/stage.hpp). SensorSuite::update then leaves the chain alone there.
+  bool holds_between_events() const { return holds_between_events_; }
   /// Feeds a raw input vector (tests and `wtsim spec` drive chains with test signals).
   void initialise_raw(const sensors::Vec& in, const sensors::StageContext& ctx);
   void update_raw(Tick k, const sensors::Vec& in, const sensors::StageContext& ctx);
@@ -156,6 +161,7 @@ class Chain {
   double phase_s_ = 0;
   std::vector<std::pair<Tick, Tick>> events_;  // local (period, phase) pairs, from events()
   bool needs_forces_ = false;
+  bool holds_between_events_ = false;
   // next_event's last answer: the same for every k in [from, next) (asked at every sample).
   mutable Tick cached_from_ = 1, cached_next_ = 0;
   sensors::Vec out_;

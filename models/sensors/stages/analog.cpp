@@ -55,6 +55,9 @@ class Analog final : public Stage {
     }
     out_ = y;
   }
+  bool holds() const override { return true; }  // period_ > 0 (the constructor's)
+  bool memoryless() const override { return true; }
+  bool settled() const override { return true; }
 
  private:
   AnalogParams p_;

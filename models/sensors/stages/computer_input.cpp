@@ -15,6 +15,8 @@ class ComputerInput final : public Stage {
   }
   void initialise(const Vec& in, const StageContext&) override { out_ = map(in); }
   void step(Tick, const Vec& in, const StageContext&) override { out_ = map(in); }
+  bool memoryless() const override { return true; }  // a pure map of its input
+  bool settled() const override { return true; }
 
  private:
   Vec map(const Vec& v) const {

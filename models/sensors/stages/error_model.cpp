@@ -60,6 +60,10 @@ class ErrorModel final : public Stage {
     deterministic(in, ctx, out_);
     out_ += noise_;
   }
+  // The random errors change only when due; the deterministic ones are a map of the input and,
+  // with a g-sensitivity, of the specific force, which moves whatever the input does.
+  bool memoryless() const override { return true; }
+  bool settled() const override { return p_.g_sensitivity.size() == 0; }
 
  private:
   /// y = M x + b + NL(M x) + G f. Coefficient-wise products (lazyProduct): the matrices are a

@@ -35,6 +35,9 @@ class Fog final : public Stage {
   void step(Tick k, const Vec& in, const StageContext&) override {
     if (due(k)) out_ = measure(in, true);
   }
+  bool holds() const override { return period_ > 0; }
+  bool memoryless() const override { return true; }
+  bool settled() const override { return true; }
 
  private:
   Vec measure(const Vec& rate, bool noisy) {

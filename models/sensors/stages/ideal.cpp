@@ -8,6 +8,8 @@ class Ideal final : public Stage {
  public:
   void initialise(const Vec& in, const StageContext&) override { out_ = in; }
   void step(Tick, const Vec& in, const StageContext&) override { out_ = in; }
+  bool memoryless() const override { return true; }
+  bool settled() const override { return true; }
 };
 
 }  // namespace

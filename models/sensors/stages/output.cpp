@@ -24,6 +24,11 @@ class Output final : public Stage {
     }
     while (!queue_.empty() && queue_.front().first <= k) { out_ = queue_.front().second; queue_.pop_front(); }
   }
+  // Sampled: it holds, and its queue moves only at the arrival ticks events() names. Static (no
+  // period, so no latency): a map of its input.
+  bool holds() const override { return period_ > 0; }
+  bool memoryless() const override { return true; }
+  bool settled() const override { return true; }
   std::vector<std::pair<Tick, Tick>> events() const override {
     std::vector<std::pair<Tick, Tick>> e;
     if (period_ > 0) e.emplace_back(period_, 0);

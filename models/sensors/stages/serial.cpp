@@ -19,7 +19,8 @@ class Serial final : public Stage {
   void initialise(const Vec& in, const StageContext&) override {
     out_ = in.unaryExpr([this](double v) { return quantize(q_, v); });
     queue_.clear();
-    last_in_ = out_;
+    // The value it settled on: the same input next starts no frame (one would carry this value).
+    last_in_ = in;
   }
   void step(Tick k, const Vec& in, const StageContext&) override {
     // A new value upstream starts a frame; it arrives delay_ ticks later.
@@ -29,6 +30,7 @@ class Serial final : public Stage {
     }
     while (!queue_.empty() && queue_.front().first <= k) { out_ = queue_.front().second; queue_.pop_front(); }
   }
+  bool settled() const override { return true; }
   std::vector<std::pair<Tick, Tick>> events() const override { return {}; }
   Tick latency() const override { return delay_; }
 

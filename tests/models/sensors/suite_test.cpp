@@ -8,6 +8,8 @@
 #include <cmath>
 #include <optional>
 
+#include "tests/chain_hold.hpp"
+
 namespace wtsim::models {
 namespace {
 
@@ -245,6 +247,55 @@ TEST(ChainClock, AFastClockShortensThePeriodAndSkipsNoSample) {
     k = c.next_event(k);
   }
   EXPECT_EQ(samples, 201);
+}
+
+TEST(ChainHold, ASampledChainIsLeftAloneBetweenItsEventsAndShowsTheSame) {
+  // error model (noise drawn every 5 ms, its deterministic part continuous) → output sampled every
+  // 5 ms with a 5 ms latency → serial line: the output stage holds, the error model before it only
+  // maps its input, and the serial line after it starts no frame on a held input.
+  sensors::ErrorModelParams e;
+  e.M = Eigen::MatrixXd::Identity(3, 3);
+  e.noise_density = Eigen::VectorXd::Constant(3, 1e-3);
+  e.period_s = 0.005;
+  sensors::OutputParams o;
+  o.period_s = 0.005;
+  o.latency_s = 0.005;
+  o.quantizer.lsb = 1e-3;
+  sensors::SerialParams sp;
+  sp.baud = 9600;
+  sp.bytes_per_frame = 8;
+  sp.bits_per_byte = 10;
+  sp.lsb = 1e-3;
+  ChainParams c;
+  c.quantity = ChainQuantity::rate;
+  c.stages = {e, o, sp};
+  c.clock.phase_s = 0.0013;
+  EXPECT_TRUE(Chain(c, kClock, 5).holds_between_events());
+  EXPECT_GT(testing_support::compare_held_updates(c, 5), 500) << "the chain was left alone between its events";
+  // A fast clock (drift) changes where the events fall, not the rule.
+  c.clock.drift_ppm = 150;
+  EXPECT_GT(testing_support::compare_held_updates(c, 6), 500);
+}
+
+TEST(ChainHold, AStageAfterTheHoldThatReadsTheSpecificForceIsUpdatedEveryTime) {
+  // A g-sensitive error model after a sampled output: its output follows the specific force
+  // between the output's samples, so the chain cannot be left alone; nor one with no hold at all.
+  sensors::OutputParams o;
+  o.period_s = 0.005;
+  sensors::ErrorModelParams e;
+  e.M = Eigen::MatrixXd::Identity(3, 3);
+  e.g_sensitivity = 0.01 * Eigen::MatrixXd::Identity(3, 3);
+  ChainParams c;
+  c.quantity = ChainQuantity::rate;
+  c.stages = {o, e};
+  EXPECT_FALSE(Chain(c, kClock, 1).holds_between_events());
+  EXPECT_EQ(testing_support::compare_held_updates(c, 1), 0);
+  c.stages = {e};
+  EXPECT_FALSE(Chain(c, kClock, 1).holds_between_events());
+  // Before the hold it reads what the hold ignores between samples: the chain may be left alone.
+  c.stages = {e, o};
+  EXPECT_TRUE(Chain(c, kClock, 1).holds_between_events());
+  EXPECT_GT(testing_support::compare_held_updates(c, 1), 500);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "sim/analysis/spec.hpp"
 #include "sim/analysis/sweep.hpp"
 #include "sim/config/load.hpp"
+#include "tests/chain_hold.hpp"
 
 namespace wtsim::sim {
 namespace {
@@ -143,5 +144,21 @@ TEST(SensorVariants, SweepRetimingGivesTheAdcAtLeastTheWordLengthAndSaysWhatItRe
   EXPECT_NE(v16.description.find("the computer reads"), std::string::npos) << v16.description;
 }
 
+
+TEST(SensorVariants, EveryChainLeftAloneBetweenItsEventsShowsWhatItWouldHaveComputed) {
+  // SensorSuite::update leaves a chain alone between its events when Chain::holds_between_events
+  // says its output cannot change there. For every chain of every configured variant: updated at
+  // every tick against left alone as the suite does, the outputs must agree in every bit (the
+  // comparison is in tests/chain_hold.hpp). The memo's FOG-IMU's gyros (sampled by the FOG every
+  // 5 ms, first in the chain) are one such chain, so the rule is exercised, not vacuous.
+  long left_alone = 0;
+  for (const auto& [name, suite] : config().imus) {
+    SCOPED_TRACE(name);
+    for (const models::ChainParams* c : {&suite.gyro, &suite.accel, &suite.vertical_gyro, &suite.position, &suite.heading})
+      left_alone += models::testing_support::compare_held_updates(*c, 11, config().clock);
+  }
+  EXPECT_TRUE(models::Chain(config().imus.at("fog_analog").gyro, config().clock, 1).holds_between_events());
+  EXPECT_GT(left_alone, 0);
+}
 }  // namespace
 }  // namespace wtsim::sim
