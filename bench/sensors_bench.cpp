@@ -1,8 +1,9 @@
-// One SensorSuite::update step per IMU variant of the default config, at the trim truth.
-// Registered at start-up, one benchmark per variant name: BM_SensorSuiteUpdate/<imu>.
+// One SensorSuite::sample per IMU variant of the default config, at the trim truth.
+// Registered at start-up, one benchmark per variant name: BM_SensorSuiteSample/<imu>.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "bench_common.hpp"
 #include "models/plant.hpp"
@@ -26,34 +27,36 @@ models::SensorTruth trim_truth(const bench::Trimmed& T) {
   return tr;
 }
 
-// Each iteration is one update at the next event tick of the suite's fastest chain, so every
-// stage that acts at that rate does its work (sampling, noise, filters, holds).
-void BM_SensorSuiteUpdate(benchmark::State& state, const std::string& imu) {
+// Each iteration is one sample at the suite's next event tick (SensorSuite::sample, as the engine
+// takes them between control samples), so every chain does its work at its own rate and phase:
+// sampling, noise, filters, holds. (SensorSuite::update at a control sample leaves a chain that
+// holds between its events alone, so timing update() would time mostly nothing.)
+void BM_SensorSuiteSample(benchmark::State& state, const std::string& imu) {
   const auto& T = bench::trimmed();
   const models::SuiteParams& p = T.sc.imus.at(imu);
   models::SensorSuite suite(p, T.sc.clock, 1);
   models::SensorTruth truth = trim_truth(T);
   suite.initialise(truth);
-  Tick step = 0;
-  for (const auto& [period, phase] : suite.event_periods())
-    if (period > 0) step = step == 0 ? period : std::min(step, period);
-  if (step == 0) step = 1000;  // no periodic stage: one update per ms
-  Tick k = 0;
+  Tick k = -1;
+  long samples = 0;
   for (auto _ : state) {
-    k += step;
+    k = suite.next_event(k);
+    if (k == std::numeric_limits<Tick>::max()) k = 0;  // no sampled stage: tick 0 again
     truth.t_s = T.sc.clock.seconds(k);
-    suite.update(k, truth);
+    suite.sample(k, truth);
+    ++samples;
     benchmark::DoNotOptimize(&suite.read());
     benchmark::ClobberMemory();
   }
-  state.counters["update_period_ms"] = T.sc.clock.seconds(step) * 1e3;
+  // Samples per simulated second: what one second of a run costs is this times the time above.
+  if (k > 0) state.counters["samples_per_s"] = static_cast<double>(samples) / T.sc.clock.seconds(k);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   for (const auto& [name, params] : bench::trimmed().sc.imus)
-    benchmark::RegisterBenchmark(("BM_SensorSuiteUpdate/" + name).c_str(), BM_SensorSuiteUpdate, name);
+    benchmark::RegisterBenchmark(("BM_SensorSuiteSample/" + name).c_str(), BM_SensorSuiteSample, name);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -54,18 +54,19 @@ MatrixXd discrete_process_noise(const MatrixXd& A, const MatrixXd& W, double h) 
   return 0.5 * (Q + Q.transpose());
 }
 
-MatrixXd steady_state_gain(const MatrixXd& Phi, const MatrixXd& C, const MatrixXd& Q, const MatrixXd& R, MatrixXd& CPC) {
+MatrixXd steady_state_gain(const MatrixXd& Phi, const MatrixXd& C, const MatrixXd& Q, const MatrixXd& R, MatrixXd& CPC,
+                           RiccatiStop stop) {
   MatrixXd P = Q, K;
   const long ny = C.rows();
   const MatrixXd I = MatrixXd::Identity(ny, ny);
-  for (int it = 0; it < 5000; ++it) {
+  for (int it = 0; it < stop.max_iterations; ++it) {
     const MatrixXd B = C * P * C.transpose() + R;
     K = P * C.transpose() * B.ldlt().solve(I);
     MatrixXd Pn = Phi * (P - K * C * P) * Phi.transpose() + Q;
     Pn = 0.5 * (Pn + Pn.transpose());
     const double change = (Pn - P).cwiseAbs().maxCoeff();
     P = Pn;
-    if (change <= 1e-12 * std::max(1e-300, P.cwiseAbs().maxCoeff())) break;
+    if (change <= stop.relative * std::max(1e-300, P.cwiseAbs().maxCoeff())) break;
   }
   const MatrixXd B = C * P * C.transpose() + R;
   K = P * C.transpose() * B.ldlt().solve(I);

@@ -72,9 +72,17 @@ FilterErrorModel pool_records(std::vector<FilterErrorModel> records);
 /// drives, which makes their one-step prediction uncertain even when the gust at the sample is known.
 Eigen::MatrixXd discrete_process_noise(const Eigen::MatrixXd& A, const Eigen::MatrixXd& W, double h);
 
-/// Steady-state Kalman gain (measurement update x⁺ = x⁻ + K ν); C P Cᵀ into CPC.
+/// When steady_state_gain's Riccati iteration stops: P's largest change in an iteration within
+/// `relative` of P's largest element, or after `max_iterations`.
+struct RiccatiStop {
+  int max_iterations = 5000;
+  double relative = 1e-12;
+};
+
+/// Steady-state Kalman gain (measurement update x⁺ = x⁻ + K ν) by iterating the Riccati equation
+/// from P = Q; C P Cᵀ into CPC (the innovation covariance is CPC + R).
 Eigen::MatrixXd steady_state_gain(const Eigen::MatrixXd& Phi, const Eigen::MatrixXd& C, const Eigen::MatrixXd& Q,
-                                  const Eigen::MatrixXd& R, Eigen::MatrixXd& CPC);
+                                  const Eigen::MatrixXd& R, Eigen::MatrixXd& CPC, RiccatiStop stop = {});
 
 /// The Gauss-Newton information SᵀWS of a weighted output fit at θ: S = ∂ŷ/∂θ by forward
 /// differences (step 1e-4 of |θ_j|, at least 1e-6), ŷ = predict(θ) given as y, W the inverse

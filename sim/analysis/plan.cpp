@@ -96,23 +96,6 @@ Discrete discretise(const GustLinearModel& m, const std::vector<Channel>& ch, do
   return d;
 }
 
-/// Steady-state Kalman gain (measurement update x⁺ = x⁻ + K ν) and innovation covariance by
-/// iterating the Riccati equation P ← Φ (P − P Cᵀ B⁻¹ C P) Φᵀ + Q to convergence.
-void steady_state_filter(const Discrete& d, const MatrixXd& Q, const MatrixXd& R, MatrixXd& K, MatrixXd& B) {
-  MatrixXd P = Q;
-  for (int it = 0; it < 20000; ++it) {
-    B = d.C * P * d.C.transpose() + R;
-    K = P * d.C.transpose() * B.ldlt().solve(MatrixXd::Identity(B.rows(), B.rows()));
-    MatrixXd Pn = d.Phi * (P - K * d.C * P) * d.Phi.transpose() + Q;
-    Pn = 0.5 * (Pn + Pn.transpose());
-    const double change = (Pn - P).cwiseAbs().maxCoeff();
-    P = Pn;
-    if (change <= 1e-13 * std::max(1e-30, P.cwiseAbs().maxCoeff())) break;
-  }
-  B = d.C * P * d.C.transpose() + R;
-  K = P * d.C.transpose() * B.ldlt().solve(MatrixXd::Identity(B.rows(), B.rows()));
-}
-
 /// The filter's predicted outputs of `model` (gain K) on the data z (ny × N).
 MatrixXd predicted(const Discrete& model, const MatrixXd& K, const MatrixXd& u, const MatrixXd& z) {
   const long N = z.cols();
@@ -196,7 +179,11 @@ std::vector<PlanRow> plan(const Scenario& sc, const PlanOptions& o) {
       for (int i = 0; i < kNg; ++i) W(kNx + i, kNx + i) = 2 * sg * sg / tau;
       MatrixXd Q = discrete_process_noise(d0.A, W, dt) + MatrixXd::Identity(kNa, kNa) * 1e-16;
       MatrixXd K, B;
-      steady_state_filter(d0, Q, R, K, B);
+      // The filter-error method's gain (sim/analysis/filter_error.hpp), iterated further: a bound
+      // is read once, not re-taken at every Gauss-Newton step.
+      MatrixXd CPC;
+      K = steady_state_gain(d0.Phi, d0.C, Q, R, CPC, {20000, 1e-13});
+      B = CPC + R;
       // Noise-free data of the true model.
       MatrixXd z(ny, N);
       {
