@@ -838,16 +838,28 @@ class OeModel {
   double lag_[3];  ///< e^(−h/τ) of each servo
 };
 
-Fit output_error(const Scenario& sc, const OeAxis& ax, const std::vector<const Conditioned*>& data,
-                 const models::AeroDerivatives& start, const IdentifyOptions& o) {
+/// What output error and filter error both start from: the fit of the axis's derivatives (all
+/// reported), and the axis's model with the start values, at the records' accelerometer and step.
+Fit axis_fit(const OeAxis& ax) {
   Fit f;
   f.axis = ax.group == Group::longitudinal ? "longitudinal" : "lateral";
   f.names = ax.params;
   f.reported.assign(ax.params.size(), true);
-  const long p = static_cast<long>(ax.params.size());
-  const int ny = ax.ny;
+  return f;
+}
+OeModel oe_model(const Scenario& sc, const OeAxis& ax, const std::vector<const Conditioned*>& data,
+                 const models::AeroDerivatives& start) {
   OeModel model(sc, ax, sc.imus.at(data.front()->rec->imu).accel.location_B, data.front()->dt);
   model.params().aero.d = start;
+  return model;
+}
+
+Fit output_error(const Scenario& sc, const OeAxis& ax, const std::vector<const Conditioned*>& data,
+                 const models::AeroDerivatives& start, const IdentifyOptions& o) {
+  Fit f = axis_fit(ax);
+  const long p = static_cast<long>(ax.params.size());
+  const int ny = ax.ny;
+  OeModel model = oe_model(sc, ax, data, start);
   std::vector<double> meas;
   std::vector<std::pair<long, long>> segs;
   for (const Conditioned* c : data) {
@@ -971,14 +983,10 @@ constexpr double kRateNoiseDensities[] = {0.0, 5e-4, 1.5e-3, 5e-3, 1.5e-2, 5e-2}
 /// (docs/analysis.md).
 Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const Conditioned*>& data,
                  const models::AeroDerivatives& start, const IdentifyOptions& o) {
-  Fit f;
-  f.axis = ax.group == Group::longitudinal ? "longitudinal" : "lateral";
-  f.names = ax.params;
-  f.reported.assign(ax.params.size(), true);
+  Fit f = axis_fit(ax);
   const long p = static_cast<long>(ax.params.size());
   const int ny = ax.ny;
-  OeModel model(sc, ax, sc.imus.at(data.front()->rec->imu).accel.location_B, data.front()->dt);
-  model.params().aero.d = start;
+  OeModel model = oe_model(sc, ax, data, start);
   std::vector<double> meas;
   std::vector<std::pair<long, long>> segs;
   std::vector<std::size_t> z0;
