@@ -226,7 +226,8 @@ void SensorSuite::sample(Tick k, const SensorTruth& t) {
 
 void SensorSuite::update(Tick k, const SensorTruth& t) {
   // A chain that holds between its events shows at k what it showed: an update there would
-  // compute the same output again (two thirds of a run's sensor cost, at every control sample).
+  // compute the same output again, at every control sample (docs/performance.md: 14 M of a
+  // 20 s fog_analog run's 118 M instructions).
   for (Chain* c : {&gyro_, &accel_, &vg_, &pos_, &heading_})
     if (!c->holds_between_events() || c->next_event(k - 1) == k) c->update(k, t);
   if (ahrs_) ahrs_->step(k, ahrs_input());
