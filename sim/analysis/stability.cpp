@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -583,9 +584,9 @@ class Deflated {
       for (const auto& r : rows(imu))
         if (governed(r.mode) && (!b.least || r.damping < b.least->damping)) b.least = r;
     } else {
-      const auto& [lambda, V] = eigen();
+      const Eigen::VectorXcd& lambda = values();
       for (const auto& [damping, i] : order) {
-        ModeRow r = row(imu, lambda(i), V.col(i));
+        ModeRow r = row(imu, lambda(i), vector_of(i));
         if (!governed(r.mode)) continue;
         b.least = std::move(r);
         break;
@@ -603,17 +604,19 @@ class Deflated {
   /// less damped than it are named (the phase search of sampled_modes() needs no more). Ties in
   /// damping are taken in the eigensolver's order, as rows() lists them.
   double least_damping() const {
-    const auto& [lambda, V] = eigen();
+    const Eigen::VectorXcd& lambda = values();
     for (const auto& [zeta, i] : by_damping(true)) {
-      const ModeRow r = row("", lambda(i), V.col(i));
+      const ModeRow r = row("", lambda(i), vector_of(i));
       if (governed(r.mode) && r.mode != "controller/sensor state") return zeta;
     }
     return INFINITY;
   }
 
  private:
-  /// The eigenvalues and (complex) eigenvectors of R, computed once: least_damping() and rows()
-  /// of the same loop share them.
+  /// The eigenvalues and (complex) eigenvectors of R, computed once, for rows(), which lists every
+  /// mode. least_damping() and summary() name only the modes up to the least damped governed one,
+  /// so they take values() and those modes' vector_of() instead (the phase search's loops never
+  /// need every eigenvector).
   const std::pair<Eigen::VectorXcd, Eigen::MatrixXcd>& eigen() const {
     if (!eig_) {
       Eigen::EigenSolver<Eigen::MatrixXd> es(R_);
@@ -624,13 +627,106 @@ class Deflated {
     return *eig_;
   }
 
+  /// The eigenvalues of R alone, bit for bit those eigen() gives: the real Schur form of R
+  /// without its Schur vectors (what EigenSolver computes when asked for no eigenvectors: the
+  /// Francis steps then leave the Schur vectors alone), R scaled by its largest element as
+  /// RealSchur::compute scales it. The Hessenberg reduction is kept, so that vector_of() can
+  /// find an eigenvector without the Schur vectors.
+  const Eigen::VectorXcd& values() const {
+    if (eig_) return eig_->first;
+    if (!schur_) {
+      Schur& f = schur_.emplace();
+      const Eigen::Index n = R_.rows();
+      f.scale = n > 0 ? R_.cwiseAbs().maxCoeff() : 0.0;
+      f.values = Eigen::VectorXcd::Zero(n);
+      if (f.scale >= std::numeric_limits<double>::min()) {
+        f.hess.compute(R_ / f.scale);
+        f.H = f.hess.matrixH();
+        Eigen::RealSchur<Eigen::MatrixXd> rs(n);
+        rs.computeFromHessenberg(f.H, Eigen::MatrixXd(), false);
+        if (rs.info() != Eigen::Success)
+          throw std::runtime_error("sampled loop: the monodromy matrix's eigenvalues did not converge");
+        const Eigen::MatrixXd T = rs.matrixT() * f.scale;
+        // The eigenvalues of T's diagonal blocks: a 2 x 2 block [a b; c d] has d + p ± i z with
+        // p = (a − d)/2, z = √|p² + b c|, every term divided by the largest of |p|, |b|, |c|
+        // against overflow (in the order EigenSolver takes them, so that the values agree).
+        for (Eigen::Index i = 0; i < n;) {
+          if (i == n - 1 || T(i + 1, i) == 0.0) {
+            f.values(i) = T(i, i);
+            ++i;
+            continue;
+          }
+          const double p = 0.5 * (T(i, i) - T(i + 1, i + 1));
+          double t0 = T(i + 1, i), t1 = T(i, i + 1);
+          const double big = std::max(std::fabs(p), std::max(std::fabs(t0), std::fabs(t1)));
+          t0 /= big;
+          t1 /= big;
+          const double p0 = p / big, z = big * std::sqrt(std::fabs(p0 * p0 + t0 * t1));
+          f.values(i) = cd(T(i + 1, i + 1) + p, z);
+          f.values(i + 1) = cd(T(i + 1, i + 1) + p, -z);
+          i += 2;
+        }
+        if (!f.values.allFinite())
+          throw std::runtime_error("sampled loop: the monodromy matrix's eigenvalues are not finite");
+      }
+    }
+    return schur_->values;
+  }
+
+  /// The eigenvector of R for values()(i): eigen()'s when that was computed, otherwise by inverse
+  /// iteration on the Hessenberg form H = Qᵀ R Q / scale (Golub & Van Loan, Matrix Computations,
+  /// 4th ed., §7.6.1): two solves of (H − λ/scale) y = b, each O(n²) on a Hessenberg matrix, then
+  /// v = Q y. Its length and phase differ from eigen()'s; row() depends on neither.
+  Eigen::VectorXcd vector_of(Eigen::Index i) const {
+    if (eig_) return eig_->second.col(i);
+    const Schur& f = *schur_;
+    const Eigen::Index n = R_.rows();
+    if (!(f.scale >= std::numeric_limits<double>::min())) return Eigen::VectorXcd::Unit(n, i);
+    const Eigen::MatrixXd& H = f.H;
+    Eigen::MatrixXcd A = H.cast<cd>();
+    A.diagonal().array() -= f.values(i) / f.scale;
+    // LU with partial pivoting between neighbouring rows (H has one subdiagonal); an exactly
+    // zero pivot (λ exact to rounding) replaced by the rounding of H's elements.
+    const double tiny = std::numeric_limits<double>::epsilon() * std::max(1.0, H.cwiseAbs().maxCoeff());
+    std::vector<char> swap(static_cast<std::size_t>(n), 0);
+    for (Eigen::Index k = 0; k + 1 < n; ++k) {
+      if (std::abs(A(k + 1, k)) > std::abs(A(k, k))) {
+        A.row(k).tail(n - k).swap(A.row(k + 1).tail(n - k));
+        swap[static_cast<std::size_t>(k)] = 1;
+      }
+      if (A(k, k) == 0.0) A(k, k) = tiny;
+      const cd l = A(k + 1, k) / A(k, k);
+      A(k + 1, k) = l;
+      A.row(k + 1).tail(n - k - 1) -= l * A.row(k).tail(n - k - 1);
+    }
+    if (n > 0 && A(n - 1, n - 1) == 0.0) A(n - 1, n - 1) = tiny;
+    Eigen::VectorXcd y = Eigen::VectorXcd::Ones(n);
+    for (int it = 0; it < 2; ++it) {
+      for (Eigen::Index k = 0; k + 1 < n; ++k) {  // the row swaps and L
+        if (swap[static_cast<std::size_t>(k)]) std::swap(y(k), y(k + 1));
+        y(k + 1) -= A(k + 1, k) * y(k);
+      }
+      for (Eigen::Index k = n - 1; k >= 0; --k) {  // U
+        cd sum = y(k);
+        for (Eigen::Index j = k + 1; j < n; ++j) sum -= A(k, j) * y(j);
+        y(k) = sum / A(k, k);
+      }
+      y /= y.norm();
+    }
+    const Eigen::VectorXd re = f.hess.matrixQ() * y.real(), im = f.hess.matrixQ() * y.imag();
+    Eigen::VectorXcd v(n);
+    v.real() = re;
+    v.imag() = im;
+    return v;
+  }
+
   /// The reported modes as (damping ratio, eigenvalue index), least damped first, ties in the
   /// eigensolver's order (stable sort): ζ = −Re s/|s| of s = ln z / period (1 for s = 0), or −1 for
   /// an unstable real mode when `unstable_real_first`. Into `stable` whether no mode has Re s > 0,
   /// into `finite` whether every ζ is finite (else the order means nothing).
   std::vector<std::pair<double, Eigen::Index>> by_damping(bool unstable_real_first, bool* stable = nullptr,
                                                           bool* finite = nullptr) const {
-    const Eigen::VectorXcd& lambda = eigen().first;
+    const Eigen::VectorXcd& lambda = values();
     std::vector<std::pair<double, Eigen::Index>> order;
     for (Eigen::Index i = 0; i < lambda.size(); ++i)
       if (reported(lambda(i))) {
@@ -681,6 +777,13 @@ class Deflated {
   Eigen::MatrixXd R_;           // the matrix over the kept states
   std::vector<char> in_kept_;   // over the whole state
   mutable std::optional<std::pair<Eigen::VectorXcd, Eigen::MatrixXcd>> eig_;
+  struct Schur {
+    Eigen::HessenbergDecomposition<Eigen::MatrixXd> hess;  ///< of R / scale
+    Eigen::MatrixXd H;                                     ///< its Hessenberg matrix
+    double scale = 0;
+    Eigen::VectorXcd values;
+  };
+  mutable std::optional<Schur> schur_;  ///< values() without eigen()
 };
 
 }  // namespace
