@@ -676,7 +676,7 @@ class Deflated {
   /// The eigenvector of R for values()(i): eigen()'s when that was computed, otherwise by inverse
   /// iteration on the Hessenberg form H = Qᵀ R Q / scale (Golub & Van Loan, Matrix Computations,
   /// 4th ed., §7.6.1): two solves of (H − λ/scale) y = b, each O(n²) on a Hessenberg matrix, then
-  /// v = Q y. Its length and phase differ from eigen()'s; row() depends on neither.
+  /// v = Q y, also O(n²). Its length and phase differ from eigen()'s; row() depends on neither.
   Eigen::VectorXcd vector_of(Eigen::Index i) const {
     if (eig_) return eig_->second.col(i);
     const Schur& f = *schur_;
@@ -713,11 +713,20 @@ class Deflated {
       }
       y /= y.norm();
     }
-    const Eigen::VectorXd re = f.hess.matrixQ() * y.real(), im = f.hess.matrixQ() * y.imag();
-    Eigen::VectorXcd v(n);
-    v.real() = re;
-    v.imag() = im;
-    return v;
+    // v = Q y, Q = H_0 ⋯ H_(n−2) with H_k = I − τ_k w wᵀ, w = (0, …, 0, 1, the packed column k
+    // below row k + 1): Eigen's HouseholderSequence of the decomposition, applied here in one pass
+    // to the complex y instead of twice to its parts (its per-reflector blocks cost more than
+    // the arithmetic at these sizes).
+    const Eigen::MatrixXd& P = f.hess.packedMatrix();
+    const Eigen::VectorXd& tau = f.hess.householderCoefficients();
+    for (Eigen::Index k = n - 2; k >= 0; --k) {
+      cd s = y(k + 1);
+      for (Eigen::Index r = k + 2; r < n; ++r) s += P(r, k) * y(r);
+      s *= tau(k);
+      y(k + 1) -= s;
+      for (Eigen::Index r = k + 2; r < n; ++r) y(r) -= s * P(r, k);
+    }
+    return y;
   }
 
   /// The reported modes as (damping ratio, eigenvalue index), least damped first, ties in the
