@@ -854,27 +854,46 @@ OeModel oe_model(const Scenario& sc, const OeAxis& ax, const std::vector<const C
   return model;
 }
 
+/// The records' measured outputs stacked record after record (to the filter's window end when
+/// `filter_window`), segs each record's range of samples in them; f takes the records' cases,
+/// the sample count and the record length.
+struct Stacked {
+  std::vector<double> meas;
+  std::vector<std::pair<long, long>> segs;
+};
+Stacked stack_measured(const OeModel& model, const OeAxis& ax, const std::vector<const Conditioned*>& data,
+                       bool filter_window, Fit& f) {
+  Stacked s;
+  for (const Conditioned* c : data) {
+    const long s0 = static_cast<long>(s.meas.size()) / ax.ny;
+    model.measured(*c, s.meas, filter_window);
+    s.segs.emplace_back(s0, static_cast<long>(s.meas.size()) / ax.ny);
+    f.cases.insert(c->rec->case_id);
+  }
+  f.n = static_cast<long>(s.meas.size()) / ax.ny;
+  f.record_s = f.n * data.front()->dt;
+  return s;
+}
+/// The start values of the axis's estimated derivatives.
+VectorXd start_theta(const OeAxis& ax, const models::AeroDerivatives& start) {
+  VectorXd theta(static_cast<long>(ax.params.size()));
+  for (long j = 0; j < theta.size(); ++j) theta(j) = start.*member_of(ax.params[static_cast<std::size_t>(j)]);
+  return theta;
+}
+
 Fit output_error(const Scenario& sc, const OeAxis& ax, const std::vector<const Conditioned*>& data,
                  const models::AeroDerivatives& start, const IdentifyOptions& o) {
   Fit f = axis_fit(ax);
   const long p = static_cast<long>(ax.params.size());
   const int ny = ax.ny;
   OeModel model = oe_model(sc, ax, data, start);
-  std::vector<double> meas;
-  std::vector<std::pair<long, long>> segs;
-  for (const Conditioned* c : data) {
-    const long s0 = static_cast<long>(meas.size()) / ny;
-    model.measured(*c, meas);
-    segs.emplace_back(s0, static_cast<long>(meas.size()) / ny);
-    f.cases.insert(c->rec->case_id);
-  }
-  const long N = static_cast<long>(meas.size()) / ny;
-  f.n = N;
-  f.record_s = N * data.front()->dt;
+  const Stacked stacked = stack_measured(model, ax, data, false, f);
+  const std::vector<double>& meas = stacked.meas;
+  const std::vector<std::pair<long, long>>& segs = stacked.segs;
+  const long N = f.n;
   const Eigen::Map<const VectorXd> z(meas.data(), N * ny);
 
-  VectorXd theta(p);
-  for (long j = 0; j < p; ++j) theta(j) = start.*member_of(ax.params[j]);
+  VectorXd theta = start_theta(ax, start);
   auto sim = [&](const VectorXd& th) {
     for (long j = 0; j < p; ++j) model.params().aero.d.*member_of(ax.params[j]) = th(j);
     std::vector<double> y;
@@ -987,23 +1006,14 @@ Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
   const long p = static_cast<long>(ax.params.size());
   const int ny = ax.ny;
   OeModel model = oe_model(sc, ax, data, start);
-  std::vector<double> meas;
-  std::vector<std::pair<long, long>> segs;
-  std::vector<std::size_t> z0;
+  const Stacked stacked = stack_measured(model, ax, data, true, f);
+  const std::vector<double>& meas = stacked.meas;
+  const std::vector<std::pair<long, long>>& segs = stacked.segs;
   double V = 0;
-  for (const Conditioned* c : data) {
-    const long s0 = static_cast<long>(meas.size()) / ny;
-    z0.push_back(meas.size());
-    model.measured(*c, meas, true);
-    segs.emplace_back(s0, static_cast<long>(meas.size()) / ny);
-    f.cases.insert(c->rec->case_id);
-    V += c->wind[c->oe0];
-  }
+  for (const Conditioned* c : data) V += c->wind[c->oe0];
   V /= double(data.size());
-  const long N = static_cast<long>(meas.size()) / ny;
-  f.n = N;
+  const long N = f.n;
   const double h = data.front()->dt;
-  f.record_s = N * h;
   const Eigen::Map<const VectorXd> z(meas.data(), N * ny);
   const TurbulenceParams& turb = sc.tunnel.turbulence;
   const double tau = turb.length_scale_m / std::max(V, 1e-3);
@@ -1031,7 +1041,7 @@ Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
       set_theta(th);
       std::vector<double> y;
       y.reserve(static_cast<std::size_t>(segs[i].second - segs[i].first) * static_cast<std::size_t>(ny));
-      model.filter(*data[i], K, tau, meas, z0[i], y);
+      model.filter(*data[i], K, tau, meas, static_cast<std::size_t>(segs[i].first * ny), y);
       VectorXd out = Eigen::Map<VectorXd>(y.data(), static_cast<long>(y.size()));
       return out;
     };
@@ -1042,8 +1052,7 @@ Fit filter_error(const Scenario& sc, const OeAxis& ax, const std::vector<const C
     records.push_back(std::move(rm));
   }
   const FilterErrorModel fm = pool_records(std::move(records));
-  VectorXd theta(p);
-  for (long j = 0; j < p; ++j) theta(j) = start.*member_of(ax.params[j]);
+  VectorXd theta = start_theta(ax, start);
   // In smooth flow there is no gust to act within a step either: no process noise at all, and the
   // method is output error (the likelihood would otherwise take the largest rate noise on offer to
   // follow the model's small deterministic errors, as a filter with more gain always follows data
