@@ -642,6 +642,7 @@ class Deflated {
       if (f.scale >= std::numeric_limits<double>::min()) {
         f.hess.compute(R_ / f.scale);
         f.H = f.hess.matrixH();
+        f.tiny = std::numeric_limits<double>::epsilon() * std::max(1.0, f.H.cwiseAbs().maxCoeff());
         Eigen::RealSchur<Eigen::MatrixXd> rs(n);
         rs.computeFromHessenberg(f.H, Eigen::MatrixXd(), false);
         if (rs.info() != Eigen::Success)
@@ -687,7 +688,7 @@ class Deflated {
     A.diagonal().array() -= f.values(i) / f.scale;
     // LU with partial pivoting between neighbouring rows (H has one subdiagonal); an exactly
     // zero pivot (λ exact to rounding) replaced by the rounding of H's elements.
-    const double tiny = std::numeric_limits<double>::epsilon() * std::max(1.0, H.cwiseAbs().maxCoeff());
+    const double tiny = f.tiny;
     std::vector<char> swap(static_cast<std::size_t>(n), 0);
     for (Eigen::Index k = 0; k + 1 < n; ++k) {
       if (std::abs(A(k + 1, k)) > std::abs(A(k, k))) {
@@ -789,6 +790,7 @@ class Deflated {
   struct Schur {
     Eigen::HessenbergDecomposition<Eigen::MatrixXd> hess;  ///< of R / scale
     Eigen::MatrixXd H;                                     ///< its Hessenberg matrix
+    double tiny = 0;  ///< the rounding of H's elements: vector_of()'s pivot for an exact zero
     double scale = 0;
     Eigen::VectorXcd values;
   };
