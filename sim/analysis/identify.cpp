@@ -5,6 +5,7 @@
 #include "models/common/butterworth.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -666,8 +667,13 @@ OeAxis oe_axis(Group g) {
 /// ψ̇ = (q sin φ + r cos φ) / cos θ.
 class OeModel {
  public:
+  /// The most states an axis's model has with its gust states (lateral: 6 + 1): the per-step
+  /// buffers live on the stack, not on the heap at every right-hand side.
+  static constexpr int kMaxStates = 8;
+  using StateVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStates, 1>;
   OeModel(const Scenario& sc, const OeAxis& ax, const Vector3d& r_acc, double dt) : P_(sc.plant), ax_(ax), r_acc_(r_acc) {
     for (int i = 0; i < 3; ++i) lag_[i] = std::exp(-dt / sc.plant.actuators[i].time_constant_s);
+    if (augmented_states() > kMaxStates) throw std::logic_error("OeModel: more states than kMaxStates");
   }
   models::PlantParams& params() { return P_; }
 
@@ -680,14 +686,15 @@ class OeModel {
     for (std::size_t k = c.oe0; k < c.oe1; ++k) {
       const double u = double(k);
       if (k + 1 == c.oe1) {  // the last sample: its outputs only
-        rhs(c, u, s, out.data());
+        double ds[kMaxStates];
+        rhs(c, u, s.data(), ds, out.data());
         y.insert(y.end(), out.begin(), out.end());
         break;
       }
       // One RK4 step over a sample interval, the stage time in samples (u + c); the outputs are
       // those of the first stage, at the sample itself.
       rk4_step(n, h, s.data(), work.data(), [&](double f, const double* x, double* kx) {
-        Eigen::Map<VectorXd>(kx, s.size()) = rhs(c, u + f, Eigen::Map<const VectorXd>(x, s.size()), f == 0 ? out.data() : nullptr);
+        rhs(c, u + f, x, kx, f == 0 ? out.data() : nullptr);
       });
       y.insert(y.end(), out.begin(), out.end());
     }
@@ -708,12 +715,14 @@ class OeModel {
     s.head(ax_.ns) = initial(c);
     std::vector<double> out(ax_.ny);
     VectorXd nu(ax_.ny);
+    StateVector correction(augmented_states());
     for (std::size_t k = c.oe0; k < c.fe1; ++k) {
       outputs(c, double(k), s, out.data());
       y.insert(y.end(), out.begin(), out.end());
       if (k + 1 == c.fe1) break;
       for (int j = 0; j < ax_.ny; ++j) nu(j) = z[z0 + (k - c.oe0) * ax_.ny + j] - out[j];
-      s += K * nu;
+      correction = K * nu;  // the same product as s += K * nu, into storage of fixed capacity
+      s += correction;
       step(c, double(k), tau, s);
     }
   }
@@ -756,17 +765,18 @@ class OeModel {
     else s << c.ys[k], c.vy[k], c.phis[k], c.psis[k], c.ps[k], c.rs[k];
     return s;
   }
-  VectorXd rhs(const Conditioned& c, double u, const VectorXd& s, double* out,
-               const Vector3d& gust_T = Vector3d::Zero()) const {
+  /// The axis's state derivative at s (its first ns entries) into ds, the outputs into out when given.
+  void rhs(const Conditioned& c, double u, const double* s, double* ds, double* out,
+           const Vector3d& gust_T = Vector3d::Zero()) const {
     double x[models::sx::kSize], xd[models::sx::kSize];
     double pos[3] = {interp(c.xs, u), interp(c.ys, u), interp(c.zs, u)};
     double vel[3] = {interp(c.vx, u), interp(c.vy, u), interp(c.vz, u)};
     double eu[3] = {interp(c.phis, u), interp(c.thetas, u), interp(c.psis, u)};
     double w[3] = {interp(c.ps, u), interp(c.qs, u), interp(c.rs, u)};
     if (ax_.group == Group::longitudinal) {
-      pos[2] = s(0); vel[2] = s(1); eu[1] = s(2); w[1] = s(3);
+      pos[2] = s[0]; vel[2] = s[1]; eu[1] = s[2]; w[1] = s[3];
     } else {
-      pos[1] = s(0); vel[1] = s(1); eu[0] = s(2); eu[2] = s(3); w[0] = s(4); w[2] = s(5);
+      pos[1] = s[0]; vel[1] = s[1]; eu[0] = s[2]; eu[2] = s[3]; w[0] = s[4]; w[2] = s[5];
     }
     const Eigen::Vector4d q = models::quaternion_from_euler(eu[0], eu[1], eu[2]);
     for (int i = 0; i < 3; ++i) {
@@ -785,12 +795,11 @@ class OeModel {
     models::PlantOutputs po;
     models::plant_derivatives(P_, 0.0, x, in, xd, out ? &po : nullptr);
     const double sp = std::sin(eu[0]), cp = std::cos(eu[0]), tt = std::tan(eu[1]), ct = std::cos(eu[1]);
-    VectorXd ds(ax_.ns);
     if (ax_.group == Group::longitudinal) {
-      ds << vel[2], xd[models::sx::v + 2], w[1] * cp - w[2] * sp, xd[models::sx::w + 1];
+      ds[0] = vel[2]; ds[1] = xd[models::sx::v + 2]; ds[2] = w[1] * cp - w[2] * sp; ds[3] = xd[models::sx::w + 1];
     } else {
-      ds << vel[1], xd[models::sx::v + 1], w[0] + tt * (w[1] * sp + w[2] * cp), (w[1] * sp + w[2] * cp) / ct,
-          xd[models::sx::w + 0], xd[models::sx::w + 2];
+      ds[0] = vel[1]; ds[1] = xd[models::sx::v + 1]; ds[2] = w[0] + tt * (w[1] * sp + w[2] * cp);
+      ds[3] = (w[1] * sp + w[2] * cp) / ct; ds[4] = xd[models::sx::w + 0]; ds[5] = xd[models::sx::w + 2];
     }
     if (out) {
       const Vector3d wv(w[0], w[1], w[2]);
@@ -798,27 +807,26 @@ class OeModel {
       if (ax_.group == Group::longitudinal) { out[0] = w[1]; out[1] = eu[1]; out[2] = pos[2]; out[3] = f_acc(2); }
       else { out[0] = w[0]; out[1] = w[2]; out[2] = eu[0]; out[3] = eu[2]; out[4] = pos[1]; out[5] = f_acc(1); }
     }
-    return ds;
   }
 
-  Vector3d gust_of(const VectorXd& s) const {
-    if (s.size() == ax_.ns) return Vector3d::Zero();
-    if (ax_.group == Group::longitudinal) return Vector3d(s(ax_.ns), 0, s(ax_.ns + 1));
-    return Vector3d(0, s(ax_.ns), 0);
+  /// The gust states of an n-state vector s (none when n = ns).
+  Vector3d gust_of(const double* s, long n) const {
+    if (n == ax_.ns) return Vector3d::Zero();
+    if (ax_.group == Group::longitudinal) return Vector3d(s[ax_.ns], 0, s[ax_.ns + 1]);
+    return Vector3d(0, s[ax_.ns], 0);
   }
   void outputs(const Conditioned& c, double u, const VectorXd& s, double* out) const {
-    rhs(c, u, s.head(ax_.ns), out, gust_of(s));
+    double ds[kMaxStates];
+    rhs(c, u, s.data(), ds, out, gust_of(s.data(), s.size()));
   }
   /// One RK4 step of the augmented state over a sample interval from sample u.
   void step(const Conditioned& c, double u, double tau, VectorXd& s) const {
     const std::size_t n = static_cast<std::size_t>(s.size());
-    std::vector<double> work(5 * n);
-    const int ns = ax_.ns;
+    std::array<double, 5 * kMaxStates> work;
+    const std::size_t ns = static_cast<std::size_t>(ax_.ns);
     rk4_step(n, c.dt, s.data(), work.data(), [&](double f, const double* x, double* kx) {
-      const Eigen::Map<const VectorXd> xv(x, static_cast<long>(n));
-      Eigen::Map<VectorXd> kv(kx, static_cast<long>(n));
-      kv.head(ns) = rhs(c, u + f, xv.head(ns), nullptr, gust_of(xv));
-      kv.tail(static_cast<long>(n) - ns) = -xv.tail(static_cast<long>(n) - ns) / tau;
+      rhs(c, u + f, x, kx, nullptr, gust_of(x, static_cast<long>(n)));
+      for (std::size_t i = ns; i < n; ++i) kx[i] = -x[i] / tau;
     });
   }
   /// Surface position between samples: the servo's first-order lag to a command held over the
