@@ -9,6 +9,10 @@ foreach(src ${WTSIM_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE wtsim_analysis GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
     WTSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" WTSIM_BINARY="${CMAKE_BINARY_DIR}/wtsim")
+  # A sanitizer build: tests/sanitized.hpp (the statistical tests fly fewer runs there).
+  if(WTSIM_SANITIZE)
+    target_compile_definitions(${name} PRIVATE WTSIM_SANITIZED=1)
+  endif()
   # tools_readme_test checks the figures of README.md and docs/*.md against the code: label
   # `docs`, which the sanitizer stage of tools/test leaves to the release build.
   set(labels "")

@@ -24,6 +24,7 @@
 #include "sim/merge.hpp"
 #include "sim/run_dir.hpp"
 #include "tests/csv_rows.hpp"
+#include "tests/sanitized.hpp"
 
 namespace wtsim::sim {
 namespace {
@@ -375,7 +376,9 @@ TEST(Batch, ResponseCasesKeepTheControlOffWithoutTheGuard) {
   const auto runs = select_runs(sc, o);
   ASSERT_EQ(runs.size(), 21 * sc.run.imus.size());
   double worst = 0;
-  for (std::uint64_t seed = 1; seed <= 5; ++seed)
+  // Five seeds of turbulence and sensor noise; one in a sanitizer build (tests/sanitized.hpp).
+  const std::uint64_t seeds = test::kSanitized ? 1 : 5;
+  for (std::uint64_t seed = 1; seed <= seeds; ++seed)
     for (const auto& [cs, imu] : runs) {
       GuardRows rows(sc.envelope);
       const RunResult r = simulate(sc, *cs, sc.imus.at(imu), case_seed(seed, cs->id), &rows);

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "sim/io/sha256.hpp"
+#include "tests/sanitized.hpp"
 
 extern char** environ;
 
@@ -247,8 +248,9 @@ TEST(AtomicOutput, SigkillLeavesOnlyCompleteFiles) {
   ref.erase("manifest.json");
 
   // Stratified delays: kill i lands in the i-th of kKills equal slices of [0, 1.1 T], at a
-  // pseudo-random point within it (fixed seed), so early, mid-run and late kills all occur.
-  constexpr int kKills = 24;
+  // pseudo-random point within it (fixed seed), so early, mid-run and late kills all occur. Half as
+  // many in a sanitizer build (tests/sanitized.hpp), where each run takes several times longer.
+  constexpr int kKills = wtsim::test::kSanitized ? 12 : 24;
   std::mt19937 rng(20240607u);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int none = 0, partial = 0, runs_no_manifest = 0, complete = 0, finished_first = 0, temporaries = 0;

@@ -28,6 +28,7 @@
 
 #include "sim/batch.hpp"
 #include "sim/config/load.hpp"
+#include "tests/sanitized.hpp"
 
 namespace wtsim::sim {
 namespace {
@@ -161,7 +162,8 @@ TEST(Identify, ScatterOverSeedsMatchesTheColouringCorrectedStandardErrors) {
   const std::vector<std::string> cases = {"19-01", "19-03", "19-05", "20-01", "20-03", "20-07", "23-06"};
   const std::vector<std::string> params = {"CL_alpha", "Cm0", "Cm_alpha", "Cm_q", "Cm_de",
                                            "Cl_beta", "Cl_p", "Cl_da", "Cn_beta", "Cn_dr"};
-  constexpr int kSeeds = 10;
+  // Two seeds in a sanitizer build (tests/sanitized.hpp): their fits are checked, not the spread.
+  constexpr int kSeeds = test::kSanitized ? 2 : 10;
   std::map<std::string, std::vector<double>> est, se, se_white;
   for (int s = 1; s <= kSeeds; ++s) {
     const std::string dir = fly(sc, cases, {"table1"}, 100 + s, "seeds");
@@ -169,12 +171,15 @@ TEST(Identify, ScatterOverSeedsMatchesTheColouringCorrectedStandardErrors) {
     const auto rows = by_name(r, "table1", "equation_error");
     for (const auto& p : params) {
       ASSERT_TRUE(rows.count(p)) << p;
+      EXPECT_TRUE(std::isfinite(rows.at(p)->estimate) && std::isfinite(rows.at(p)->std_error) &&
+                  rows.at(p)->std_error > 0) << p;
       est[p].push_back(rows.at(p)->estimate);
       se[p].push_back(rows.at(p)->std_error);
       se_white[p].push_back(rows.at(p)->std_error_ls);
     }
     fs::remove_all(dir);
   }
+  if (test::kSanitized) return;
   // Per parameter: the sample standard deviation s of K = 10 estimates against the RMS of the
   // reported σ. For Gaussian estimates s/σ lies in [0.55, 1.45] with 95 % probability
   // (√(χ²(9)/9)); the reported σ is itself an estimate (truncated lag window), so each ratio may
@@ -439,10 +444,13 @@ TEST(Identify, MultiSeedDirectoriesGiveEachSeedARecord) {
 
 // Without turbulence the filter-error method has no process noise (σ = intensity V = 0), its
 // steady-state gain vanishes (P = 0) and it is output error: the same estimates, started from
-// output error's. The second computation is output_error itself.
+// output error's. The second computation is output_error itself. The property holds for any
+// records; a sanitizer build (tests/sanitized.hpp) flies one case of each surface, whose 19
+// identifiable derivatives (release build, 2026-12-25) take half the work of all 21 cases.
 TEST(Identify, FilterErrorIsOutputErrorInStillAir) {
   const Scenario sc = load_scenario(kConfig, {"tunnel.turbulence.intensity_pct=0"});
-  const std::string dir = fly(sc, kAllResponse, {"ideal"}, 1, "fe-still");
+  const std::vector<std::string> cases = test::kSanitized ? std::vector<std::string>{"19-03", "20-03", "23-01"} : kAllResponse;
+  const std::string dir = fly(sc, cases, {"ideal"}, 1, "fe-still");
   const IdentifyResult r = identify_dir(sc, dir, IdentifyMethod::all);
   const auto oe = by_name(r, "ideal", "output_error"), fe = by_name(r, "ideal", "filter_error");
   ASSERT_EQ(fe.size(), oe.size());
@@ -457,7 +465,7 @@ TEST(Identify, FilterErrorIsOutputErrorInStillAir) {
     EXPECT_LE(std::fabs(fe.at(name)->error_pct), 1.0) << name;
     ++compared;
   }
-  EXPECT_GE(compared, 20);
+  EXPECT_GE(compared, test::kSanitized ? 17 : 20);
   fs::remove_all(dir);
 }
 
