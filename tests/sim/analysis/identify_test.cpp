@@ -445,8 +445,9 @@ TEST(Identify, MultiSeedDirectoriesGiveEachSeedARecord) {
 // Without turbulence the filter-error method has no process noise (σ = intensity V = 0), its
 // steady-state gain vanishes (P = 0) and it is output error: the same estimates, started from
 // output error's. The second computation is output_error itself. The property holds for any
-// records; a sanitizer build (tests/sanitized.hpp) flies one case of each surface, whose 19
-// identifiable derivatives (release build, 2026-12-25) take half the work of all 21 cases.
+// records; a sanitizer build (tests/sanitized.hpp) flies one case of each surface, from which
+// output error identifies 19 derivatives (release build, 2026-12-25), in 38 s of that stage instead
+// of 268 s for the 21 cases.
 TEST(Identify, FilterErrorIsOutputErrorInStillAir) {
   const Scenario sc = load_scenario(kConfig, {"tunnel.turbulence.intensity_pct=0"});
   const std::vector<std::string> cases = test::kSanitized ? std::vector<std::string>{"19-03", "20-03", "23-01"} : kAllResponse;
