@@ -243,7 +243,9 @@ TEST(ChainClock, AFastClockShortensThePeriodAndSkipsNoSample) {
     c.update(k, rate_truth(1e-6 * static_cast<double>(k) + 1e-3));
     if (c.out()(1) != last) ++samples;
     last = c.out()(1);
-    if (n == 200) EXPECT_EQ(k, 999801);
+    if (n == 200) {
+      EXPECT_EQ(k, 999801);
+    }
     k = c.next_event(k);
   }
   EXPECT_EQ(samples, 201);

@@ -122,11 +122,17 @@ TEST(SensorVariants, SpecItemsThatDoNotApplyAreNotApplicable) {
   for (const auto& r : measure_spec(config(), "ideal")) {
     const bool sensitivity = r.item == "rate_sensitivity" || r.item == "accel_sensitivity";
     EXPECT_EQ(r.applies, !sensitivity) << r.item;
-    if (r.applies) EXPECT_TRUE(r.pass) << r.item << " measured " << r.measured;
+    if (r.applies) {
+      EXPECT_TRUE(r.pass) << r.item << " measured " << r.measured;
+    }
   }
   for (const auto& r : measure_spec(config(), "fog_digital")) {
-    if (r.item == "rate_sensitivity") EXPECT_FALSE(r.applies);
-    if (r.item == "accel_sensitivity") EXPECT_TRUE(r.applies) << "the JA-5s have their analog output";
+    if (r.item == "rate_sensitivity") {
+      EXPECT_FALSE(r.applies);
+    }
+    if (r.item == "accel_sensitivity") {
+      EXPECT_TRUE(r.applies) << "the JA-5s have their analog output";
+    }
   }
 }
 

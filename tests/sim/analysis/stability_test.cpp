@@ -178,8 +178,9 @@ TEST(StabilitySasOn, TheSettledWindowStartsThreeTimeConstantsAfterReengagement) 
   // the re-engagement transient left): each oscillatory governed mode decays at Re s <= -3/3 s.
   for (double V : kWinds)
     for (const auto& m : continuous_modes(config(), point(V).lm, true))
-      if (governed(m.mode) && oscillatory(m))
+      if (governed(m.mode) && oscillatory(m)) {
         EXPECT_LE(m.s.real(), -3.0 / kSettleAfterOn_s) << "V=" << V << ": " << describe(m);
+      }
 }
 
 TEST(StabilitySasOn, SampledModesStableAndGovernedDampedForEachImu) {

@@ -42,7 +42,9 @@ TEST(StabilityCommand, VerdictLinesFollowTheRows) {
     EXPECT_EQ(f[at["unstable"]] == "1", std::stod(f[at["real_1_s"]]) > 0) << line;
     const std::string& mode = f[at["mode"]];
     // Rows sorted by mode within a block.
-    if (previous.count(key)) EXPECT_LE(previous[key], mode) << line;
+    if (previous.count(key)) {
+      EXPECT_LE(previous[key], mode) << line;
+    }
     previous[key] = mode;
     if (mode.find("surge") == std::string::npos && mode.find("cable") == std::string::npos)
       b.zeta = std::min(b.zeta, std::stod(f[at["damping"]]));
