@@ -1,5 +1,7 @@
 #include "sim/analysis/stability.hpp"
 
+#include "sim/analysis/spectrum.hpp"
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -559,18 +561,18 @@ class Deflated {
     for (int a = 0; a < n; ++a) in_kept_[live_[idx_[a]]] = 1;
   }
 
-  /// Every mode, each eigenvector from the eigensolver.
+  /// Every mode, each eigenvector by vector_of().
   std::vector<ModeRow> rows(const std::string& imu) const {
-    const auto& [lambda, V] = eigen();
+    const Eigen::VectorXcd& lambda = values();
     std::vector<ModeRow> out;
     for (Eigen::Index i = 0; i < lambda.size(); ++i)
-      if (reported(lambda(i))) out.push_back(row(imu, lambda(i), V.col(i)));
+      if (reported(lambda(i))) out.push_back(row(imu, lambda(i), vector_of(i)));
     return out;
   }
 
   /// rows() reduced to a BlockSummary (labelled sampled, SAS on): the modes in order of damping,
   /// as make_row() computes it, each named until the first governed one. Ties in damping keep the
-  /// eigensolver's order, as rows() lists them.
+  /// order of values(), as rows() lists them.
   BlockSummary summary(const std::string& imu, const char* clock, double fraction) const {
     BlockSummary b;
     b.sas = "on";
@@ -602,7 +604,7 @@ class Deflated {
   /// The smallest damping ratio of the governed modes of rows() (−1 for an unstable real mode):
   /// the modes in order of damping, each named until the first governed one, so that only those
   /// less damped than it are named (the phase search of sampled_modes() needs no more). Ties in
-  /// damping are taken in the eigensolver's order, as rows() lists them.
+  /// damping are taken in the order of values(), as rows() lists them.
   double least_damping() const {
     const Eigen::VectorXcd& lambda = values();
     for (const auto& [zeta, i] : by_damping(true)) {
@@ -613,125 +615,23 @@ class Deflated {
   }
 
  private:
-  /// The eigenvalues and (complex) eigenvectors of R, computed once, for rows(), which lists every
-  /// mode. least_damping() and summary() name only the modes up to the least damped governed one,
-  /// so they take values() and those modes' vector_of() instead (the phase search's loops never
-  /// need every eigenvector).
-  const std::pair<Eigen::VectorXcd, Eigen::MatrixXcd>& eigen() const {
-    if (!eig_) {
-      Eigen::EigenSolver<Eigen::MatrixXd> es(R_);
-      if (es.info() != Eigen::Success)
-        throw std::runtime_error("sampled loop: the monodromy matrix's eigenvalues did not converge");
-      eig_.emplace(es.eigenvalues(), es.eigenvectors());
-    }
-    return *eig_;
-  }
-
-  /// The eigenvalues of R alone, bit for bit those eigen() gives: the real Schur form of R
-  /// without its Schur vectors (what EigenSolver computes when asked for no eigenvectors: the
-  /// Francis steps then leave the Schur vectors alone), R scaled by its largest element as
-  /// RealSchur::compute scales it. The Hessenberg reduction is kept, so that vector_of() can
-  /// find an eigenvector without the Schur vectors.
+  /// The eigenvalues of R (BlockSpectrum: block by block), computed once.
   const Eigen::VectorXcd& values() const {
-    if (eig_) return eig_->first;
-    if (!schur_) {
-      Schur& f = schur_.emplace();
-      const Eigen::Index n = R_.rows();
-      f.scale = n > 0 ? R_.cwiseAbs().maxCoeff() : 0.0;
-      f.values = Eigen::VectorXcd::Zero(n);
-      if (f.scale >= std::numeric_limits<double>::min()) {
-        f.hess.compute(R_ / f.scale);
-        f.H = f.hess.matrixH();
-        f.tiny = std::numeric_limits<double>::epsilon() * std::max(1.0, f.H.cwiseAbs().maxCoeff());
-        Eigen::RealSchur<Eigen::MatrixXd> rs(n);
-        rs.computeFromHessenberg(f.H, Eigen::MatrixXd(), false);
-        if (rs.info() != Eigen::Success)
-          throw std::runtime_error("sampled loop: the monodromy matrix's eigenvalues did not converge");
-        const Eigen::MatrixXd T = rs.matrixT() * f.scale;
-        // The eigenvalues of T's diagonal blocks: a 2 x 2 block [a b; c d] has d + p ± i z with
-        // p = (a − d)/2, z = √|p² + b c|, every term divided by the largest of |p|, |b|, |c|
-        // against overflow (in the order EigenSolver takes them, so that the values agree).
-        for (Eigen::Index i = 0; i < n;) {
-          if (i == n - 1 || T(i + 1, i) == 0.0) {
-            f.values(i) = T(i, i);
-            ++i;
-            continue;
-          }
-          const double p = 0.5 * (T(i, i) - T(i + 1, i + 1));
-          double t0 = T(i + 1, i), t1 = T(i, i + 1);
-          const double big = std::max(std::fabs(p), std::max(std::fabs(t0), std::fabs(t1)));
-          t0 /= big;
-          t1 /= big;
-          const double p0 = p / big, z = big * std::sqrt(std::fabs(p0 * p0 + t0 * t1));
-          f.values(i) = cd(T(i + 1, i + 1) + p, z);
-          f.values(i + 1) = cd(T(i + 1, i + 1) + p, -z);
-          i += 2;
-        }
-        if (!f.values.allFinite())
-          throw std::runtime_error("sampled loop: the monodromy matrix's eigenvalues are not finite");
+    if (!spectrum_) {
+      try {
+        spectrum_.emplace(R_);
+      } catch (const std::runtime_error& e) {
+        throw std::runtime_error(std::string("sampled loop: the monodromy matrix's eigenvalues: ") + e.what());
       }
     }
-    return schur_->values;
+    return spectrum_->values();
   }
 
-  /// The eigenvector of R for values()(i): eigen()'s when that was computed, otherwise by inverse
-  /// iteration on the Hessenberg form H = Qᵀ R Q / scale (Golub & Van Loan, Matrix Computations,
-  /// 4th ed., §7.6.1): two solves of (H − λ/scale) y = b, each O(n²) on a Hessenberg matrix, then
-  /// v = Q y, also O(n²). Its length and phase differ from eigen()'s; row() depends on neither.
-  Eigen::VectorXcd vector_of(Eigen::Index i) const {
-    if (eig_) return eig_->second.col(i);
-    const Schur& f = *schur_;
-    const Eigen::Index n = R_.rows();
-    if (!(f.scale >= std::numeric_limits<double>::min())) return Eigen::VectorXcd::Unit(n, i);
-    const Eigen::MatrixXd& H = f.H;
-    Eigen::MatrixXcd A = H.cast<cd>();
-    A.diagonal().array() -= f.values(i) / f.scale;
-    // LU with partial pivoting between neighbouring rows (H has one subdiagonal); an exactly
-    // zero pivot (λ exact to rounding) replaced by the rounding of H's elements.
-    const double tiny = f.tiny;
-    std::vector<char> swap(static_cast<std::size_t>(n), 0);
-    for (Eigen::Index k = 0; k + 1 < n; ++k) {
-      if (std::abs(A(k + 1, k)) > std::abs(A(k, k))) {
-        A.row(k).tail(n - k).swap(A.row(k + 1).tail(n - k));
-        swap[static_cast<std::size_t>(k)] = 1;
-      }
-      if (A(k, k) == 0.0) A(k, k) = tiny;
-      const cd l = A(k + 1, k) / A(k, k);
-      A(k + 1, k) = l;
-      A.row(k + 1).tail(n - k - 1) -= l * A.row(k).tail(n - k - 1);
-    }
-    if (n > 0 && A(n - 1, n - 1) == 0.0) A(n - 1, n - 1) = tiny;
-    Eigen::VectorXcd y = Eigen::VectorXcd::Ones(n);
-    for (int it = 0; it < 2; ++it) {
-      for (Eigen::Index k = 0; k + 1 < n; ++k) {  // the row swaps and L
-        if (swap[static_cast<std::size_t>(k)]) std::swap(y(k), y(k + 1));
-        y(k + 1) -= A(k + 1, k) * y(k);
-      }
-      for (Eigen::Index k = n - 1; k >= 0; --k) {  // U
-        cd sum = y(k);
-        for (Eigen::Index j = k + 1; j < n; ++j) sum -= A(k, j) * y(j);
-        y(k) = sum / A(k, k);
-      }
-      y /= y.norm();
-    }
-    // v = Q y, Q = H_0 ⋯ H_(n−2) with H_k = I − τ_k w wᵀ, w = (0, …, 0, 1, the packed column k
-    // below row k + 1): Eigen's HouseholderSequence of the decomposition, applied here in one pass
-    // to the complex y instead of twice to its parts (its per-reflector blocks cost more than
-    // the arithmetic at these sizes).
-    const Eigen::MatrixXd& P = f.hess.packedMatrix();
-    const Eigen::VectorXd& tau = f.hess.householderCoefficients();
-    for (Eigen::Index k = n - 2; k >= 0; --k) {
-      cd s = y(k + 1);
-      for (Eigen::Index r = k + 2; r < n; ++r) s += P(r, k) * y(r);
-      s *= tau(k);
-      y(k + 1) -= s;
-      for (Eigen::Index r = k + 2; r < n; ++r) y(r) -= s * P(r, k);
-    }
-    return y;
-  }
+  /// The eigenvector of R for values()(i) (BlockSpectrum::vector()).
+  Eigen::VectorXcd vector_of(Eigen::Index i) const { return spectrum_->vector(i); }
 
   /// The reported modes as (damping ratio, eigenvalue index), least damped first, ties in the
-  /// eigensolver's order (stable sort): ζ = −Re s/|s| of s = ln z / period (1 for s = 0), or −1 for
+  /// order of values() (stable sort): ζ = −Re s/|s| of s = ln z / period (1 for s = 0), or −1 for
   /// an unstable real mode when `unstable_real_first`. Into `stable` whether no mode has Re s > 0,
   /// into `finite` whether every ζ is finite (else the order means nothing).
   std::vector<std::pair<double, Eigen::Index>> by_damping(bool unstable_real_first, bool* stable = nullptr,
@@ -758,7 +658,7 @@ class Deflated {
 
   ModeRow row(const std::string& imu, const cd& z, const Eigen::VectorXcd& kept_part) const {
     const int N = static_cast<int>(X_.rows()), n1 = static_cast<int>(live_.size());
-    // The kept part as the eigensolver gives it; the rest from it (applying M/λ to the kept part
+    // The kept part as vector_of() gives it; the rest from it (applying M/λ to the kept part
     // too would multiply its rounding by |M|/|λ|, large for the fast modes).
     Eigen::VectorXcd v = Eigen::VectorXcd::Zero(N), w(n1), u(N);
     for (std::size_t a = 0; a < idx_.size(); ++a) v(live_[idx_[a]]) = kept_part(static_cast<Eigen::Index>(a));
@@ -786,15 +686,7 @@ class Deflated {
   std::vector<int> idx_;        // positions in `live` kept
   Eigen::MatrixXd R_;           // the matrix over the kept states
   std::vector<char> in_kept_;   // over the whole state
-  mutable std::optional<std::pair<Eigen::VectorXcd, Eigen::MatrixXcd>> eig_;
-  struct Schur {
-    Eigen::HessenbergDecomposition<Eigen::MatrixXd> hess;  ///< of R / scale
-    Eigen::MatrixXd H;                                     ///< its Hessenberg matrix
-    double tiny = 0;  ///< the rounding of H's elements: vector_of()'s pivot for an exact zero
-    double scale = 0;
-    Eigen::VectorXcd values;
-  };
-  mutable std::optional<Schur> schur_;  ///< values() without eigen()
+  mutable std::optional<BlockSpectrum> spectrum_;  ///< values(), computed once
 };
 
 }  // namespace
