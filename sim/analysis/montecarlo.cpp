@@ -529,10 +529,12 @@ MonteCarloResult run_montecarlo(const MonteCarloOptions& o,
     samples_file.write(head);
   }
   // A sample's scenario: the selected variants only (and the ideal reference's), no resolved text
-  // nor digest, and in stability mode no cases (it trims at the winds alone).
+  // nor digest, and in stability mode no cases (it trims at the winds alone); from the files'
+  // bytes as the nominal load read them, not read again.
   LoadOptions sample_load;
   sample_load.resolved_text = false;
   sample_load.digest = false;
+  sample_load.reread_files = false;
   sample_load.cases = !o.stability_only;
   sample_load.only_imus = imus;
   if (o.reference_ideal) sample_load.only_imus.push_back("ideal");

@@ -835,7 +835,8 @@ std::string resolved_text(const yamlcfg::Loaded& loaded, const std::string& path
 }  // namespace
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides, const LoadOptions& options) {
-  const yamlcfg::Loaded loaded = yamlcfg::load(path, overrides, schema());
+  const yamlcfg::Loaded loaded = yamlcfg::load(path, overrides, schema(),
+                                               options.reread_files ? yamlcfg::Reuse::checked : yamlcfg::Reuse::trusted);
   Map r = yamlcfg::root(loaded);
   Scenario sc;
   sc.source = path;

@@ -27,6 +27,11 @@ struct LoadOptions {
   /// it). false leaves it empty: the digest of the configuration's files costs a load as much as
   /// a tenth of the sample's other reading.
   bool digest = true;
+  /// Read the configuration's files again to tell whether the tree an earlier load built from
+  /// them still holds (yamlcfg::Reuse::checked). false takes that tree as it is
+  /// (yamlcfg::Reuse::trusted): a Monte Carlo sample then flies the bytes its run's nominal load
+  /// read and the manifest's digest covers, whatever happens to the files during the run.
+  bool reread_files = true;
 };
 
 /// overrides: the command line's --set "key.path=value" texts, applied before validation.

@@ -1223,6 +1223,10 @@ class PreSetTrees {
 }  // namespace
 
 Loaded load(const std::string& path, const std::vector<std::string>& overrides, const Schema& schema) {
+  return load(path, overrides, schema, Reuse::checked);
+}
+
+Loaded load(const std::string& path, const std::vector<std::string>& overrides, const Schema& schema, Reuse reuse) {
   // The file names of messages and of the manifest's "config" are the path as given.
   if (const std::size_t bad = io::utf8_error_at(path); bad != std::string::npos)
     throw ConfigError(Mark{quote(path), 0, 0}, "",
@@ -1234,7 +1238,7 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides, 
   const std::string cache_key = PreSetTrees::key(path, schema);
   Value root;
   std::optional<PreSetTrees::Tree> tree = PreSetTrees::instance().find(cache_key);
-  if (tree) {
+  if (tree && reuse == Reuse::checked) {
     // A file gone or changed since: loaded afresh, so that its error names the including place.
     std::string material;
     try {

@@ -226,6 +226,17 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides =
 /// `{add: d}`).
 Loaded load(const std::string& path, const std::vector<std::string>& overrides, const Schema& schema);
 
+/// Whether load() may start from the tree an earlier load of the same root file and schema left
+/// (before its --set texts), and how it tells that the files have not changed since.
+enum class Reuse {
+  checked,  ///< the files are read again and their bytes compared: any change loads afresh
+  /// the earlier tree as it is, no file read: for the many loads of one run (a Monte Carlo
+  /// sample of a scenario the run has read whole), which then see the bytes the run's digest
+  /// covers even if a file changes under it. With no earlier tree, as `checked`.
+  trusted,
+};
+Loaded load(const std::string& path, const std::vector<std::string>& overrides, const Schema& schema, Reuse reuse);
+
 /// Strict view of one mapping of a Loaded tree at a key path. Copies share the record of which
 /// keys were read, as do all views of the same mapping obtained from one root() call.
 class Map {

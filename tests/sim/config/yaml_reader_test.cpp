@@ -156,6 +156,26 @@ TEST_F(YamlReaderTest, ALoadOfTheSameFilesSeesTheirBytesOfNow) {
   EXPECT_TRUE(HasParts(error_of([&] { load(top, {}); }), {top + ":1:10", "part.yaml", "no such file"}));
 }
 
+// Reuse::trusted takes the earlier tree without reading the files: a change after it is not
+// seen (the Monte Carlo samples fly the bytes the run's digest covers), its --set texts are its
+// own, and a checked load afterwards sees the file as it is now. Without an earlier tree of
+// the same schema, trusted reads the files as checked does.
+TEST_F(YamlReaderTest, ATrustedLoadKeepsTheBytesOfTheEarlierTree) {
+  const std::string top = write("trusted.yaml", "include: trusted_part.yaml\na: 1\n");
+  write("trusted_part.yaml", "b: {c: 2}\n");
+  const Schema schema;  // the files are this test's own (its directory), so is the tree under their key
+  const Loaded first = load(top, {}, schema, Reuse::trusted);
+  EXPECT_EQ(first.root->find("b")->find("c")->text, "2");
+  write("trusted_part.yaml", "b: {c: 3}\n");
+  const Loaded trusted = load(top, {"a=7"}, schema, Reuse::trusted);
+  EXPECT_EQ(trusted.root->find("b")->find("c")->text, "2");
+  EXPECT_EQ(trusted.root->find("a")->text, "7");
+  EXPECT_EQ(trusted.digest_material, first.digest_material + "set 3:a=7\n");
+  const Loaded checked = load(top, {}, schema, Reuse::checked);
+  EXPECT_EQ(checked.root->find("b")->find("c")->text, "3");
+  EXPECT_EQ(checked.root->find("a")->text, "1");
+}
+
 TEST_F(YamlReaderTest, AcceptsPlainDecimalForms) {
   const std::string f = write("n.yaml", "a: 0.5\nb: 3\nc: -2.0e-3\nd: 30.\ne: .5\nf: +1\ng: -0\nh: 1E2\n");
   Map r = root(load(f));
