@@ -1,6 +1,11 @@
 include(GoogleTest)
 # One test executable per *_test.cpp; the tree mirrors the source tree (tests/models for models/ ...).
 file(GLOB_RECURSE WTSIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+# Building the suite is mostly compiling the tests, each parsing GoogleTest and Eigen again: one
+# precompiled header of those and the standard headers most tests include, built with the first
+# test and reused by the others (they share every compile option, which REUSE_FROM needs).
+option(WTSIM_TEST_PCH "Compile the tests with one shared precompiled header" ON)
+set(pch_owner "")
 foreach(src ${WTSIM_TEST_SOURCES})
   file(RELATIVE_PATH rel ${CMAKE_CURRENT_SOURCE_DIR} ${src})
   string(REPLACE "/" "_" name ${rel})
@@ -12,6 +17,16 @@ foreach(src ${WTSIM_TEST_SOURCES})
   # A sanitizer build: tests/sanitized.hpp (the statistical tests fly fewer runs there).
   if(WTSIM_SANITIZE)
     target_compile_definitions(${name} PRIVATE WTSIM_SANITIZED=1)
+  endif()
+  if(WTSIM_TEST_PCH)
+    if(pch_owner STREQUAL "")
+      target_precompile_headers(${name} PRIVATE
+        <gtest/gtest.h> <gmock/gmock.h> <Eigen/Dense>
+        <algorithm> <cmath> <filesystem> <fstream> <map> <sstream> <string> <vector>)
+      set(pch_owner ${name})
+    else()
+      target_precompile_headers(${name} REUSE_FROM ${pch_owner})
+    endif()
   endif()
   # tools_readme_test checks the figures of README.md and docs/*.md against the code: label
   # `docs`, which the sanitizer stage of tools/test leaves to the release build.
