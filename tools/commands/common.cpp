@@ -3,13 +3,16 @@
 #include <pthread.h>
 #include <spawn.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/wait.h>
+#include <unistd.h>
 #include <time.h>
 
 #include <cerrno>
 #include <charconv>
 #include <filesystem>
 #include <iostream>
+#include <string_view>
 #include <utility>
 
 #include "sim/analysis/comparison.hpp"
@@ -123,65 +126,152 @@ sim::run_dir::SummaryOutputs comparison_outputs(const std::string& command) {
 
 namespace {
 
+/// While a child runs in the foreground, as system(3) arranges it: without a stop handler
+/// (sim/interrupt.hpp) SIGINT is ignored in this process (Ctrl-C stops the child, and the command
+/// still reports it), and SIGQUIT always. With one, SIGINT and SIGTERM only set its flag here, and
+/// wait_child() passes the signal on to the child, so both end together and the command reports it.
+class ForegroundChild {
+ public:
+  ForegroundChild() : handler_(sim::interrupt_handler_active()) {
+    struct sigaction ignore {};
+    ignore.sa_handler = SIG_IGN;
+    sigemptyset(&ignore.sa_mask);
+    if (!handler_) sigaction(SIGINT, &ignore, &old_int_);
+    sigaction(SIGQUIT, &ignore, &old_quit_);
+  }
+  ~ForegroundChild() {
+    if (!handler_) sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGQUIT, &old_quit_, nullptr);
+  }
+  ForegroundChild(const ForegroundChild&) = delete;
+  ForegroundChild& operator=(const ForegroundChild&) = delete;
+
+ private:
+  bool handler_;
+  struct sigaction old_int_ {}, old_quit_ {};
+};
+
 /// Starts argv[0] with argv (no shell, so no word is re-read: spaces, quotes and '$' stay as they
-/// are) and waits for it. Without a stop handler (sim/interrupt.hpp), the signals are as system(3)
-/// sets them: SIGINT and SIGQUIT ignored in this process while it waits (Ctrl-C stops the child,
-/// and the command still reports it). With one, SIGINT and SIGTERM only set its flag here, and the
-/// wait passes the signal on to the child, so both end together and the command reports it. The
-/// child starts with the default actions either way.
-int spawn_and_wait(std::vector<std::string> words) {
+/// are), with the default actions of SIGINT, SIGTERM and (unless this process ignores it) SIGQUIT,
+/// `env` its environment, and `input` (when ≥ 0) its standard input. −1 when it could not start.
+pid_t start_child(std::vector<std::string> words, const std::vector<std::string>& env, int input) {
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
+  std::vector<std::string> env_words = env;
+  std::vector<char*> envp;
+  for (auto& e : env_words) envp.push_back(e.data());
+  envp.push_back(nullptr);
 
-  const bool handler = sim::interrupt_handler_active();
-  struct sigaction ignore {}, old_int {}, old_quit {};
-  ignore.sa_handler = SIG_IGN;
-  sigemptyset(&ignore.sa_mask);
-  if (!handler) sigaction(SIGINT, &ignore, &old_int);
-  sigaction(SIGQUIT, &ignore, &old_quit);
+  struct sigaction quit {};
+  sigaction(SIGQUIT, nullptr, &quit);
   sigset_t defaults;
   sigemptyset(&defaults);
   sigaddset(&defaults, SIGINT);
   sigaddset(&defaults, SIGTERM);
-  if (old_quit.sa_handler != SIG_IGN) sigaddset(&defaults, SIGQUIT);
-
+  if (quit.sa_handler != SIG_IGN) sigaddset(&defaults, SIGQUIT);
   posix_spawnattr_t attr;
   posix_spawnattr_init(&attr);
   posix_spawnattr_setsigdefault(&attr, &defaults);
   posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  if (input >= 0) posix_spawn_file_actions_adddup2(&actions, input, 0);
   pid_t pid = 0;
-  int rc = posix_spawn(&pid, argv[0], nullptr, &attr, argv.data(), environ) == 0 ? 0 : 127;  // 127: as sh's "not found"
+  const bool ok = posix_spawn(&pid, argv[0], &actions, &attr, argv.data(), envp.data()) == 0;
+  posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
-  if (rc == 0) {
-    int status = 0;
-    bool passed_on = false;
-    for (;;) {
-      const pid_t w = waitpid(pid, &status, WNOHANG);
-      if (w == pid) { rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); break; }
-      if (w < 0 && errno != EINTR) { rc = 1; break; }
-      if (const int sig = sim::interrupt_signal(); sig && !passed_on) {
-        ::kill(pid, sig);
-        passed_on = true;
-      }
-      const timespec pause{0, 20'000'000};  // 20 ms: a script runs for seconds
-      nanosleep(&pause, nullptr);
-    }
-  }
+  return ok ? pid : -1;
+}
 
-  if (!handler) sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGQUIT, &old_quit, nullptr);
-  return rc;
+/// Waits for the child: its exit code, or 128 + the signal that ended it (1 if the wait failed).
+/// A stop signal this process's handler caught is passed on to it once.
+int wait_child(pid_t pid) {
+  int status = 0;
+  bool passed_on = false;
+  for (;;) {
+    const pid_t w = waitpid(pid, &status, WNOHANG);
+    if (w == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (w < 0 && errno != EINTR) return 1;
+    if (const int sig = sim::interrupt_signal(); sig && !passed_on) {
+      ::kill(pid, sig);
+      passed_on = true;
+    }
+    const timespec pause{0, 5'000'000};  // 5 ms: a script runs for a second or more
+    nanosleep(&pause, nullptr);
+  }
+}
+
+/// This process's environment, with WTSIM_PROGRESS set to the style and, when `when_ready`,
+/// WTSIM_PLOT_WHEN_READY=1 (tools/plots/ready.py), each replacing an inherited value.
+std::vector<std::string> plot_environment(sim::ProgressStyle progress, bool when_ready) {
+  std::vector<std::string> env;
+  for (char** e = environ; e && *e; ++e) {
+    const std::string_view v(*e);
+    if (v.rfind("WTSIM_PROGRESS=", 0) == 0 || v.rfind("WTSIM_PLOT_WHEN_READY=", 0) == 0) continue;
+    env.emplace_back(v);
+  }
+  env.push_back(std::string("WTSIM_PROGRESS=") +
+                (progress == sim::ProgressStyle::bar ? "bar" : progress == sim::ProgressStyle::lines ? "lines" : "none"));
+  if (when_ready) env.emplace_back("WTSIM_PLOT_WHEN_READY=1");
+  return env;
+}
+
+std::vector<std::string> plot_argv(const std::string& script, const std::vector<std::string>& args) {
+  std::vector<std::string> argv = {"/usr/bin/python3", std::string(WTSIM_SOURCE_DIR) + "/tools/plots/" + script};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
 }
 
 }  // namespace
 
 int run_plot(const std::string& script, const std::vector<std::string>& args, sim::ProgressStyle progress) {
-  // The child inherits the environment: the style is all it needs of the command's options.
-  setenv("WTSIM_PROGRESS", progress == sim::ProgressStyle::bar ? "bar" : progress == sim::ProgressStyle::lines ? "lines" : "none", 1);
-  std::vector<std::string> argv = {"/usr/bin/python3", std::string(WTSIM_SOURCE_DIR) + "/tools/plots/" + script};
-  argv.insert(argv.end(), args.begin(), args.end());
-  return spawn_and_wait(std::move(argv));
+  const ForegroundChild foreground;
+  const pid_t pid = start_child(plot_argv(script, args), plot_environment(progress, false), -1);
+  return pid < 0 ? 127 : wait_child(pid);  // 127: as sh's "not found"
+}
+
+PlotInAdvance::PlotInAdvance(std::string script, std::vector<std::string> args, sim::ProgressStyle progress)
+    : script_(std::move(script)), args_(std::move(args)), progress_(progress) {
+  int ends[2];
+  // A socket rather than a pipe: send() with MSG_NOSIGNAL cannot raise SIGPIPE if the script is gone.
+  if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, ends) != 0) return;  // finish() runs it then
+  pid_ = start_child(plot_argv(script_, args_), plot_environment(progress_, true), ends[1]);
+  ::close(ends[1]);
+  if (pid_ < 0) {
+    ::close(ends[0]);
+    return;
+  }
+  fd_ = ends[0];
+}
+
+int PlotInAdvance::finish() {
+  if (pid_ > 0) {
+    int status = 0;
+    // Gone already (ended by a signal, say): drawn afresh below, as if never started.
+    const bool alive = waitpid(pid_, &status, WNOHANG) == 0;
+    const bool told = alive && ::send(fd_, "go\n", 3, MSG_NOSIGNAL) == 3;
+    ::close(fd_);
+    fd_ = -1;
+    if (alive) {
+      const ForegroundChild foreground;
+      const int rc = wait_child(pid_);
+      pid_ = -1;
+      if (told) return rc;
+    }
+    pid_ = -1;
+  }
+  return run_plot(script_, args_, progress_);
+}
+
+PlotInAdvance::~PlotInAdvance() {
+  if (fd_ >= 0) ::close(fd_);  // end of input before "go": the script would exit without drawing
+  if (pid_ > 0) {
+    ::kill(pid_, SIGTERM);  // without waiting for its imports to finish first
+    int status = 0;
+    while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
 }
 
 int plotting_failed(const std::string& command) {

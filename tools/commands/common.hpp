@@ -62,6 +62,29 @@ sim::run_dir::SummaryOutputs comparison_outputs(const std::string& command);
 int run_plot(const std::string& script, const std::vector<std::string>& args,
              sim::ProgressStyle progress = sim::ProgressStyle::none);
 
+/// A run_plot() started before its data exists, so that Python's start and matplotlib's import
+/// (about 0.4 s) overlap the command's own work. The script runs with WTSIM_PLOT_WHEN_READY=1:
+/// after its imports it waits for a line "go" on its standard input (tools/plots/ready.py),
+/// SIGINT ignored meanwhile, and an end of input instead ends it without drawing. finish() sends
+/// "go" and waits for it as run_plot() does, returning the same codes; a script gone before
+/// then (it could not start, or a signal ended it) is run again by run_plot(). Without finish()
+/// (an error on the way), the destructor ends and reaps it: no figure, no zombie.
+class PlotInAdvance {
+ public:
+  PlotInAdvance(std::string script, std::vector<std::string> args, sim::ProgressStyle progress = sim::ProgressStyle::none);
+  ~PlotInAdvance();
+  PlotInAdvance(const PlotInAdvance&) = delete;
+  PlotInAdvance& operator=(const PlotInAdvance&) = delete;
+  int finish();
+
+ private:
+  std::string script_;
+  std::vector<std::string> args_;
+  sim::ProgressStyle progress_;
+  int pid_ = -1;  ///< the started script, −1 when none is pending
+  int fd_ = -1;   ///< our end of its standard input
+};
+
 /// After a failed run_plot: "wtsim <command>: plotting failed (...)" on stderr; returns exit code 1.
 int plotting_failed(const std::string& command);
 

@@ -99,6 +99,8 @@ int run(const Options& o) {
     throw std::invalid_argument("--wind and --margins: expected with --stability-only (a flown case has its own wind)");
   const std::string path = o.config.path.empty() ? default_config() : o.config.path;
   const io::DirectoryLock lock(o.out, "wtsim montecarlo");
+  // The figures' script starts now and draws once the files are there (PlotInAdvance).
+  PlotInAdvance plot("montecarlo.py", {o.out, o.metric});
   sim::MonteCarloResult r;
   try {
     r = sim::run_montecarlo(mo, [&](const std::vector<std::string>& sets, const sim::LoadOptions& options) {
@@ -110,7 +112,7 @@ int run(const Options& o) {
   }
   int rc = r.not_ok ? 1 : 0;
   // The figures are drawn from the files, after montecarlo.json: a failed plot loses no data.
-  if (run_plot("montecarlo.py", {o.out, o.metric}) != 0) rc = plotting_failed("montecarlo");
+  if (plot.finish() != 0) rc = plotting_failed("montecarlo");
   std::cerr << "wtsim montecarlo: " << r.samples << " samples, " << r.runs << " runs"
             << (r.not_ok ? ", " + std::to_string(r.not_ok) + " not ok" : "") << "; results in " << o.out << "/\n";
   std::cout << o.out << "\n";

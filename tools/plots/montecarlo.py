@@ -25,6 +25,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from findings import _num  # noqa: E402  tools/plots/findings.py
+from ready import wait_until_ready  # noqa: E402  tools/plots/ready.py
 
 
 num = _num  # findings.py: a finite float, else None
@@ -172,6 +173,7 @@ def main(argv):
         print(__doc__, file=sys.stderr)
         return 2
     d, metric = argv[1], argv[2]
+    wait_until_ready()  # started with the study, the imports above done while it ran
     # montecarlo.json says which kind of study wrote the directory (both write sensitivity.csv).
     with open(os.path.join(d, "montecarlo.json")) as f:
         is_flown = json.load(f).get("mode") == "flown"

@@ -1,9 +1,15 @@
 // `wtsim montecarlo`: a sample's row does not depend on the batch it is flown in, a zero-width
 // dispersion flies the nominal run of the sample's noise seed, and --stability-only gives what
 // `wtsim stability` gives at the drawn parameters.
+#include <signal.h>
+
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <future>
+#include <thread>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -156,6 +162,75 @@ TEST(MontecarloCommand, FourShardsThroughGnuParallelMergeIntoTheSingleMachinesFi
   EXPECT_EQ(r.rc, 2) << r.out;
   EXPECT_NE(r.out.find("shard 3/4 missing"), std::string::npos) << r.out;
   EXPECT_EQ(file_bytes(bad + "/samples.csv"), "");
+}
+
+/// The pids of the processes running tools/plots/montecarlo.py on directory `dir` (from /proc).
+std::vector<int> plot_scripts_on(const std::string& dir) {
+  std::vector<int> pids;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::string cmd = file_bytes(e.path().string() + "/cmdline");
+    for (char& c : cmd)
+      if (c == '\0') c = ' ';
+    if (cmd.find("tools/plots/montecarlo.py") != std::string::npos && cmd.find(dir) != std::string::npos)
+      pids.push_back(std::stoi(name));
+  }
+  return pids;
+}
+
+TEST(MontecarloCommand, TheFiguresStartedInAdvanceAreTheScriptsOwn) {
+  // The command starts its figures' script with the study (PlotInAdvance) and lets it draw at
+  // the end: the same PNG and report.md (but for the directory it names) as the script run by
+  // hand on the same files afterwards.
+  const std::string disp = write_dispersions("wtsim_mc_fig.yaml", kDisp);
+  const std::string mc = scratch_dir("wtsim_mc_fig"), again = scratch_dir("wtsim_mc_fig_again");
+  const CliResult r = run_cli("montecarlo --quiet --dispersions " + disp + " --samples 20 --stability-only --wind 35 --imu fog_analog --out " + mc);
+  ASSERT_EQ(r.rc, 0) << r.out;
+  std::filesystem::create_directories(again);
+  for (const char* f : {"samples.csv", "mc_summary.csv", "montecarlo.json"})
+    std::filesystem::copy_file(mc + "/" + f, again + "/" + f);
+  const std::string cmd = "/usr/bin/python3 " + std::string(WTSIM_SOURCE_DIR) + "/tools/plots/montecarlo.py " + again +
+                          " q_settled_rms_deg_s > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const std::string png = file_bytes(mc + "/mc_hist_min_damping.png");
+  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_TRUE(png == file_bytes(again + "/mc_hist_min_damping.png"));
+  EXPECT_FALSE(file_bytes(mc + "/report.md").empty());
+  std::string report = file_bytes(again + "/report.md");  // which names its directory
+  for (std::size_t at = report.find(again); at != std::string::npos; at = report.find(again, at))
+    report.replace(at, again.size(), mc);
+  EXPECT_EQ(file_bytes(mc + "/report.md"), report);
+}
+
+TEST(MontecarloCommand, AFailedStudyLeavesNeitherFigureNorScript) {
+  // A dispersion of an unknown key fails inside the study, after the script has started: exit 2,
+  // no figure, and the script ended and reaped before the command exits.
+  const std::string disp = write_dispersions("wtsim_mc_figbad.yaml", "- {key: aero.derivatives.no_such, normal: {sigma: 1}}\n");
+  const std::string mc = scratch_dir("wtsim_mc_figbad");
+  const CliResult r = run_cli("montecarlo --quiet --dispersions " + disp + " --samples 20 --stability-only --wind 35 --imu fog_analog --out " + mc);
+  EXPECT_EQ(r.rc, 2) << r.out;
+  EXPECT_EQ(file_bytes(mc + "/mc_hist_min_damping.png"), "");
+  EXPECT_TRUE(plot_scripts_on(mc).empty());
+}
+
+TEST(MontecarloCommand, AScriptEndedBeforeItsDataIsRunAgain) {
+  // The script started in advance killed while the study runs: the command draws the figures
+  // with a new one at the end, exit 0.
+  const std::string disp = write_dispersions("wtsim_mc_figkill.yaml", kDisp);
+  const std::string mc = scratch_dir("wtsim_mc_figkill");
+  auto run = std::async(std::launch::async, [&] {
+    return run_cli("montecarlo --quiet --dispersions " + disp + " --samples 400 --stability-only --wind 35 --imu fog_analog --jobs 1 --out " + mc);
+  });
+  bool killed = false;
+  while (!killed && run.wait_for(std::chrono::milliseconds(2)) != std::future_status::ready)
+    for (int pid : plot_scripts_on(mc)) killed = ::kill(pid, SIGKILL) == 0 || killed;
+  const CliResult r = run.get();
+  ASSERT_TRUE(killed) << "the study ended before its script was seen";
+  EXPECT_EQ(r.rc, 0) << r.out;
+  EXPECT_EQ(file_bytes(mc + "/mc_hist_min_damping.png").substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_FALSE(file_bytes(mc + "/report.md").empty());
 }
 
 }  // namespace
