@@ -2,6 +2,8 @@
 // against their analytic values, Latin hypercube strata, determinism and the --set texts.
 #include "sim/analysis/dispersions.hpp"
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
@@ -33,8 +35,12 @@ const Scenario& nominal_scenario() {
   return sc;
 }
 
+// In a directory of this process's own: ctest runs the tests of this file as separate processes
+// side by side, and several write the same name ("six_forms"), which one could read half written.
 std::string write_file(const std::string& name, const std::string& text) {
-  const fs::path p = fs::path(::testing::TempDir()) / ("dispersions_test_" + name + ".yaml");
+  const fs::path dir = fs::path(::testing::TempDir()) / ("dispersions_test_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const fs::path p = dir / ("dispersions_test_" + name + ".yaml");
   std::ofstream(p, std::ios::binary) << text;
   return p.string();
 }
