@@ -154,13 +154,12 @@ class ForegroundChild {
 /// Starts argv[0] with argv (no shell, so no word is re-read: spaces, quotes and '$' stay as they
 /// are), with the default actions of SIGINT, SIGTERM and (unless this process ignores it) SIGQUIT,
 /// `env` its environment, and `input` (when ≥ 0) its standard input. −1 when it could not start.
-pid_t start_child(std::vector<std::string> words, const std::vector<std::string>& env, int input) {
+pid_t start_child(std::vector<std::string> words, std::vector<std::string> env, int input) {
   std::vector<char*> argv;
   for (auto& w : words) argv.push_back(w.data());
   argv.push_back(nullptr);
-  std::vector<std::string> env_words = env;
   std::vector<char*> envp;
-  for (auto& e : env_words) envp.push_back(e.data());
+  for (auto& e : env) envp.push_back(e.data());
   envp.push_back(nullptr);
 
   struct sigaction quit {};
