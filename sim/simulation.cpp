@@ -130,9 +130,11 @@ class SensorSampler final : public StepObserver {
       integ.dense(t, x_.data());
       Eigen::Map<Eigen::Vector4d>(x_.data() + sx::q).normalize();
       // The plant's forces only for a chain that reads them (accelerometers): the others need the
-      // state's rates, attitude and position, not a right-hand-side evaluation.
-      if (s_.sensors.needs_forces_at(j)) observe(m_, x_, s_.inputs, t, ob_);
-      else observe_state(x_, t);
+      // state's rates, attitude and position, not a right-hand-side evaluation; the attitude only
+      // for the vertical gyro's and heading's samples (the Euler angles cost as much as the rest).
+      const models::SensorSuite::TruthNeeds need = s_.sensors.needs_at(j);
+      if (need.forces) observe(m_, x_, s_.inputs, t, ob_);
+      else observe_state(x_, t, need.attitude);
       // A non-finite state is the next stop's to report; the sensors skip it.
       if (ob_.nonfinite < 0) { s_.sensors.sample(j, ob_.truth); ++samples; }
       s_.sensor_next = s_.sensors.next_event(j);
@@ -140,11 +142,13 @@ class SensorSampler final : public StepObserver {
   }
 
  private:
-  void observe_state(const models::PlantState& x, double t) {
+  void observe_state(const models::PlantState& x, double t, bool attitude) {
     ob_.truth.t_s = t;
     ob_.truth.w_B = x.segment<3>(sx::w);
-    ob_.truth.R_TB = models::rotation_TB(x.data() + sx::q);
-    ob_.truth.euler = models::euler_321(ob_.truth.R_TB);
+    if (attitude) {
+      ob_.truth.R_TB = models::rotation_TB(x.data() + sx::q);
+      ob_.truth.euler = models::euler_321(ob_.truth.R_TB);
+    }
     ob_.truth.p_T = x.segment<3>(sx::p);
     ob_.nonfinite = -1;
     for (int i = 0; i < sx::kSize && ob_.nonfinite < 0; ++i)

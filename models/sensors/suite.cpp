@@ -100,15 +100,18 @@ Chain::Chain(const ChainParams& p, const TickClock& clock, std::uint64_t seed) :
                               [](const sensors::StageParams& sp) { return sensors::uses_specific_force_of(sp); });
   time_ = ChainTime(phase, p.clock.drift_ppm);
   phase_s_ = clock.seconds(phase);
+  // Each distinct (period, phase) once: the stages of a chain mostly share one clock, and
+  // next_event() takes the least over them at every sample.
   events_ = events();
+  std::sort(events_.begin(), events_.end());
+  events_.erase(std::unique(events_.begin(), events_.end()), events_.end());
   const auto hold = std::find_if(stages_.begin(), stages_.end(), [](const auto& st) { return st->holds(); });
   holds_between_events_ = hold != stages_.end() &&
                           std::all_of(stages_.begin(), hold, [](const auto& st) { return st->memoryless(); }) &&
                           std::all_of(hold + 1, stages_.end(), [](const auto& st) { return st->settled(); });
 }
 
-Tick Chain::next_event(Tick k) const {
-  if (k >= cached_from_ && k < cached_next_) return cached_next_;
+Tick Chain::next_event_after(Tick k) const {
   Tick next = std::numeric_limits<Tick>::max();
   const Tick L = time_.local(k);
   for (const auto& [period, phase] : events_) {
@@ -149,7 +152,10 @@ void Chain::update_raw(Tick k, const Vec& in, const sensors::StageContext& ctx) 
 
 void Chain::initialise(const SensorTruth& t) { initialise_raw(input_of(t), {specific_force_at(t, p_.location_B)}); }
 void Chain::update(Tick k, const SensorTruth& t) {
-  update_raw(time_.local(k), input_of(t), {specific_force_at(t, p_.location_B)});
+  // The specific force only for a chain that reads it: between the plant's evaluations the
+  // truth's forces are stale (SensorSuite::needs_at).
+  const Eigen::Vector3d f = needs_forces_ ? specific_force_at(t, p_.location_B) : Eigen::Vector3d::Zero();
+  update_raw(time_.local(k), input_of(t), {f});
 }
 
 std::vector<std::pair<Tick, Tick>> Chain::events() const {
@@ -206,10 +212,15 @@ Tick SensorSuite::next_event(Tick k) const {
   return next;
 }
 
-bool SensorSuite::needs_forces_at(Tick k) const {
-  for (const Chain* c : {&gyro_, &accel_, &vg_, &pos_, &heading_})
-    if (c->needs_forces() && c->next_event(k - 1) == k) return true;
-  return false;  // the AHRS reads the accelerometer chain's output, not the plant's forces
+SensorSuite::TruthNeeds SensorSuite::needs_at(Tick k) const {
+  // The AHRS reads the chains' outputs, not the truth.
+  TruthNeeds n;
+  for (const Chain* c : {&gyro_, &accel_, &vg_, &pos_, &heading_}) {
+    if (c->next_event(k - 1) != k) continue;
+    n.forces = n.forces || c->needs_forces();
+    n.attitude = n.attitude || c->needs_attitude();
+  }
+  return n;
 }
 
 std::vector<std::pair<std::string, double>> SensorSuite::clock_phases_s() const {

@@ -134,13 +134,21 @@ class Chain {
   const sensors::Vec& out() const { return out_; }
   /// (period, phase) pairs, in the chain's local ticks, at which its stages act.
   std::vector<std::pair<Tick, Tick>> events() const;
-  /// [tick] the first engine tick after k at which a stage acts (INT64_MAX: none).
-  Tick next_event(Tick k) const;
+  /// [tick] the first engine tick after k at which a stage acts (INT64_MAX: none). Inline for
+  /// the cached answer: the suite asks each chain two or three times at every sample.
+  Tick next_event(Tick k) const {
+    if (k >= cached_from_ && k < cached_next_) return cached_next_;
+    return next_event_after(k);
+  }
   /// [s] this run's clock phase (drawn or configured).
   double phase_s() const { return phase_s_; }
   /// Whether its input or a stage reads the specific force or ω̇ (an accelerometer, a
   /// g-sensitive gyro): a sample then needs the plant's forces, not only its state.
   bool needs_forces() const { return needs_forces_; }
+  /// Whether its input is the attitude or the heading (the Euler angles of the truth).
+  bool needs_attitude() const {
+    return p_.quantity == ChainQuantity::attitude || p_.quantity == ChainQuantity::heading;
+  }
   /// Whether its output cannot change between its events (ticks at which none of its stages is
   /// due): a stage holds there, every stage before it only maps its input (so leaving them out
   /// loses nothing a later step reads) and every stage after it is settled on its unchanged
@@ -155,6 +163,7 @@ class Chain {
   std::size_t stage_count() const { return stages_.size(); }
 
  private:
+  Tick next_event_after(Tick k) const;  // next_event() computed, and cached
   ChainParams p_;
   std::vector<std::unique_ptr<sensors::Stage>> stages_;
   ChainTime time_;
@@ -185,9 +194,14 @@ class SensorSuite {
   /// samples a chain that does not sample holds what it showed, and its static stages are
   /// evaluated again at the next update() (issue 15: this halved the cost of free-running clocks).
   void sample(Tick now, const SensorTruth& truth);
-  /// Whether a chain that samples at `now` needs the plant's forces (Chain::needs_forces): if
-  /// not, sample() may be given a truth with only the state's part (rates, attitude, position).
-  bool needs_forces_at(Tick now) const;
+  /// What of the truth the chains that sample at `now` read: the plant's forces
+  /// (Chain::needs_forces) and the attitude (Chain::needs_attitude). sample() may be given a
+  /// truth whose other parts are stale: the rates and position are always read.
+  struct TruthNeeds {
+    bool forces = false;
+    bool attitude = false;
+  };
+  TruthNeeds needs_at(Tick now) const;
   const Measurements& read() const { return out_; }
   const SuiteParams& params() const { return p_; }
 

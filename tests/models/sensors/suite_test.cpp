@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <optional>
+#include <utility>
 
 #include "tests/chain_hold.hpp"
 
@@ -298,6 +300,78 @@ TEST(ChainHold, AStageAfterTheHoldThatReadsTheSpecificForceIsUpdatedEveryTime) {
   c.stages = {e, o};
   EXPECT_TRUE(Chain(c, kClock, 1).holds_between_events());
   EXPECT_GT(testing_support::compare_held_updates(c, 1), 500);
+}
+
+// ---- What a sample reads of the truth (SensorSuite::needs_at) ----
+
+// Every chain held for 5 ms on its own clock phase: the gyro at 1.2 ms, the accelerometer at
+// 2.0 ms, the vertical gyro at 3.1 ms, position at 4.0 ms and heading at 4.6 ms.
+SuiteParams phased_suite() {
+  SuiteParams p;
+  const double phase[5] = {0.0012, 0.0020, 0.0031, 0.0040, 0.0046};
+  ChainParams* chains[5] = {&p.gyro, &p.accel, &p.vertical_gyro, &p.position, &p.heading};
+  for (int i = 0; i < 5; ++i) {
+    const ChainQuantity q = chains[i]->quantity;
+    *chains[i] = held_rate_chain(phase[i], 0);
+    chains[i]->quantity = q;
+  }
+  return p;
+}
+
+TEST(TruthNeeds, EachSampleAsksForWhatItsChainsRead) {
+  const SensorSuite suite(phased_suite(), kClock, 1);
+  using N = SensorSuite::TruthNeeds;
+  auto needs = [&](Tick k) { const N n = suite.needs_at(k); return std::make_pair(n.forces, n.attitude); };
+  EXPECT_EQ(needs(6200), std::make_pair(false, false));  // gyro: the rates
+  EXPECT_EQ(needs(7000), std::make_pair(true, false));   // accelerometer: the forces
+  EXPECT_EQ(needs(8100), std::make_pair(false, true));   // vertical gyro: the attitude
+  EXPECT_EQ(needs(9000), std::make_pair(false, false));  // position
+  EXPECT_EQ(needs(9600), std::make_pair(false, true));   // heading: the yaw angle
+  EXPECT_EQ(needs(9601), std::make_pair(false, false));  // nothing samples
+  // A g-sensitive gyro reads the specific force too.
+  SuiteParams p = phased_suite();
+  sensors::ErrorModelParams e;
+  e.M = Eigen::MatrixXd::Identity(3, 3);
+  e.g_sensitivity = 0.01 * Eigen::MatrixXd::Identity(3, 3);
+  p.gyro.stages.insert(p.gyro.stages.begin(), e);
+  EXPECT_TRUE(SensorSuite(p, kClock, 1).needs_at(6200).forces);
+}
+
+TEST(TruthNeeds, WhatASampleDoesNotAskForItNeverReads) {
+  // Two suites driven from event to event over 50 ms with the same truths, except that the second
+  // is given NaN wherever needs_at says the samples there do not read: forces (specific force,
+  // ω̇) and attitude (R_TB, Euler angles). Their outputs must stay equal and finite.
+  SensorSuite full(phased_suite(), kClock, 3), partial(phased_suite(), kClock, 3);
+  auto truth = [](Tick k) {
+    const double s = 1e-6 * static_cast<double>(k);
+    SensorTruth t = at_rest(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.1 * s, -0.2 * s, 0.3 * s));
+    t.w_B = Eigen::Vector3d(s, 2 * s, -s);
+    t.w_dot_B = Eigen::Vector3d(1, 2, -1);
+    t.p_T += Eigen::Vector3d(s, 0, -s);
+    return t;
+  };
+  full.initialise(truth(0));
+  partial.initialise(truth(0));
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  int events = 0;
+  for (Tick k = full.next_event(0); k < 50000; k = full.next_event(k), ++events) {
+    const SensorSuite::TruthNeeds n = partial.needs_at(k);
+    SensorTruth t = truth(k);
+    if (!n.forces) { t.f_cm_B.setConstant(nan); t.w_dot_B.setConstant(nan); }
+    if (!n.attitude) { t.R_TB.setConstant(nan); t.euler.setConstant(nan); }
+    full.sample(k, truth(k));
+    partial.sample(k, t);
+    const Measurements &a = full.read(), &b = partial.read();
+    ASSERT_TRUE(a.rate_B.allFinite() && b.accel_B.allFinite() && std::isfinite(b.phi) && std::isfinite(b.psi))
+        << "k = " << k;
+    ASSERT_EQ(a.rate_B, b.rate_B) << "k = " << k;
+    ASSERT_EQ(a.accel_B, b.accel_B) << "k = " << k;
+    ASSERT_EQ(a.phi, b.phi) << "k = " << k;
+    ASSERT_EQ(a.theta, b.theta) << "k = " << k;
+    ASSERT_EQ(a.p_T, b.p_T) << "k = " << k;
+    ASSERT_EQ(a.psi, b.psi) << "k = " << k;
+  }
+  EXPECT_EQ(events, 50) << "five chains, ten samples each";
 }
 
 }  // namespace
