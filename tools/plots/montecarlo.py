@@ -25,7 +25,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from findings import _num  # noqa: E402  tools/plots/findings.py
-from ready import wait_until_ready  # noqa: E402  tools/plots/ready.py
+from ready import exit_now, wait_until_ready  # noqa: E402  tools/plots/ready.py
 
 
 num = _num  # findings.py: a finite float, else None
@@ -184,4 +184,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv))
+    exit_now(main(sys.argv))
