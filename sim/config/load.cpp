@@ -835,8 +835,17 @@ std::string resolved_text(const yamlcfg::Loaded& loaded, const std::string& path
 }  // namespace
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides, const LoadOptions& options) {
-  const yamlcfg::Loaded loaded = yamlcfg::load(path, overrides, schema(),
-                                               options.reread_files ? yamlcfg::Reuse::checked : yamlcfg::Reuse::trusted);
+  // From the earlier tree, what this load skips unread is not copied: the shared chains (read
+  // through the variants' aliases), the variants not asked for, the cases when not loaded.
+  std::vector<yamlcfg::Unread> unread;
+  if (!options.reread_files) {
+    unread.push_back({"rig_instruments", {}});
+    if (!options.only_imus.empty()) unread.push_back({"imus", options.only_imus});
+    if (!options.cases)
+      for (const char* k : {"case_defaults", "initial_state", "cases", "faults"}) unread.push_back({k, {}});
+  }
+  const yamlcfg::Loaded loaded = yamlcfg::load(
+      path, overrides, schema(), options.reread_files ? yamlcfg::Reuse::checked : yamlcfg::Reuse::trusted, unread);
   Map r = yamlcfg::root(loaded);
   Scenario sc;
   sc.source = path;

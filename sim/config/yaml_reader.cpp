@@ -1203,22 +1203,82 @@ class PreSetTrees {
     for (const auto& m : schema.new_keys) k += m + '\1';
     return k;
   }
-  std::optional<Tree> find(const std::string& key) {
+  /// Shared, so that a load copies the tree outside the lock (two threads' samples at once).
+  std::shared_ptr<const Tree> find(const std::string& key) {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto it = trees_.find(key);
-    if (it == trees_.end()) return std::nullopt;
-    return it->second;
+    return it == trees_.end() ? nullptr : it->second;
   }
   void store(const std::string& key, Tree t) {
+    auto shared = std::make_shared<const Tree>(std::move(t));
     std::lock_guard<std::mutex> lock(mutex_);
     if (trees_.size() >= 16) trees_.clear();
-    trees_[key] = std::move(t);
+    trees_[key] = std::move(shared);
   }
 
  private:
   std::mutex mutex_;
-  std::map<std::string, Tree> trees_;
+  std::map<std::string, std::shared_ptr<const Tree>> trees_;
 };
+
+/// Whether one key path is the other or lies inside it ("imus.a" and "imus.a.gyro", "cases" and
+/// "cases[2].id"): an edit of either reaches the other's subtree.
+bool nested(const std::string& a, const std::string& b) {
+  const std::string& shorter = a.size() < b.size() ? a : b;
+  const std::string& longer = a.size() < b.size() ? b : a;
+  if (longer.compare(0, shorter.size(), shorter) != 0) return false;
+  return longer.size() == shorter.size() || longer[shorter.size()] == '.' || longer[shorter.size()] == '[';
+}
+
+/// The cached tree's root as a load's caller will read it: each subtree of `unread` that no
+/// override (the --set texts' key paths), no copy of the resolve step and no earlier edit reaches
+/// is left empty, its kind and place kept (a mapping the caller skips unread is still there).
+Value copy_for_reading(const Value& root, const std::vector<Unread>& unread, const std::vector<std::string>& overrides,
+                       const std::vector<CopiedSubtree>& copies, const std::vector<std::string>& kept) {
+  if (unread.empty() || root.kind != Value::Kind::mapping) return root;
+  auto reached = [&](const std::string& path) {
+    for (const std::string& text : overrides)
+      if (nested(path, text.substr(0, text.find('=')))) return true;
+    for (const CopiedSubtree& c : copies)
+      if (nested(path, c.from) || nested(path, c.to)) return true;
+    for (const std::string& k : kept)
+      if (nested(path, k)) return true;
+    return false;
+  };
+  auto hollow = [](const Value& v) {
+    Value h;
+    h.kind = v.kind;
+    h.mark = v.mark;
+    return h;
+  };
+  Value out;
+  out.kind = root.kind;
+  out.mark = root.mark;
+  out.entries.reserve(root.entries.size());
+  for (const Entry& e : root.entries) {
+    const Unread* u = nullptr;
+    for (const Unread& x : unread)
+      if (x.key == e.key) u = &x;
+    if (u == nullptr || (u->except.empty() && reached(e.key))) {
+      out.entries.push_back(e);
+    } else if (u->except.empty()) {
+      out.entries.push_back(Entry{e.key, e.key_mark, hollow(e.value)});
+    } else {
+      // Children of a mapping: only those the caller reads whole.
+      Entry copy{e.key, e.key_mark, hollow(e.value)};
+      copy.value.text = e.value.text;
+      copy.value.quoted = e.value.quoted;
+      copy.value.items = e.value.items;
+      for (const Entry& c : e.value.entries) {
+        const bool read = std::find(u->except.begin(), u->except.end(), c.key) != u->except.end();
+        if (read || reached(e.key + "." + c.key)) copy.value.entries.push_back(c);
+        else copy.value.entries.push_back(Entry{c.key, c.key_mark, hollow(c.value)});
+      }
+      out.entries.push_back(std::move(copy));
+    }
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -1226,7 +1286,8 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides, 
   return load(path, overrides, schema, Reuse::checked);
 }
 
-Loaded load(const std::string& path, const std::vector<std::string>& overrides, const Schema& schema, Reuse reuse) {
+Loaded load(const std::string& path, const std::vector<std::string>& overrides, const Schema& schema, Reuse reuse,
+            const std::vector<Unread>& unread) {
   // The file names of messages and of the manifest's "config" are the path as given.
   if (const std::size_t bad = io::utf8_error_at(path); bad != std::string::npos)
     throw ConfigError(Mark{quote(path), 0, 0}, "",
@@ -1237,7 +1298,7 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides, 
   loader.set_sequence_root_key(schema.sequence_root_key);
   const std::string cache_key = PreSetTrees::key(path, schema);
   Value root;
-  std::optional<PreSetTrees::Tree> tree = PreSetTrees::instance().find(cache_key);
+  std::shared_ptr<const PreSetTrees::Tree> tree = PreSetTrees::instance().find(cache_key);
   if (tree && reuse == Reuse::checked) {
     // A file gone or changed since: loaded afresh, so that its error names the including place.
     std::string material;
@@ -1253,13 +1314,13 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides, 
     if (material != tree->digest_material) tree.reset();
   }
   if (tree) {
-    root = std::move(tree->root);
-    out.digest_material = std::move(tree->digest_material);
-    out.files = std::move(tree->files);
-    out.overrides = std::move(tree->overrides);
+    root = copy_for_reading(tree->root, unread, overrides, tree->copies, tree->kept);
+    out.digest_material = tree->digest_material;
+    out.files = tree->files;
+    out.overrides = tree->overrides;
     loader.node_count() = tree->nodes;
-    loader.copies() = std::move(tree->copies);
-    loader.kept() = std::move(tree->kept);
+    loader.copies() = tree->copies;
+    loader.kept() = tree->kept;
   } else {
     root = loader.load_file(path, Mark{path, 0, 0}, "");
     const Editor edit(schema.optional_mappings, schema.new_keys, loader.node_count());

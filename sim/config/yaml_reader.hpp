@@ -235,7 +235,17 @@ enum class Reuse {
   /// covers even if a file changes under it. With no earlier tree, as `checked`.
   trusted,
 };
-Loaded load(const std::string& path, const std::vector<std::string>& overrides, const Schema& schema, Reuse reuse);
+/// A top-level subtree the caller of a load will not read (a Monte Carlo sample's scenario skips
+/// the sensor variants it does not fly): from an earlier tree (Reuse) it is copied empty, its kind
+/// and place kept, unless an override, a copy the schema's resolve step made (CopiedSubtree) or
+/// a file's override reaches it. With `except`, the subtree is a mapping and only its children
+/// not named there are left empty (each under the same rule); they are still there, unread.
+struct Unread {
+  std::string key;                  ///< top-level key: imus, rig_instruments, cases
+  std::vector<std::string> except;  ///< children read whole (empty: none read)
+};
+Loaded load(const std::string& path, const std::vector<std::string>& overrides, const Schema& schema, Reuse reuse,
+            const std::vector<Unread>& unread = {});
 
 /// Strict view of one mapping of a Loaded tree at a key path. Copies share the record of which
 /// keys were read, as do all views of the same mapping obtained from one root() call.

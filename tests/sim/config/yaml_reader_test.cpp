@@ -176,6 +176,55 @@ TEST_F(YamlReaderTest, ATrustedLoadKeepsTheBytesOfTheEarlierTree) {
   EXPECT_EQ(checked.root->find("a")->text, "1");
 }
 
+// What a trusted load's caller says it will not read (Unread) comes out of the earlier tree empty,
+// of its kind and at its place, unless something could have changed it: an override of this load
+// inside it or around it (a key path or an index below it), or a copy the schema's resolve step
+// made from it or into it. The first load, with no earlier tree, gives the whole tree.
+TEST_F(YamlReaderTest, ATrustedLoadLeavesWhatItsCallerDoesNotReadEmpty) {
+  const std::string top = write("unread.yaml",
+                                "v:\n  x: {k: 1}\n  y: {k: 2}\n  z: {k: 3}\n  q: {k: 5}\nw: {k: 4}\nu: [1, 2]\nt: 6\n");
+  Schema schema;
+  schema.resolve = [](Value&, const Editor&, std::vector<CopiedSubtree>& copies) {
+    copies.push_back(CopiedSubtree{"v.x", "v.z", {}});  // as a derived variant would report it
+  };
+  const std::vector<Unread> unread = {{"w", {}}, {"v", {"y"}}, {"u", {}}};
+  const Loaded first = load(top, {}, schema, Reuse::trusted, unread);
+  EXPECT_EQ(first.root->find("w")->find("k")->text, "4");
+  EXPECT_EQ(first.root->find("v")->find("q")->find("k")->text, "5");
+
+  const Loaded second = load(top, {}, schema, Reuse::trusted, unread);
+  const Value* w = second.root->find("w");
+  ASSERT_NE(w, nullptr);
+  EXPECT_EQ(w->kind, Value::Kind::mapping);
+  EXPECT_TRUE(w->entries.empty());
+  EXPECT_EQ(w->mark.line, 6);
+  const Value* v = second.root->find("v");
+  EXPECT_EQ(v->find("y")->find("k")->text, "2");  // read whole
+  EXPECT_EQ(v->find("x")->find("k")->text, "1");  // a copy's source
+  EXPECT_EQ(v->find("z")->find("k")->text, "3");  // a copy
+  ASSERT_NE(v->find("q"), nullptr);
+  EXPECT_TRUE(v->find("q")->entries.empty());
+  EXPECT_EQ(v->find("q")->mark.line, 5);
+  EXPECT_EQ(second.root->find("u")->kind, Value::Kind::sequence);
+  EXPECT_TRUE(second.root->find("u")->items.empty());
+  EXPECT_EQ(second.root->find("t")->text, "6");  // not named: copied
+  EXPECT_EQ(second.digest_material, first.digest_material);
+
+  const Loaded edited = load(top, {"v.q.k=9", "w.k=8", "u[1]=7"}, schema, Reuse::trusted, unread);
+  EXPECT_EQ(edited.root->find("v")->find("q")->find("k")->text, "9");
+  EXPECT_EQ(edited.root->find("w")->find("k")->text, "8");
+  ASSERT_EQ(edited.root->find("u")->items.size(), 2u);
+  EXPECT_EQ(edited.root->find("u")->items[1].text, "7");
+  // An override around the subtree reaches it too.
+  const Loaded around = load(top, {"w={k: 1, j: 2}"}, schema, Reuse::trusted, unread);
+  EXPECT_EQ(around.root->find("w")->find("j")->text, "2");
+  // A key that only begins like an unread one is another key.
+  const Loaded other = load(top, {"tx=1"}, schema, Reuse::trusted, {{"t", {}}});
+  EXPECT_EQ(other.root->find("tx")->text, "1");
+  EXPECT_EQ(other.root->find("t")->kind, Value::Kind::scalar);
+  EXPECT_EQ(other.root->find("t")->text, "");
+}
+
 TEST_F(YamlReaderTest, AcceptsPlainDecimalForms) {
   const std::string f = write("n.yaml", "a: 0.5\nb: 3\nc: -2.0e-3\nd: 30.\ne: .5\nf: +1\ng: -0\nh: 1E2\n");
   Map r = root(load(f));
