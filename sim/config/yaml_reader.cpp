@@ -1259,16 +1259,15 @@ Value copy_for_reading(const Value& root, const std::vector<Unread>& unread, con
     const Unread* u = nullptr;
     for (const Unread& x : unread)
       if (x.key == e.key) u = &x;
-    if (u == nullptr || (u->except.empty() && reached(e.key))) {
+    // Whole: not named, reached, or not the mapping `except` expects (its reader's message then
+    // shows what is there).
+    if (u == nullptr || (u->except.empty() ? reached(e.key) : e.value.kind != Value::Kind::mapping)) {
       out.entries.push_back(e);
     } else if (u->except.empty()) {
       out.entries.push_back(Entry{e.key, e.key_mark, hollow(e.value)});
     } else {
       // Children of a mapping: only those the caller reads whole.
       Entry copy{e.key, e.key_mark, hollow(e.value)};
-      copy.value.text = e.value.text;
-      copy.value.quoted = e.value.quoted;
-      copy.value.items = e.value.items;
       for (const Entry& c : e.value.entries) {
         const bool read = std::find(u->except.begin(), u->except.end(), c.key) != u->except.end();
         if (read || reached(e.key + "." + c.key)) copy.value.entries.push_back(c);

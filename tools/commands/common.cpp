@@ -252,13 +252,13 @@ int PlotInAdvance::finish() {
     const bool told = alive && ::send(fd_, "go\n", 3, MSG_NOSIGNAL) == 3;
     ::close(fd_);
     fd_ = -1;
+    const pid_t pid = pid_;
+    pid_ = -1;
     if (alive) {
       const ForegroundChild foreground;
-      const int rc = wait_child(pid_);
-      pid_ = -1;
+      const int rc = wait_child(pid);
       if (told) return rc;
     }
-    pid_ = -1;
   }
   return run_plot(script_, args_, progress_);
 }

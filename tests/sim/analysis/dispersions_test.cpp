@@ -35,12 +35,24 @@ const Scenario& nominal_scenario() {
   return sc;
 }
 
-// In a directory of this process's own: ctest runs the tests of this file as separate processes
-// side by side, and several write the same name ("six_forms"), which one could read half written.
+// In a directory of this process's own, removed when it exits: ctest runs the tests of this file
+// as separate processes side by side, and several write the same name ("six_forms"), which one
+// could read half written.
+const fs::path& process_dir() {
+  struct Dir {
+    fs::path path = fs::path(::testing::TempDir()) / ("dispersions_test_" + std::to_string(getpid()));
+    Dir() { fs::create_directories(path); }
+    ~Dir() {
+      std::error_code ec;
+      fs::remove_all(path, ec);
+    }
+  };
+  static const Dir dir;
+  return dir.path;
+}
+
 std::string write_file(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("dispersions_test_" + std::to_string(getpid()));
-  fs::create_directories(dir);
-  const fs::path p = dir / ("dispersions_test_" + name + ".yaml");
+  const fs::path p = process_dir() / ("dispersions_test_" + name + ".yaml");
   std::ofstream(p, std::ios::binary) << text;
   return p.string();
 }

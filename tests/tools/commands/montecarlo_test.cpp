@@ -8,9 +8,8 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <future>
-#include <thread>
 #include <fstream>
+#include <future>
 #include <map>
 #include <sstream>
 #include <string>
